@@ -1,0 +1,1 @@
+"""Moving data: link transports, the station runtime, guidance and MAVLink output."""

@@ -1,0 +1,139 @@
+"""Clocks for everything that runs: real time, real time sped up, and virtual lockstep time.
+
+The clock of a run is its asyncio event loop's ``time()``. Every component reads ``now`` from
+``loop.time()`` (or takes it as an argument, sans-IO) and waits with ``asyncio.sleep``, so the
+same code runs in the field and many times faster than real time in a simulation:
+
+- ``speedup=1``: the ordinary event loop on the monotonic clock.
+- ``speedup=N``: a loop whose time runs N times faster than the monotonic clock; every wait
+  is N times shorter. Real sockets and pseudo-terminals keep working.
+- ``speedup=None`` (virtual, lockstep): a loop whose time stands still while anything is
+  ready to run and jumps to the next timer when nothing is. It runs as fast as the CPU allows.
+  I/O that is already readable is always handled before time jumps; ``io_grace_s`` waits that
+  long in real time for late I/O (a pseudo-terminal's line discipline delivers a little later
+  than a loopback socket) before each jump.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import selectors
+import time
+from collections.abc import Awaitable, Callable, Coroutine
+from typing import Any, Protocol, TypeVar
+
+T = TypeVar("T")
+
+
+class Clock(Protocol):
+    """Anything that tells the time in seconds; the loop's ``time`` method is one."""
+
+    def __call__(self) -> float: ...
+
+
+class _ScaledSelector(selectors.DefaultSelector):
+    """Waits 1/speedup of what the loop asks for."""
+
+    def __init__(self, speedup: float) -> None:
+        super().__init__()
+        self._speedup = speedup
+
+    def select(self, timeout: float | None = None) -> list[tuple[selectors.SelectorKey, int]]:
+        if timeout is not None and timeout > 0:
+            timeout /= self._speedup
+        return super().select(timeout)
+
+
+class ScaledTimeLoop(asyncio.SelectorEventLoop):
+    """An event loop whose clock runs ``speedup`` times faster than the monotonic clock."""
+
+    def __init__(self, speedup: float, start: float = 0.0) -> None:
+        if speedup <= 0:
+            raise ValueError(f"speedup must be positive, got {speedup}")
+        super().__init__(_ScaledSelector(speedup))
+        self.speedup = speedup
+        self._origin = time.monotonic()
+        self._start = start
+
+    def time(self) -> float:
+        return self._start + (time.monotonic() - self._origin) * self.speedup
+
+
+class _VirtualSelector(selectors.DefaultSelector):
+    def __init__(self, loop_time: list[float], io_grace_s: float) -> None:
+        super().__init__()
+        self._now = loop_time
+        self._grace = io_grace_s
+
+    def select(self, timeout: float | None = None) -> list[tuple[selectors.SelectorKey, int]]:
+        events = super().select(0)
+        if events or timeout == 0:
+            return events
+        if self._grace > 0:
+            events = super().select(self._grace)
+            if events:
+                return events
+        if timeout is None:
+            # No timer at all: only outside I/O can wake the loop, so wait for it for real.
+            return super().select(None)
+        self._now[0] += timeout
+        return []
+
+
+class VirtualTimeLoop(asyncio.SelectorEventLoop):
+    """Lockstep virtual time: jumps to the next timer whenever nothing is ready."""
+
+    def __init__(self, start: float = 0.0, io_grace_s: float = 0.0) -> None:
+        self._vnow = [start]
+        super().__init__(_VirtualSelector(self._vnow, io_grace_s))
+        self.speedup = float("inf")
+
+    def time(self) -> float:
+        return self._vnow[0]
+
+
+def new_event_loop(
+    speedup: float | None = 1.0, io_grace_s: float = 0.0
+) -> asyncio.AbstractEventLoop:
+    """The loop for a run: real (1), sped up (N > 1 or a slow-down below 1), or virtual (None)."""
+    if speedup is None:
+        return VirtualTimeLoop(io_grace_s=io_grace_s)
+    if speedup == 1.0:
+        return asyncio.new_event_loop()
+    return ScaledTimeLoop(speedup)
+
+
+def run(main: Coroutine[Any, Any, T], speedup: float | None = 1.0, io_grace_s: float = 0.0) -> T:
+    """``asyncio.run`` on the clock asked for."""
+    with asyncio.Runner(loop_factory=lambda: new_event_loop(speedup, io_grace_s)) as runner:
+        return runner.run(main)
+
+
+def loop_clock() -> Callable[[], float]:
+    """The running loop's clock, for components that take ``now`` from a callable."""
+    return asyncio.get_running_loop().time
+
+
+async def every(
+    period_s: float, step: Callable[[float], Awaitable[None] | None], *, catch_up: bool = True
+) -> None:
+    """Call ``step(now)`` at a fixed period of loop time, forever.
+
+    With ``catch_up`` a late wake-up runs the missed steps at once (each with its own
+    nominal ``now``), so a fixed-rate simulation keeps its rate whatever the machine's load.
+    """
+    loop = asyncio.get_running_loop()
+    tick = loop.time()
+    while True:
+        result = step(tick)
+        if result is not None:
+            await result
+        tick += period_s
+        now = loop.time()
+        if now > tick + period_s and not catch_up:
+            tick = now
+        delay = tick - now
+        if delay > 0:
+            await asyncio.sleep(delay)
+        else:
+            await asyncio.sleep(0)

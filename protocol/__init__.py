@@ -1,0 +1,36 @@
+"""The platform link, sans-IO: message types, encoding, decoding, geodesy and survey maths.
+
+Nothing in this package opens a socket, reads a clock or starts a thread.
+"""
+
+from protocol.codec import encode
+from protocol.decoder import Decoder, DecoderStats
+from protocol.errors import EncodeError, ProtocolError
+from protocol.messages import (
+    MSG_ACK,
+    MSG_STATUS,
+    MSG_SURVEY,
+    MSG_TARGETS,
+    Ack,
+    Message,
+    Status,
+    Survey,
+    Targets,
+)
+
+__all__ = [
+    "MSG_ACK",
+    "MSG_STATUS",
+    "MSG_SURVEY",
+    "MSG_TARGETS",
+    "Ack",
+    "Decoder",
+    "DecoderStats",
+    "EncodeError",
+    "Message",
+    "ProtocolError",
+    "Status",
+    "Survey",
+    "Targets",
+    "encode",
+]

@@ -1,0 +1,235 @@
+"""Wire layouts and the encoder: typed messages to envelope bytes and back.
+
+One ``struct.Struct`` per layout, each size asserted against the spec. ``encode`` refuses a
+value that does not fit its field with an ``EncodeError`` naming the field; ``decode_payload``
+turns a checked payload into a message and is what both decoders use.
+"""
+
+from __future__ import annotations
+
+import binascii
+import math
+import struct
+from collections.abc import Callable
+from typing import Final
+
+from protocol.errors import EncodeError
+from protocol.messages import (
+    MSG_ACK,
+    MSG_STATUS,
+    MSG_SURVEY,
+    MSG_TARGETS,
+    N_POINTS,
+    PAYLOAD_LEN,
+    Ack,
+    Message,
+    Status,
+    Survey,
+    Targets,
+)
+
+MAGIC: Final = b"\xeb\x90"
+HEADER: Final = struct.Struct("<2sBBB")  # magic, msg_id, seq, len
+CRC: Final = struct.Struct("<H")
+TARGETS_LAYOUT: Final = struct.Struct("<dd14hhhh")
+STATUS_LAYOUT: Final = struct.Struct("<ddfddIBBHBB")
+SURVEY_LAYOUT: Final = struct.Struct("<I16i")
+ACK_LAYOUT: Final = struct.Struct("<BBBB")
+
+assert HEADER.size == 5
+assert TARGETS_LAYOUT.size == PAYLOAD_LEN[MSG_TARGETS] == 50
+assert STATUS_LAYOUT.size == PAYLOAD_LEN[MSG_STATUS] == 46
+assert SURVEY_LAYOUT.size == PAYLOAD_LEN[MSG_SURVEY] == 68
+assert ACK_LAYOUT.size == PAYLOAD_LEN[MSG_ACK] == 4
+
+#: Bytes of envelope around a payload: magic, msg_id, seq, len before it, the CRC after.
+OVERHEAD: Final = HEADER.size + CRC.size
+DELTA_SCALE: Final = 1e7  # TARGETS point deltas are in 1e-7 deg
+HDOP_UNKNOWN: Final = 0xFFFF
+
+INT16 = (-32768, 32767)
+UINT8 = (0, 255)
+UINT16 = (0, 65535)
+UINT32 = (0, 0xFFFFFFFF)
+INT32 = (-(2**31), 2**31 - 1)
+
+
+def wire_size(msg_id: int) -> int:
+    """Total bytes on the wire of a message with this id."""
+    return PAYLOAD_LEN[msg_id] + OVERHEAD
+
+
+def normalize_heading_deg(heading_deg: float) -> float:
+    """Wrap a heading into [-180, 180)."""
+    return (heading_deg + 180.0) % 360.0 - 180.0
+
+
+# --- field checks -------------------------------------------------------------------------
+
+
+def _finite(field: str, value: float) -> float:
+    if not isinstance(value, int | float) or isinstance(value, bool):
+        raise EncodeError(field, value, "not a number")
+    if not math.isfinite(value):
+        raise EncodeError(field, value, "not finite")
+    return float(value)
+
+
+def _scaled(field: str, value: float, scale: float, bounds: tuple[int, int]) -> int:
+    raw = round(_finite(field, value) * scale)
+    if not bounds[0] <= raw <= bounds[1]:
+        lo, hi = bounds[0] / scale, bounds[1] / scale
+        raise EncodeError(field, value, f"outside the field's range [{lo:g}, {hi:g}]")
+    return raw
+
+
+def _integer(field: str, value: int, bounds: tuple[int, int]) -> int:
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise EncodeError(field, value, "not an integer")
+    if not bounds[0] <= value <= bounds[1]:
+        raise EncodeError(field, value, f"outside [{bounds[0]}, {bounds[1]}]")
+    return value
+
+
+def _latlon(field: str, lat: float, lon: float) -> tuple[float, float]:
+    lat = _finite(f"{field}.lat", lat)
+    lon = _finite(f"{field}.lon", lon)
+    if not -90.0 <= lat <= 90.0:
+        raise EncodeError(f"{field}.lat", lat, "outside [-90, 90]")
+    if not -180.0 <= lon <= 180.0:
+        raise EncodeError(f"{field}.lon", lon, "outside [-180, 180]")
+    return lat, lon
+
+
+# --- payloads -----------------------------------------------------------------------------
+
+
+def _pack_targets(m: Targets) -> bytes:
+    if len(m.points) != N_POINTS:
+        raise EncodeError("points", len(m.points), f"needs {N_POINTS} points")
+    lat1, lon1 = _latlon("points[1]", *m.points[0])
+    deltas: list[int] = []
+    for k, (lat, lon) in enumerate(m.points[1:], start=2):
+        lat, lon = _latlon(f"points[{k}]", lat, lon)
+        deltas.append(_scaled(f"points[{k}].dlat", lat - lat1, DELTA_SCALE, INT16))
+        deltas.append(_scaled(f"points[{k}].dlon", lon - lon1, DELTA_SCALE, INT16))
+    heading = normalize_heading_deg(_finite("heading_deg", m.heading_deg))
+    raw_heading = round(heading * 100.0)
+    if raw_heading == 18000:  # 179.995 and above round onto -180
+        raw_heading = -18000
+    return TARGETS_LAYOUT.pack(
+        lat1,
+        lon1,
+        *deltas,
+        _scaled("v_north_m_s", m.v_north_m_s, 100.0, INT16),
+        _scaled("v_east_m_s", m.v_east_m_s, 100.0, INT16),
+        raw_heading,
+    )
+
+
+def _pack_status(m: Status) -> bytes:
+    ant_lat, ant_lon = _latlon("antenna", m.antenna_lat_deg, m.antenna_lon_deg)
+    to_lat, to_lon = _latlon("takeoff", m.takeoff_lat_deg, m.takeoff_lon_deg)
+    alt = _finite("antenna_alt_m", m.antenna_alt_m)
+    if abs(alt) > 3.0e38:
+        raise EncodeError("antenna_alt_m", alt, "outside float32")
+    hdop = HDOP_UNKNOWN if m.hdop is None else _scaled("hdop", m.hdop, 100.0, (0, HDOP_UNKNOWN - 1))
+    return STATUS_LAYOUT.pack(
+        ant_lat,
+        ant_lon,
+        alt,
+        to_lat,
+        to_lon,
+        _integer("gps_tow_ms", m.gps_tow_ms, UINT32),
+        _integer("fix_type", m.fix_type, UINT8),
+        _integer("satellites", m.satellites, UINT8),
+        hdop,
+        _integer("flags", m.flags, UINT8),
+        _integer("survey_id", m.survey_id, UINT8),
+    )
+
+
+def _pack_survey(m: Survey) -> bytes:
+    if len(m.offsets) != N_POINTS:
+        raise EncodeError("offsets", len(m.offsets), f"needs {N_POINTS} offsets")
+    raw: list[int] = []
+    for k, (forward, right) in enumerate(m.offsets, start=1):
+        raw.append(_scaled(f"offsets[{k}].forward_m", forward, 1000.0, INT32))
+        raw.append(_scaled(f"offsets[{k}].right_m", right, 1000.0, INT32))
+    return SURVEY_LAYOUT.pack(_integer("survey_id", m.survey_id, UINT32), *raw)
+
+
+def _pack_ack(m: Ack) -> bytes:
+    return ACK_LAYOUT.pack(
+        _integer("acked_msg_id", m.acked_msg_id, UINT8),
+        _integer("acked_seq", m.acked_seq, UINT8),
+        _integer("result", m.result, UINT8),
+        0,
+    )
+
+
+def encode_payload(message: Message) -> bytes:
+    """The payload bytes of a message, checked field by field."""
+    if isinstance(message, Targets):
+        return _pack_targets(message)
+    if isinstance(message, Status):
+        return _pack_status(message)
+    if isinstance(message, Survey):
+        return _pack_survey(message)
+    if isinstance(message, Ack):
+        return _pack_ack(message)
+    raise EncodeError("message", message, "not a platform-link message")
+
+
+def encode(message: Message, seq: int) -> bytes:
+    """One whole envelope: magic, msg_id, seq, len, payload, CRC (little-endian)."""
+    payload = encode_payload(message)
+    body = bytes((message.msg_id, _integer("seq", seq, UINT8), len(payload))) + payload
+    return MAGIC + body + CRC.pack(binascii.crc_hqx(body, 0xFFFF))
+
+
+# --- decoding -----------------------------------------------------------------------------
+
+
+def _targets(buf: bytes | bytearray | memoryview, off: int, seq: int) -> Targets:
+    f = TARGETS_LAYOUT.unpack_from(buf, off)
+    lat1, lon1 = f[0], f[1]
+    pts = [(lat1, lon1)]
+    for k in range(2, 16, 2):
+        pts.append((lat1 + f[k] / DELTA_SCALE, lon1 + f[k + 1] / DELTA_SCALE))
+    heading = f[18] / 100.0
+    if not -180.0 <= heading < 180.0:
+        heading = normalize_heading_deg(heading)
+    return Targets(tuple(pts), f[16] / 100.0, f[17] / 100.0, heading, seq)
+
+
+def _status(buf: bytes | bytearray | memoryview, off: int, seq: int) -> Status:
+    f = STATUS_LAYOUT.unpack_from(buf, off)
+    hdop = None if f[8] == HDOP_UNKNOWN else f[8] / 100.0
+    return Status(f[0], f[1], f[2], f[3], f[4], f[5], f[6], f[7], hdop, f[9], f[10], seq)
+
+
+def _survey(buf: bytes | bytearray | memoryview, off: int, seq: int) -> Survey:
+    f = SURVEY_LAYOUT.unpack_from(buf, off)
+    offsets = tuple((f[k] / 1000.0, f[k + 1] / 1000.0) for k in range(1, 17, 2))
+    return Survey(f[0], offsets, seq)
+
+
+def _ack(buf: bytes | bytearray | memoryview, off: int, seq: int) -> Ack:
+    f = ACK_LAYOUT.unpack_from(buf, off)
+    return Ack(f[0], f[1], f[2], seq)
+
+
+#: msg_id -> payload decoder(buf, payload_offset, seq); payloads are CRC-checked before.
+Buffer = bytes | bytearray | memoryview
+PAYLOAD_DECODERS: Final[dict[int, Callable[[Buffer, int, int], Message]]] = {
+    MSG_TARGETS: _targets,
+    MSG_STATUS: _status,
+    MSG_SURVEY: _survey,
+    MSG_ACK: _ack,
+}
+
+
+def decode_payload(msg_id: int, payload: bytes, seq: int = 0) -> Message:
+    """A message from its payload bytes (length already checked)."""
+    return PAYLOAD_DECODERS[msg_id](payload, 0, seq)

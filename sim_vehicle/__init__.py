@@ -1,0 +1,1 @@
+"""Simulated platform and helicopter, on a clock that can run faster than real time."""
