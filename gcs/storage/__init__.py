@@ -1,0 +1,9 @@
+"""Recording storage: SQLAlchemy models, migrations, conversions and queries.
+
+``open_database(url)`` gives a migrated engine; ``gcs.recorder.Recorder`` writes into it.
+"""
+
+from gcs.storage.db import DEFAULT_DB, StorageError, open_database, resolve_url
+from gcs.storage.models import Base
+
+__all__ = ["DEFAULT_DB", "Base", "StorageError", "open_database", "resolve_url"]

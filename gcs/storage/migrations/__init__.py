@@ -1,0 +1,1 @@
+"""Alembic migration scripts for the recording schema (run by ``gcs.storage.migrate``)."""
