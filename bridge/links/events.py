@@ -1,0 +1,49 @@
+"""What a link tells its owner besides data: up, down, reconnecting, errors, peers.
+
+``LinkEvent`` is also the station's event type for link changes (one type, stamped once).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Literal
+
+#: ``up``: open (again); ``down``: lost, with the reason; ``reconnecting``: a retry is
+#: scheduled (detail says when); ``error``: a failed open or a send/receive error;
+#: ``peer_up``/``peer_down``: a client of a TCP server came or went, or a UDP listener heard
+#: a new peer.
+LinkEventKind = Literal["up", "down", "reconnecting", "error", "peer_up", "peer_down"]
+
+
+@dataclass(frozen=True, slots=True)
+class LinkEvent:
+    """A change of a link's state at loop time ``t``; ``detail`` is one line."""
+
+    link: str
+    t: float
+    kind: LinkEventKind
+    detail: str = ""
+
+
+class LinkOpenError(OSError):
+    """A link that cannot be opened at all (port in use, bad host, missing device).
+
+    The message is one line naming the link and the cause, fit to print as it is.
+    """
+
+
+#: ``on_data(data, now)``: bytes as they arrived, with the loop time they arrived at.
+DataCallback = Callable[[bytes, float], None]
+EventCallback = Callable[[LinkEvent], None]
+
+
+def describe(exc: BaseException) -> str:
+    """A one-line description of an I/O error, without a traceback."""
+    if isinstance(exc, OSError) and exc.strerror:
+        text = exc.strerror
+        if exc.filename:
+            text = f"{text}: {exc.filename}"
+        return text
+    text = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+    return text

@@ -1,0 +1,113 @@
+"""UDP backends: ``udp:`` listens (replies go to the last peer heard from, like MAVProxy),
+``udpout:`` sends to one peer and receives its replies on the same socket.
+
+UDP has no connection to lose, so these links stay up; ICMP errors ("connection refused"
+when nobody listens yet) are counted as errors without taking the link down.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import socket
+from typing import Any
+
+from bridge.links.base import Backend, Sink
+from bridge.links.events import describe
+from bridge.links.url import LinkUrl
+
+Address = tuple[Any, ...]
+
+
+class _Protocol(asyncio.DatagramProtocol):
+    def __init__(self, owner: _UdpBackend) -> None:
+        self._owner = owner
+
+    def datagram_received(self, data: bytes, addr: Address) -> None:
+        self._owner.datagram(data, addr)
+
+    def error_received(self, exc: Exception) -> None:
+        self._owner.errors += 1
+
+    def connection_lost(self, exc: Exception | None) -> None:
+        self._owner.closed(exc)
+
+
+class _UdpBackend(Backend):
+    def __init__(self, url: LinkUrl) -> None:
+        assert url.host is not None and url.port is not None
+        self._host = url.host
+        self._port = url.port
+        self._transport: asyncio.DatagramTransport | None = None
+        self._sink: Sink | None = None
+        self.errors = 0
+
+    def datagram(self, data: bytes, addr: Address) -> None:
+        if self._sink is not None:
+            self._sink.received(data)
+
+    def closed(self, exc: Exception | None) -> None:
+        if self._transport is not None and self._sink is not None:
+            self._transport = None
+            self._sink.lost(describe(exc) if exc else "socket closed")
+
+    def close(self) -> None:
+        transport, self._transport = self._transport, None
+        if transport is not None:
+            transport.close()
+
+    @property
+    def local_address(self) -> tuple[str, int] | None:
+        if self._transport is None:
+            return None
+        name = self._transport.get_extra_info("sockname")
+        return (str(name[0]), int(name[1])) if name else None
+
+
+class UdpListenBackend(_UdpBackend):
+    """Binds HOST:PORT; sends go to the last peer a datagram came from."""
+
+    def __init__(self, url: LinkUrl) -> None:
+        super().__init__(url)
+        self.peer_addr: Address | None = None
+
+    async def open(self, sink: Sink) -> None:
+        loop = asyncio.get_running_loop()
+        self._sink = sink
+        transport, _ = await loop.create_datagram_endpoint(
+            lambda: _Protocol(self), local_addr=(self._host, self._port)
+        )
+        self._transport = transport
+
+    def datagram(self, data: bytes, addr: Address) -> None:
+        if addr != self.peer_addr:
+            self.peer_addr = addr
+            if self._sink is not None:
+                self._sink.peer("peer_up", f"{addr[0]}:{addr[1]}")
+        super().datagram(data, addr)
+
+    def write(self, data: bytes) -> bool:
+        if self._transport is None or self.peer_addr is None:
+            return False
+        self._transport.sendto(data, self.peer_addr)
+        return True
+
+
+class UdpOutBackend(_UdpBackend):
+    """Sends to HOST:PORT from an ephemeral port; the peer's replies arrive on it."""
+
+    async def open(self, sink: Sink) -> None:
+        loop = asyncio.get_running_loop()
+        self._sink = sink
+        transport, _ = await loop.create_datagram_endpoint(
+            lambda: _Protocol(self), remote_addr=(self._host, self._port)
+        )
+        sock = transport.get_extra_info("socket")
+        if sock is not None and sock.family == socket.AF_INET:
+            sock.setsockopt(socket.SOL_SOCKET, socket.SO_BROADCAST, 1)
+        self._transport = transport
+
+    def write(self, data: bytes) -> bool:
+        if self._transport is None:
+            return False
+        self._transport.sendto(data)
+        return True
