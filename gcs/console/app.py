@@ -1,0 +1,123 @@
+"""The deckhand operator console: the station's view and the operator's hands, in a terminal."""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+
+from textual.app import App, SystemCommand
+from textual.binding import Binding
+from textual.screen import Screen
+
+from gcs.console.backend import ACTIONS, ConsoleBackend
+from gcs.console.screens.confirm import ConfirmScreen
+from gcs.console.screens.help import HelpScreen
+from gcs.console.screens.main import MainScreen
+from gcs.console.widgets.platform_map import PlatformMap
+
+
+class DeckhandConsole(App[int]):
+    """Pulls a view from its backend ``refresh_hz`` times a second and draws it."""
+
+    CSS_PATH = "console.tcss"
+    TITLE = "deckhand"
+    BINDINGS = [
+        Binding("question_mark", "help", "Help"),
+        Binding("s", "survey", "Survey"),
+        Binding("m", "mission('mission.start')", "Start"),
+        Binding("p", "mission('mission.pause')", "Pause"),
+        Binding("r", "mission('mission.resume')", "Resume"),
+        Binding("k", "mission('mission.skip')", "Skip", show=False),
+        Binding("a", "mission('mission.abort')", "Abort"),
+        Binding("A", "mission('vehicle.arm')", "Arm", show=False),
+        Binding("D", "mission('vehicle.disarm')", "Disarm", show=False),
+        Binding("ctrl+r", "mission('recording.toggle')", "Rec"),
+        Binding("plus,equals_sign", "zoom(-1)", "Zoom in", show=False),
+        Binding("minus", "zoom(1)", "Zoom out", show=False),
+        Binding("c", "centre", "Centre", show=False),
+        Binding("g", "plots", "Plots", show=False),
+        Binding("q", "quit", "Quit"),
+    ]
+
+    def __init__(self, backend: ConsoleBackend, refresh_hz: float = 10.0) -> None:
+        super().__init__()
+        self.backend = backend
+        self.refresh_hz = refresh_hz
+        self.frames = 0
+        self.last_result = ""
+
+    def on_mount(self) -> None:
+        self.push_screen(MainScreen())
+        self.set_interval(1.0 / self.refresh_hz, self.tick)
+
+    def tick(self) -> None:
+        """Draw the latest view on whatever screen shows one."""
+        view = self.backend.view()
+        for screen in self.screen_stack:
+            show = getattr(screen, "show", None)
+            if show is not None:
+                show(view)
+        self.frames += 1
+
+    @property
+    def main(self) -> MainScreen:
+        return next(s for s in self.screen_stack if isinstance(s, MainScreen))
+
+    def act(self, action: str) -> None:
+        """Carry out an action now and tell the operator what happened."""
+        self.last_result = self.backend.act(action)
+        self.notify(self.last_result, timeout=4)
+
+    def action_mission(self, action: str) -> None:
+        title, moves = ACTIONS[action]
+        if not moves:
+            self.act(action)
+            return
+
+        def answered(yes: bool | None) -> None:
+            if yes:
+                self.act(action)
+            else:
+                self.notify(f"{title}: cancelled", timeout=2)
+
+        self.push_screen(ConfirmScreen(f"{title}?"), answered)
+
+    def action_help(self) -> None:
+        self.push_screen(HelpScreen())
+
+    def action_survey(self) -> None:
+        from gcs.console.screens.survey import SurveyScreen
+
+        survey = getattr(self.backend, "survey", None)
+        if survey is None:
+            self.notify("No survey here: the platform link is not open", severity="warning")
+            return
+        self.push_screen(SurveyScreen(survey))
+
+    def action_zoom(self, step: int) -> None:
+        m = self.main.query_one(PlatformMap)
+        if step < 0:
+            m.zoom_in()
+        else:
+            m.zoom_out()
+
+    def action_centre(self) -> None:
+        self.main.query_one(PlatformMap).toggle_centre()
+
+    def action_plots(self) -> None:
+        main = self.main
+        shown = main.query_one("#plots").display
+        main.set_class(not shown, "plots-shown")
+        main.set_class(shown, "plots-hidden")
+
+    def get_system_commands(self, screen: Screen[object]) -> Iterable[SystemCommand]:
+        yield from super().get_system_commands(screen)
+        for action, (title, _) in ACTIONS.items():
+            yield SystemCommand(
+                title, f"deckhand: {action}", lambda a=action: self.action_mission(a)
+            )
+        yield SystemCommand("Survey", "Survey the bucket points", self.action_survey)
+
+
+def make_app(backend: ConsoleBackend, refresh_hz: float = 10.0) -> DeckhandConsole:
+    """The console over a backend: shared by the CLI, the tests and the snapshot tests."""
+    return DeckhandConsole(backend, refresh_hz)

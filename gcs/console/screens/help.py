@@ -1,0 +1,40 @@
+"""The key bindings, on ``?``."""
+
+from __future__ import annotations
+
+from rich.table import Table
+from textual.app import ComposeResult
+from textual.binding import Binding
+from textual.containers import Vertical
+from textual.screen import ModalScreen
+from textual.widgets import Static
+
+KEYS = (
+    ("?", "this help"),
+    ("ctrl+p", "command palette"),
+    ("s", "survey the bucket points"),
+    ("m", "start the mission (asks first)"),
+    ("p / r", "pause (hold) / resume"),
+    ("k", "skip the current bucket (asks first)"),
+    ("a", "abort: return home and land (asks first)"),
+    ("A / D", "arm / disarm (asks first)"),
+    ("ctrl+r", "recording on/off"),
+    ("+ / -", "zoom the map in / out"),
+    ("c", "centre the map on the platform / the helicopter"),
+    ("g", "show / hide the time-history plots"),
+    ("q", "quit"),
+)
+
+
+class HelpScreen(ModalScreen[None]):
+    BINDINGS = [Binding("escape,q,question_mark", "dismiss", "Close")]
+
+    def compose(self) -> ComposeResult:
+        t = Table(title="deckhand console: keys", box=None, padding=(0, 2))
+        t.add_column("key", style="bold cyan", no_wrap=True)
+        t.add_column("does")
+        for key, what in KEYS:
+            t.add_row(key, what)
+        with Vertical(id="help-box"):
+            yield Static(t)
+            yield Static("Esc closes.", classes="dim")

@@ -1,0 +1,1 @@
+"""The console's widgets, one per file; each renders a part of a ``ConsoleView``."""

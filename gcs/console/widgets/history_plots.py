@@ -1,0 +1,80 @@
+"""Time-history curves, like the original tool's: platform speed and heading, the helicopter's
+tracking error and height, over a scrolling window."""
+
+from __future__ import annotations
+
+from collections import deque
+
+from textual.app import ComposeResult
+from textual.containers import Grid
+from textual.widget import Widget
+from textual_plot import HiResMode, PlotWidget
+
+from gcs.console.views import ConsoleView
+
+SAMPLE_PERIOD_S = 0.2
+REDRAW_PERIOD_S = 1.0
+
+#: (id, title, colour, value from a view)
+SERIES = (
+    ("speed", "platform speed m/s", "green"),
+    ("heading", "platform heading °", "yellow"),
+    ("error", "tracking error m", "red"),
+    ("height", "helicopter height m", "cyan"),
+)
+
+
+def _values(view: ConsoleView) -> dict[str, float | None]:
+    return {
+        "speed": view.platform.speed_m_s if view.platform.points else None,
+        "heading": view.platform.heading_deg if view.platform.points else None,
+        "error": view.mission.tracking_error_m,
+        "height": view.heli.rel_alt_m,
+    }
+
+
+class HistoryPlots(Widget):
+    """Four small plots sampled at 5 Hz over the last ``window_s`` seconds."""
+
+    def __init__(self, window_s: float = 120.0, *, id: str | None = None) -> None:
+        super().__init__(id=id)
+        self.window_s = window_s
+        self._t: deque[float] = deque()
+        self._v: dict[str, deque[float]] = {k: deque() for k, _, _ in SERIES}
+        self._last_sample = float("-inf")
+        self._last_draw = float("-inf")
+
+    def compose(self) -> ComposeResult:
+        with Grid(id="plots-grid"):
+            for key, _, _ in SERIES:
+                yield PlotWidget(id=f"plot-{key}", allow_pan_and_zoom=False)
+
+    def on_mount(self) -> None:
+        for key, title, _ in SERIES:
+            plot = self.query_one(f"#plot-{key}", PlotWidget)
+            plot.set_ylabel(title)
+            plot.can_focus = False
+
+    def show(self, view: ConsoleView) -> None:
+        now = view.now
+        if now - self._last_sample >= SAMPLE_PERIOD_S:
+            self._last_sample = now
+            self._t.append(now)
+            for key, value in _values(view).items():
+                self._v[key].append(float("nan") if value is None else value)
+            while self._t and self._t[0] < now - self.window_s:
+                self._t.popleft()
+                for series in self._v.values():
+                    series.popleft()
+        if now - self._last_draw >= REDRAW_PERIOD_S and self.display:
+            self._last_draw = now
+            self._draw(now)
+
+    def _draw(self, now: float) -> None:
+        t = [x - now for x in self._t]
+        for key, _, colour in SERIES:
+            plot = self.query_one(f"#plot-{key}", PlotWidget)
+            plot.clear()
+            if t:
+                plot.plot(t, list(self._v[key]), line_style=colour, hires_mode=HiResMode.BRAILLE)
+                plot.set_xlimits(-self.window_s, 0.0)

@@ -1,0 +1,55 @@
+"""Link health, always visible: rate, loss, CRC errors and age per link, coloured when bad."""
+
+from __future__ import annotations
+
+from rich.table import Table
+from rich.text import Text
+from textual.widgets import Static
+
+from gcs.console.views import ConsoleView, LinkView
+
+STALE_S = 1.0
+LOSS_WARN_PCT = 2.0
+
+
+def _age(link: LinkView) -> Text:
+    if link.age_s is None:
+        return Text("never", style="bold red")
+    style = "bold red" if link.age_s > STALE_S else "green"
+    return Text(f"{link.age_s:5.1f}s", style=style)
+
+
+def link_table(view: ConsoleView) -> Table:
+    """The table the panel shows (a function so tests can render it alone)."""
+    t = Table(box=None, expand=True, padding=(0, 1), show_edge=False)
+    for col, justify in (
+        ("link", "left"),
+        ("msg/s", "right"),
+        ("B/s", "right"),
+        ("loss", "right"),
+        ("crc", "right"),
+        ("age", "right"),
+    ):
+        t.add_column(col, justify=justify, no_wrap=True)  # type: ignore[arg-type]
+    for link in view.links:
+        name = Text(f"{'●' if link.up else '○'} {link.name}", style="green" if link.up else "red")
+        loss = Text(
+            f"{link.loss_pct:4.1f}%", style="bold red" if link.loss_pct > LOSS_WARN_PCT else ""
+        )
+        crc = Text(str(link.crc_errors), style="yellow" if link.crc_errors else "")
+        t.add_row(
+            name, f"{link.msgs_per_s:5.1f}", f"{link.bytes_per_s:6.0f}", loss, crc, _age(link)
+        )
+    rec = Text(
+        "● REC" if view.recording else "○ not recording",
+        style="bold red" if view.recording else "dim",
+    )
+    t.add_row(rec, "", "", "", "", Text(view.db_url or "no database", style="dim"))
+    return t
+
+
+class LinkPanel(Static):
+    """The always-visible link health strip."""
+
+    def show(self, view: ConsoleView) -> None:
+        self.update(link_table(view))

@@ -1,0 +1,64 @@
+"""The top-down vector map in braille, centred on the platform or the helicopter, with zoom."""
+
+from __future__ import annotations
+
+from rich.console import RenderableType
+from rich.text import Text
+from textual.reactive import reactive
+from textual.widget import Widget
+
+from gcs.console.braille import BrailleCanvas
+from gcs.console.mapdraw import centre_of, draw_map
+from gcs.console.views import ConsoleView
+
+ZOOMS_M_PER_DOT = (0.05, 0.1, 0.2, 0.4, 0.8, 1.6, 3.2)
+
+
+class PlatformMap(Widget):
+    """Draws the latest view at the current zoom around the chosen centre."""
+
+    zoom = reactive(2)
+    on_heli = reactive(False)
+
+    def __init__(self, *, id: str | None = None) -> None:
+        super().__init__(id=id)
+        self._view = ConsoleView()
+
+    @property
+    def m_per_dot(self) -> float:
+        return ZOOMS_M_PER_DOT[self.zoom]
+
+    def show(self, view: ConsoleView) -> None:
+        self._view = view
+        self.refresh()
+
+    def zoom_in(self) -> None:
+        self.zoom = max(0, self.zoom - 1)
+
+    def zoom_out(self) -> None:
+        self.zoom = min(len(ZOOMS_M_PER_DOT) - 1, self.zoom + 1)
+
+    def toggle_centre(self) -> None:
+        self.on_heli = not self.on_heli
+
+    def render(self) -> RenderableType:
+        size = self.content_size
+        canvas = BrailleCanvas(size.width, max(1, size.height - 1))
+        centre = centre_of(self._view, self.on_heli)
+        if centre is not None:
+            draw_map(canvas, self._view, centre, self.m_per_dot)
+        out = Text()
+        for row in canvas.runs():
+            for text, style in row:
+                out.append(text, style=style or None)
+            out.append("\n")
+        scale_m = self.m_per_dot * 2 * 10
+        where = "helicopter" if self.on_heli else "platform"
+        out.append(f"{where}: 10 cells = {scale_m:g} m", style="dim")
+        return out
+
+    def watch_zoom(self) -> None:
+        self.refresh()
+
+    def watch_on_heli(self) -> None:
+        self.refresh()
