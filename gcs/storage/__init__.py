@@ -5,5 +5,14 @@
 
 from gcs.storage.db import DEFAULT_DB, StorageError, open_database, resolve_url
 from gcs.storage.models import Base
+from gcs.storage.models_vehicle import SurveyRow, VehicleMessageRow
 
-__all__ = ["DEFAULT_DB", "Base", "StorageError", "open_database", "resolve_url"]
+__all__ = [
+    "DEFAULT_DB",
+    "Base",
+    "StorageError",
+    "SurveyRow",
+    "VehicleMessageRow",
+    "open_database",
+    "resolve_url",
+]

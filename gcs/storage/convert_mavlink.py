@@ -6,6 +6,7 @@ Only the generated dialect's message objects are touched (``get_type``, ``get_sr
 
 from __future__ import annotations
 
+import math
 from typing import Any, Protocol
 
 from gcs.storage.convert import Row, json_safe
@@ -56,6 +57,10 @@ def position_row(session_id: int, link: str, t_s: float, msg: Any) -> Row:
     }
 
 
+def _finite(x: float) -> float | None:
+    return x if math.isfinite(x) else None
+
+
 def attitude_row(session_id: int, link: str, t_s: float, msg: Any) -> Row:
     return {
         "session_id": session_id,
@@ -63,12 +68,12 @@ def attitude_row(session_id: int, link: str, t_s: float, msg: Any) -> Row:
         "t_s": t_s,
         "system_id": msg.get_srcSystem(),
         "time_boot_ms": msg.time_boot_ms,
-        "roll_rad": msg.roll,
-        "pitch_rad": msg.pitch,
-        "yaw_rad": msg.yaw,
-        "roll_rate_rad_s": msg.rollspeed,
-        "pitch_rate_rad_s": msg.pitchspeed,
-        "yaw_rate_rad_s": msg.yawspeed,
+        "roll_rad": _finite(msg.roll),
+        "pitch_rad": _finite(msg.pitch),
+        "yaw_rad": _finite(msg.yaw),
+        "roll_rate_rad_s": _finite(msg.rollspeed),
+        "pitch_rate_rad_s": _finite(msg.pitchspeed),
+        "yaw_rate_rad_s": _finite(msg.yawspeed),
     }
 
 

@@ -42,13 +42,15 @@ def _parse(url: str) -> URL:
         ) from None
 
 
-def _check_sqlite_path(url: URL) -> None:
+def _check_sqlite_path(url: URL, must_exist: bool) -> None:
     database = url.database or ""
     if database in ("", ":memory:") or database.startswith("file:"):
         return
     path = Path(database)
     if not path.parent.is_dir():
         raise StorageError(f"database directory {path.parent} does not exist")
+    if must_exist and not path.exists():
+        raise StorageError(f"no database at {path}")
     if path.exists() and not os.access(path, os.R_OK):
         raise StorageError(f"database {path} is not readable")
 
@@ -67,11 +69,11 @@ def _sqlite_begin(conn: Any) -> None:
     conn.exec_driver_sql("BEGIN")
 
 
-def create_engine_for(db: str | None) -> Engine:
+def create_engine_for(db: str | None, *, must_exist: bool = False) -> Engine:
     """An engine for ``--db``, with SQLite's pragmas; no connection is made yet."""
     url = _parse(resolve_url(db))
     if url.get_backend_name() == "sqlite":
-        _check_sqlite_path(url)
+        _check_sqlite_path(url, must_exist)
     try:
         engine = create_engine(url, pool_pre_ping=url.get_backend_name() != "sqlite")
     except exc.NoSuchModuleError:
@@ -100,7 +102,7 @@ def open_database(db: str | None, *, create: bool = True) -> Engine:
     """
     from gcs.storage import migrate
 
-    engine = create_engine_for(db)
+    engine = create_engine_for(db, must_exist=not create)
     try:
         migrate.ensure_current(engine, create=create)
     except exc.SQLAlchemyError as e:

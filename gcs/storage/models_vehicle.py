@@ -57,7 +57,7 @@ class VehiclePositionRow(Base):
 
 
 class VehicleAttitudeRow(Base):
-    """ATTITUDE: Euler angles and body rates."""
+    """ATTITUDE: Euler angles and body rates; NULL where the vehicle sent NaN."""
 
     __tablename__ = "vehicle_attitudes"
     id: Mapped[int] = mapped_column(BigId, primary_key=True)
@@ -66,12 +66,12 @@ class VehicleAttitudeRow(Base):
     t_s: Mapped[float]
     system_id: Mapped[int]
     time_boot_ms: Mapped[int]
-    roll_rad: Mapped[float]
-    pitch_rad: Mapped[float]
-    yaw_rad: Mapped[float]
-    roll_rate_rad_s: Mapped[float]
-    pitch_rate_rad_s: Mapped[float]
-    yaw_rate_rad_s: Mapped[float]
+    roll_rad: Mapped[float | None]
+    pitch_rad: Mapped[float | None]
+    yaw_rad: Mapped[float | None]
+    roll_rate_rad_s: Mapped[float | None]
+    pitch_rate_rad_s: Mapped[float | None]
+    yaw_rate_rad_s: Mapped[float | None]
     __table_args__ = (Index("ix_vehicle_attitudes_session_t", "session_id", "t_s"),)
 
 

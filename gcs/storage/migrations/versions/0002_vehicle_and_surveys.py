@@ -40,8 +40,8 @@ def upgrade() -> None:
         "vehicle_attitudes",
         *series_columns("vehicle_attitudes"),
         *ints("system_id", "time_boot_ms"),
-        *floats("roll_rad", "pitch_rad", "yaw_rad"),
-        *floats("roll_rate_rad_s", "pitch_rate_rad_s", "yaw_rate_rad_s"),
+        *floats("roll_rad", "pitch_rad", "yaw_rad", nullable=True),
+        *floats("roll_rate_rad_s", "pitch_rate_rad_s", "yaw_rate_rad_s", nullable=True),
     )
     for table in SERIES:
         op.create_index(f"ix_{table}_session_t", table, ["session_id", "t_s"])

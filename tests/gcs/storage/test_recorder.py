@@ -1,0 +1,158 @@
+"""The recorder against real databases: every row kept, values round-trip, batches commit."""
+
+from __future__ import annotations
+
+import asyncio
+import time
+from collections.abc import AsyncIterator
+from dataclasses import dataclass
+
+import gcs_test_data as helpers
+import pytest
+from sqlalchemy import Engine, func, select, text
+
+from bridge.clock import run
+from gcs.recorder import Recorder
+from gcs.storage.convert import status_from_row, targets_from_row
+from gcs.storage.db import open_database
+from gcs.storage.models import Base
+from gcs.storage.sessions import LinkSpec, summary
+from protocol import Ack, encode
+
+LINKS = (LinkSpec("p0", "platform", "udp::14600"), LinkSpec("heli", "vehicle", "udp::14550"))
+
+
+@dataclass(frozen=True)
+class RawChunk:
+    link: str
+    t: float
+    data: bytes
+
+
+@dataclass(frozen=True)
+class PlatformMessage:
+    link: str
+    t: float
+    msg: object
+
+
+@dataclass(frozen=True)
+class VehicleMessage:
+    link: str
+    t: float
+    msg: object
+
+
+@dataclass(frozen=True)
+class LinkEvent:
+    link: str
+    t: float
+    kind: str
+    detail: str = ""
+
+
+async def station_like(n: int) -> AsyncIterator[object]:
+    """What Station.subscribe yields, at 20 Hz of loop time."""
+    loop = asyncio.get_running_loop()
+    conn = helpers.mav()
+    yield LinkEvent("p0", loop.time(), "up")
+    for k in range(n):
+        await asyncio.sleep(0.05)
+        m = helpers.targets(k)
+        yield RawChunk("p0", loop.time(), encode(m, m.seq))
+        yield PlatformMessage("p0", loop.time(), m)
+        if k % 4 == 0:
+            yield PlatformMessage("p0", loop.time(), helpers.status(k))
+        data = helpers.mav_bytes(conn, k)
+        yield RawChunk("heli", loop.time(), data)
+        for msg in helpers.parse(data):
+            yield VehicleMessage("heli", loop.time(), msg)
+    yield PlatformMessage("p0", loop.time(), Ack(3, 2, 0, 9))
+    yield LinkEvent("p0", loop.time(), "down", "timeout")
+
+
+def count(engine: Engine, table: str) -> int:
+    with engine.connect() as conn:
+        t = Base.metadata.tables[table]
+        return int(conn.execute(select(func.count()).select_from(t)).scalar_one())
+
+
+def test_a_session_is_recorded_whole_and_reads_back(db_url: str) -> None:
+    engine = open_database(db_url)
+    n = 400
+
+    async def main() -> Recorder:
+        async with Recorder(engine, LINKS) as rec:
+            await rec.consume(station_like(n), to_epoch=lambda t: 1.7e9 + t)
+        return rec
+
+    rec = run(main(), speedup=None)
+    assert rec.rows_written["targets"] == count(engine, "targets") == n
+    assert count(engine, "statuses") == n // 4
+    assert count(engine, "raw_chunks") == 2 * n
+    assert count(engine, "vehicle_messages") == n
+    assert count(engine, "vehicle_positions") == len(range(1, n, 3))
+    assert count(engine, "vehicle_attitudes") == len(range(2, n, 3))
+    assert count(engine, "events") == 3  # up, ACK, down
+    with engine.connect() as conn:
+        trows = conn.execute(text("SELECT * FROM targets ORDER BY t_s, id")).mappings().all()
+        assert [targets_from_row(r) for r in trows] == [helpers.targets(k) for k in range(n)]
+        srows = conn.execute(text("SELECT * FROM statuses ORDER BY t_s")).mappings().all()
+        assert [status_from_row(r) for r in srows] == [helpers.status(k) for k in range(0, n, 4)]
+        s = summary(conn, rec.session_id)
+        kinds = conn.execute(text("SELECT kind FROM events ORDER BY t_s, id")).scalars().all()
+        hdg = conn.execute(text("SELECT heading_deg FROM vehicle_positions")).scalars().all()
+    assert s.links == LINKS and s.ended_at_s is not None
+    assert s.counts["targets"] == n and s.counts["raw_chunks"] == 2 * n
+    assert kinds == ["link.up", "platform.ack", "link.down"]
+    assert None in hdg and 90.0 in hdg
+    engine.dispose()
+
+
+async def test_rows_are_committed_without_being_asked(db_url: str) -> None:
+    engine = await asyncio.to_thread(open_database, db_url)
+    rec = Recorder(engine, LINKS)
+    assert rec.commit_interval_s <= 0.25
+    await rec.start()
+    rec.platform("p0", time.time(), helpers.targets(1))
+    deadline = time.monotonic() + 10
+    while await asyncio.to_thread(count, engine, "targets") < 1:
+        assert time.monotonic() < deadline, "the commit timer never wrote the row"
+        await asyncio.sleep(0.02)
+    assert rec.pending_rows == 0 and rec.commits >= 1
+    await rec.close()
+    engine.dispose()
+
+
+async def test_a_failed_write_keeps_its_rows_for_the_next(db_url: str) -> None:
+    engine = await asyncio.to_thread(open_database, db_url)
+    rec = Recorder(engine, LINKS, commit_interval_s=3600)
+    await rec.start()
+    events = Base.metadata.tables["events"]
+    with engine.begin() as conn:
+        events.drop(conn)
+    rec.event(1.0, "alarm", "test", {"why": "first"})
+    await rec.flush()
+    assert rec.write_errors == 1 and rec.pending_rows == 1 and rec.last_error
+    rec.event(2.0, "alarm", "test", {"why": "second", "nan": float("nan")})
+    with engine.begin() as conn:
+        events.create(conn)
+    await rec.flush()
+    assert rec.pending_rows == 0 and rec.rows_written["events"] == 2
+    await rec.close()
+    with engine.connect() as conn:
+        details = conn.execute(select(events.c.detail).order_by(events.c.t_s)).scalars().all()
+    assert details == [{"why": "first"}, {"why": "second", "nan": None}]
+    engine.dispose()
+
+
+@pytest.mark.parametrize("interval", [0.05])
+async def test_close_flushes_what_is_buffered(db_url: str, interval: float) -> None:
+    engine = await asyncio.to_thread(open_database, db_url)
+    rec = Recorder(engine, LINKS, commit_interval_s=interval)
+    await rec.start()
+    for k in range(500):
+        rec.platform("p0", 1.0 + k, helpers.targets(k))
+    await rec.close()
+    assert count(engine, "targets") == 500 == rec.rows_written["targets"]
+    engine.dispose()
