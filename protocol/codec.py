@@ -13,13 +13,15 @@ import struct
 from collections.abc import Callable
 from typing import Final
 
-from protocol.errors import EncodeError
+from protocol.errors import EncodeError, ProtocolError
+from protocol.fastnew import new_ack, new_status, new_survey, targets_setters
 from protocol.messages import (
     MSG_ACK,
     MSG_STATUS,
     MSG_SURVEY,
     MSG_TARGETS,
     N_POINTS,
+    NAMES,
     PAYLOAD_LEN,
     Ack,
     Message,
@@ -46,6 +48,7 @@ assert ACK_LAYOUT.size == PAYLOAD_LEN[MSG_ACK] == 4
 OVERHEAD: Final = HEADER.size + CRC.size
 DELTA_SCALE: Final = 1e7  # TARGETS point deltas are in 1e-7 deg
 HDOP_UNKNOWN: Final = 0xFFFF
+FLOAT32_MAX: Final = 3.4028234663852886e38
 
 INT16 = (-32768, 32767)
 UINT8 = (0, 255)
@@ -76,8 +79,9 @@ def _finite(field: str, value: float) -> float:
 
 
 def _scaled(field: str, value: float, scale: float, bounds: tuple[int, int]) -> int:
-    raw = round(_finite(field, value) * scale)
-    if not bounds[0] <= raw <= bounds[1]:
+    scaled = _finite(field, value) * scale  # may overflow to inf: refused below, not raised
+    raw = round(scaled) if abs(scaled) < 2.0**62 else None
+    if raw is None or not bounds[0] <= raw <= bounds[1]:
         lo, hi = bounds[0] / scale, bounds[1] / scale
         raise EncodeError(field, value, f"outside the field's range [{lo:g}, {hi:g}]")
     return raw
@@ -89,6 +93,17 @@ def _integer(field: str, value: int, bounds: tuple[int, int]) -> int:
     if not bounds[0] <= value <= bounds[1]:
         raise EncodeError(field, value, f"outside [{bounds[0]}, {bounds[1]}]")
     return value
+
+
+def _pairs(field: str, pairs: object, what: str) -> list[tuple[float, float]]:
+    """The eight (a, b) pairs of a TARGETS or SURVEY, or an EncodeError naming the field."""
+    if not isinstance(pairs, tuple | list) or len(pairs) != N_POINTS:
+        count = len(pairs) if isinstance(pairs, tuple | list) else pairs
+        raise EncodeError(field, count, f"needs {N_POINTS} {what}")
+    for k, pair in enumerate(pairs, start=1):
+        if not isinstance(pair, tuple | list) or len(pair) != 2:
+            raise EncodeError(f"{field}[{k}]", pair, "needs a pair of numbers")
+    return [(p[0], p[1]) for p in pairs]
 
 
 def _latlon(field: str, lat: float, lon: float) -> tuple[float, float]:
@@ -105,11 +120,10 @@ def _latlon(field: str, lat: float, lon: float) -> tuple[float, float]:
 
 
 def _pack_targets(m: Targets) -> bytes:
-    if len(m.points) != N_POINTS:
-        raise EncodeError("points", len(m.points), f"needs {N_POINTS} points")
-    lat1, lon1 = _latlon("points[1]", *m.points[0])
+    points = _pairs("points", m.points, "(lat, lon) points")
+    lat1, lon1 = _latlon("points[1]", *points[0])
     deltas: list[int] = []
-    for k, (lat, lon) in enumerate(m.points[1:], start=2):
+    for k, (lat, lon) in enumerate(points[1:], start=2):
         lat, lon = _latlon(f"points[{k}]", lat, lon)
         deltas.append(_scaled(f"points[{k}].dlat", lat - lat1, DELTA_SCALE, INT16))
         deltas.append(_scaled(f"points[{k}].dlon", lon - lon1, DELTA_SCALE, INT16))
@@ -131,7 +145,7 @@ def _pack_status(m: Status) -> bytes:
     ant_lat, ant_lon = _latlon("antenna", m.antenna_lat_deg, m.antenna_lon_deg)
     to_lat, to_lon = _latlon("takeoff", m.takeoff_lat_deg, m.takeoff_lon_deg)
     alt = _finite("antenna_alt_m", m.antenna_alt_m)
-    if abs(alt) > 3.0e38:
+    if abs(alt) > FLOAT32_MAX:
         raise EncodeError("antenna_alt_m", alt, "outside float32")
     hdop = HDOP_UNKNOWN if m.hdop is None else _scaled("hdop", m.hdop, 100.0, (0, HDOP_UNKNOWN - 1))
     return STATUS_LAYOUT.pack(
@@ -150,10 +164,8 @@ def _pack_status(m: Status) -> bytes:
 
 
 def _pack_survey(m: Survey) -> bytes:
-    if len(m.offsets) != N_POINTS:
-        raise EncodeError("offsets", len(m.offsets), f"needs {N_POINTS} offsets")
     raw: list[int] = []
-    for k, (forward, right) in enumerate(m.offsets, start=1):
+    for k, (forward, right) in enumerate(_pairs("offsets", m.offsets, "offsets"), start=1):
         raw.append(_scaled(f"offsets[{k}].forward_m", forward, 1000.0, INT32))
         raw.append(_scaled(f"offsets[{k}].right_m", right, 1000.0, INT32))
     return SURVEY_LAYOUT.pack(_integer("survey_id", m.survey_id, UINT32), *raw)
@@ -189,39 +201,79 @@ def encode(message: Message, seq: int) -> bytes:
 
 
 # --- decoding -----------------------------------------------------------------------------
+# These run once per received message, so they unpack into locals and build the values through
+# protocol.fastnew. The whole-capture decoder (protocol.capture) computes the very same floats
+# with numpy: each is one IEEE operation on the same operands (x / 1e7, lat1 + delta, raw / 100).
+
+Buffer = bytes | bytearray | memoryview
+_new = object.__new__
+_unpack_status = STATUS_LAYOUT.unpack_from
+_unpack_survey = SURVEY_LAYOUT.unpack_from
+_unpack_ack = ACK_LAYOUT.unpack_from
 
 
-def _targets(buf: bytes | bytearray | memoryview, off: int, seq: int) -> Targets:
-    f = TARGETS_LAYOUT.unpack_from(buf, off)
-    lat1, lon1 = f[0], f[1]
-    pts = [(lat1, lon1)]
-    for k in range(2, 16, 2):
-        pts.append((lat1 + f[k] / DELTA_SCALE, lon1 + f[k + 1] / DELTA_SCALE))
-    heading = f[18] / 100.0
-    if not -180.0 <= heading < 180.0:
-        heading = normalize_heading_deg(heading)
-    return Targets(tuple(pts), f[16] / 100.0, f[17] / 100.0, heading, seq)
+def decode_heading(raw: int) -> float:
+    """Degrees from the wire's 0.01 deg; a value outside -18000..17999 is wrapped into range."""
+    if -18000 <= raw <= 17999:
+        return raw / 100.0
+    return normalize_heading_deg(raw / 100.0)
 
 
-def _status(buf: bytes | bytearray | memoryview, off: int, seq: int) -> Status:
-    f = STATUS_LAYOUT.unpack_from(buf, off)
+# int16 wire value (read as uint16, so it indexes directly) -> its float, precomputed with the
+# same single division the numpy decoder does: table lookups cost less than int/float division.
+_DELTA_DEG = [(u - 65536 if u >= 32768 else u) / 1e7 for u in range(65536)]
+_CENTI = [(u - 65536 if u >= 32768 else u) / 100.0 for u in range(65536)]
+_unpack_targets_u = struct.Struct("<dd17H").unpack_from
+_targets_setters = targets_setters()
+
+
+def _targets(buf: Buffer, off: int, seq: int) -> Targets:
+    (a, o, d2, e2, d3, e3, d4, e4, d5, e5, d6, e6, d7, e7, d8, e8, vn, ve, hd) = _unpack_targets_u(
+        buf, off
+    )
+    t = _DELTA_DEG
+    c = _CENTI
+    s_points, s_vn, s_ve, s_hd, s_seq = _targets_setters
+    m: Targets = _new(Targets)
+    s_points(
+        m,
+        (
+            (a, o),
+            (a + t[d2], o + t[e2]),
+            (a + t[d3], o + t[e3]),
+            (a + t[d4], o + t[e4]),
+            (a + t[d5], o + t[e5]),
+            (a + t[d6], o + t[e6]),
+            (a + t[d7], o + t[e7]),
+            (a + t[d8], o + t[e8]),
+        ),
+    )
+    s_vn(m, c[vn])
+    s_ve(m, c[ve])
+    # 0.01 deg headings: -18000..17999 is uint16 0..17999 and 47536..65535.
+    s_hd(m, c[hd] if hd < 18000 or hd >= 47536 else normalize_heading_deg(c[hd]))
+    s_seq(m, seq)
+    return m
+
+
+def _status(buf: Buffer, off: int, seq: int) -> Status:
+    f = _unpack_status(buf, off)
     hdop = None if f[8] == HDOP_UNKNOWN else f[8] / 100.0
-    return Status(f[0], f[1], f[2], f[3], f[4], f[5], f[6], f[7], hdop, f[9], f[10], seq)
+    return new_status((*f[:8], hdop, f[9], f[10], seq))
 
 
-def _survey(buf: bytes | bytearray | memoryview, off: int, seq: int) -> Survey:
-    f = SURVEY_LAYOUT.unpack_from(buf, off)
+def _survey(buf: Buffer, off: int, seq: int) -> Survey:
+    f = _unpack_survey(buf, off)
     offsets = tuple((f[k] / 1000.0, f[k + 1] / 1000.0) for k in range(1, 17, 2))
-    return Survey(f[0], offsets, seq)
+    return new_survey(f[0], offsets, seq)
 
 
-def _ack(buf: bytes | bytearray | memoryview, off: int, seq: int) -> Ack:
-    f = ACK_LAYOUT.unpack_from(buf, off)
-    return Ack(f[0], f[1], f[2], seq)
+def _ack(buf: Buffer, off: int, seq: int) -> Ack:
+    mid, aseq, result, _reserved = _unpack_ack(buf, off)
+    return new_ack(mid, aseq, result, seq)
 
 
 #: msg_id -> payload decoder(buf, payload_offset, seq); payloads are CRC-checked before.
-Buffer = bytes | bytearray | memoryview
 PAYLOAD_DECODERS: Final[dict[int, Callable[[Buffer, int, int], Message]]] = {
     MSG_TARGETS: _targets,
     MSG_STATUS: _status,
@@ -230,6 +282,12 @@ PAYLOAD_DECODERS: Final[dict[int, Callable[[Buffer, int, int], Message]]] = {
 }
 
 
-def decode_payload(msg_id: int, payload: bytes, seq: int = 0) -> Message:
+def decode_payload(msg_id: int, payload: Buffer, seq: int = 0) -> Message:
     """A message from its payload bytes (length already checked)."""
+    if msg_id not in PAYLOAD_DECODERS:
+        raise ProtocolError(f"msg_id {msg_id:#04x} is not a platform-link message")
+    if len(payload) != PAYLOAD_LEN[msg_id]:
+        raise ProtocolError(
+            f"{NAMES[msg_id]} payload is {len(payload)} bytes, needs {PAYLOAD_LEN[msg_id]}"
+        )
     return PAYLOAD_DECODERS[msg_id](payload, 0, seq)

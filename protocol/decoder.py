@@ -15,11 +15,12 @@ from dataclasses import dataclass, field
 from protocol.codec import MAGIC, OVERHEAD, PAYLOAD_DECODERS
 from protocol.messages import NAMES, PAYLOAD_LEN, Message
 
-# Whole-message size by msg_id, as a 256-entry table (0 = not a message id).
-_SIZE = [0] * 256
+# Whole-message size by msg_id (0: not a message id), and by msg_id | len << 8 (0: a header
+# whose len is not the one its msg_id requires), so a full header is checked with one lookup.
+_SIZE = bytes(PAYLOAD_LEN[i] + OVERHEAD if i in PAYLOAD_LEN else 0 for i in range(256))
+_HEADER_SIZE = bytearray(1 << 16)
 for _mid, _plen in PAYLOAD_LEN.items():
-    _SIZE[_mid] = _plen + OVERHEAD
-_PLEN = [PAYLOAD_LEN.get(i, -1) for i in range(256)]
+    _HEADER_SIZE[_mid | _plen << 8] = _plen + OVERHEAD
 _COMPACT_AT = 1 << 16
 
 
@@ -82,61 +83,72 @@ class Decoder:
         return out
 
     def _scan(self, out: list[Message], final: bool) -> None:
+        # One pass over the buffer with everything in locals: this loop is the receiver's whole
+        # cost per message, so counts are kept in locals and folded into stats once at the end.
         buf = self._buf
         n = len(buf)
         pos = self._pos
-        stats = self.stats
         find = buf.find
         crc_hqx = binascii.crc_hqx
         size_of = _SIZE
-        while True:
-            i = find(MAGIC, pos)
-            if i < 0:
-                # Keep a last 0xEB: it may be the first half of a magic.
-                keep = 1 if (not final and n > pos and buf[n - 1] == 0xEB) else 0
-                stats.bytes_discarded += n - keep - pos
-                pos = n - keep
-                break
-            if i > pos:
-                stats.bytes_discarded += i - pos
-                pos = i
-            if i + 2 >= n:  # magic only: header not yet seen
-                if final:
-                    stats.truncated += 1
-                    stats.bytes_discarded += 1
-                    pos = i + 1
-                    continue
-                break
-            size = size_of[buf[i + 2]]
-            if size == 0 or (i + 4 < n and buf[i + 4] != _PLEN[buf[i + 2]]):
-                stats.bad_headers += 1
-                stats.bytes_discarded += 1
+        header_size = _HEADER_SIZE
+        decoders = PAYLOAD_DECODERS
+        append = out.append
+        counts = [0] * 256
+        last = self._last_seq
+        gaps = discarded = bad = crc_errors = truncated = 0
+        with memoryview(buf) as view:
+            while True:
+                if pos + 1 < n and buf[pos] == 0xEB and buf[pos + 1] == 0x90:
+                    i = pos
+                else:
+                    i = find(MAGIC, pos)
+                    if i < 0:
+                        # Keep a last 0xEB: it may be the first half of a magic.
+                        keep = 1 if (not final and n > pos and buf[n - 1] == 0xEB) else 0
+                        discarded += n - keep - pos
+                        pos = n - keep
+                        break
+                    discarded += i - pos
+                    pos = i
+                if i + 4 < n:  # the whole header is here
+                    mid = buf[i + 2]
+                    end = i + header_size[mid | buf[i + 4] << 8]
+                    if end == i:
+                        bad += 1
+                    elif end > n:
+                        if not final:
+                            break
+                        truncated += 1
+                    elif crc_hqx(view[i + 2 : end - 2], 0xFFFF) != buf[end - 2] | buf[end - 1] << 8:
+                        crc_errors += 1
+                    else:
+                        seq = buf[i + 3]
+                        append(decoders[mid](buf, i + 5, seq))
+                        counts[mid] += 1
+                        if last is not None:
+                            gaps += (seq - last - 1) & 0xFF
+                        last = seq
+                        pos = end
+                        continue
+                elif i + 2 < n and size_of[buf[i + 2]] == 0:
+                    bad += 1  # msg_id known and wrong: no need to wait for len
+                elif not final:
+                    break  # wait for the rest of the header
+                else:
+                    truncated += 1
+                # Rejected (or truncated at the end): search on from the byte after the magic.
+                discarded += 1
                 pos = i + 1
-                continue
-            end = i + size
-            if end > n:
-                if final:
-                    stats.truncated += 1
-                    stats.bytes_discarded += 1
-                    pos = i + 1
-                    continue
-                break
-            crc = buf[end - 2] | (buf[end - 1] << 8)
-            if crc_hqx(memoryview(buf)[i + 2 : end - 2], 0xFFFF) != crc:
-                stats.crc_errors += 1
-                stats.bytes_discarded += 1
-                pos = i + 1
-                continue
-            mid = buf[i + 2]
-            seq = buf[i + 3]
-            msg = PAYLOAD_DECODERS[mid](buf, i + 5, seq)
-            out.append(msg)
-            stats.messages[msg.name] += 1
-            last = self._last_seq
-            if last is not None:
-                stats.seq_gaps += (seq - last - 1) & 0xFF
-            self._last_seq = seq
-            pos = end
+        self._last_seq = last
+        stats = self.stats
+        for mid, name in NAMES.items():
+            stats.messages[name] += counts[mid]
+        stats.seq_gaps += gaps
+        stats.bytes_discarded += discarded
+        stats.bad_headers += bad
+        stats.crc_errors += crc_errors
+        stats.truncated += truncated
         if pos >= _COMPACT_AT or pos == n:
             del buf[:pos]
             pos = 0

@@ -1,0 +1,142 @@
+"""The whole-capture decoder: a finite capture in memory to messages and counts, with numpy.
+
+It gives exactly what ``Decoder().feed(data)`` followed by ``finish()`` gives, message for
+message and count for count, on any input, many times faster (for replay and import):
+
+1. every candidate magic ``EB 90`` is found at once;
+2. each candidate is judged on its own bytes, column-wise across all candidates: a bad header
+   (msg_id unknown, or len not the one msg_id needs), truncated (it runs past the end of the
+   capture, the magic alone at the very end included), a CRC error, or valid. The CRCs are
+   computed for all candidates of one msg_id together (protocol.crc_numpy);
+3. one pass resolves overlaps as the streaming receiver does: a valid candidate that starts
+   inside a message already yielded is never searched, any other valid one is yielded and
+   consumes its bytes, and a rejected candidate counts only if no yielded message covers it;
+4. the fields are read with structured dtypes and the values built in bulk
+   (protocol.capture_build).
+"""
+
+from __future__ import annotations
+
+from typing import Final
+
+import numpy as np
+import numpy.typing as npt
+
+from protocol.capture_build import build_messages
+from protocol.codec import OVERHEAD
+from protocol.crc_numpy import INIT, crc16_rows, crc_after_byte
+from protocol.decoder import DecoderStats
+from protocol.messages import NAMES, PAYLOAD_LEN, Message
+
+Int = npt.NDArray[np.int64]
+Bytes = npt.NDArray[np.uint8]
+
+_SIZE: Final = np.zeros(256, dtype=np.int64)
+_HEADER_SIZE: Final = np.zeros(1 << 16, dtype=np.int64)
+for _mid, _plen in PAYLOAD_LEN.items():
+    _SIZE[_mid] = _plen + OVERHEAD
+    _HEADER_SIZE[_mid | _plen << 8] = _plen + OVERHEAD
+
+# What each candidate turned out to be.
+VALID: Final = 0
+BAD_HEADER: Final = 1
+CRC_ERROR: Final = 2
+TRUNCATED: Final = 3
+
+
+def find_magics(arr: Bytes) -> Int:
+    """Offsets of every ``EB 90`` pair, ascending (read as little-endian words, even and odd)."""
+    n = arr.size
+    found = []
+    for start in (0, 1):
+        words = (n - start) // 2
+        if words > 0:
+            view = arr[start : start + 2 * words].view("<u2")
+            found.append(np.flatnonzero(view == 0x90EB).astype(np.int64) * 2 + start)
+    if not found:
+        return np.zeros(0, dtype=np.int64)
+    return np.sort(np.concatenate(found))
+
+
+def classify(arr: Bytes, cand: Int) -> tuple[npt.NDArray[np.int8], Int]:
+    """Each candidate's verdict (VALID, BAD_HEADER, CRC_ERROR, TRUNCATED) and claimed size."""
+    n = arr.size
+    last = n - 1
+    mid = arr[np.minimum(cand + 2, last)].astype(np.int64)
+    length = arr[np.minimum(cand + 4, last)].astype(np.int64)
+    has_mid = cand + 2 < n
+    has_len = cand + 4 < n
+    size = np.where(has_len, _HEADER_SIZE[mid | length << 8], _SIZE[mid])
+    verdict = np.full(cand.size, TRUNCATED, dtype=np.int8)
+    verdict[has_mid & (size == 0)] = BAD_HEADER
+    complete = has_len & (size > 0) & (cand + size <= n)
+    verdict[complete] = CRC_ERROR
+    for msg_id, plen in PAYLOAD_LEN.items():
+        group = np.flatnonzero(complete & (mid == msg_id))
+        if group.size:
+            ok = _crc_ok(arr, cand[group], plen, msg_id)
+            verdict[group[ok]] = VALID
+    return verdict, size
+
+
+def _crc_ok(arr: Bytes, starts: Int, plen: int, msg_id: int) -> npt.NDArray[np.bool_]:
+    # The CRC covers msg_id, seq, len, payload: an odd count. msg_id is the same for the whole
+    # group, so it is folded into the initial value and the rows start at seq.
+    width = plen + 2
+    windows = np.lib.stride_tricks.sliding_window_view(arr, width)
+    crc = crc16_rows(windows[starts + 3], crc_after_byte(INIT, msg_id))
+    at = starts + 3 + width
+    stored = arr[at].astype(np.uint16) | (arr[at + 1].astype(np.uint16) << 8)
+    ok: npt.NDArray[np.bool_] = crc == stored
+    return ok
+
+
+def resolve(starts: Int, ends: Int) -> npt.NDArray[np.bool_]:
+    """Which valid candidates are yielded: each one not starting inside the last one yielded."""
+    keep = np.ones(starts.size, dtype=np.bool_)
+    if starts.size < 2 or bool(np.all(starts[1:] >= ends[:-1])):
+        return keep
+    end = -1
+    for k, (s, e) in enumerate(zip(starts.tolist(), ends.tolist(), strict=True)):
+        if s < end:
+            keep[k] = False
+        else:
+            end = e
+    return keep
+
+
+def covered(points: Int, starts: Int, ends: Int) -> npt.NDArray[np.bool_]:
+    """Which points lie inside one of the sorted, disjoint [start, end) ranges."""
+    if starts.size == 0:
+        return np.zeros(points.size, dtype=np.bool_)
+    j = np.searchsorted(starts, points, side="right") - 1
+    inside: npt.NDArray[np.bool_] = (j >= 0) & (points < ends[np.maximum(j, 0)])
+    return inside
+
+
+def decode_capture(data: bytes | bytearray | memoryview) -> tuple[list[Message], DecoderStats]:
+    """All the messages of a finite capture, in order, and the receiver's counts."""
+    arr: Bytes = np.frombuffer(data, dtype=np.uint8)
+    stats = DecoderStats()
+    stats.bytes_in = arr.size
+    cand = find_magics(arr)
+    verdict, size = classify(arr, cand)
+    valid = verdict == VALID
+    starts = cand[valid]
+    ends = starts + size[valid]
+    keep = resolve(starts, ends)
+    starts, ends = starts[keep], ends[keep]
+    rejected = cand[~valid]
+    counted = verdict[~valid][~covered(rejected, starts, ends)]
+    stats.bad_headers = int(np.count_nonzero(counted == BAD_HEADER))
+    stats.crc_errors = int(np.count_nonzero(counted == CRC_ERROR))
+    stats.truncated = int(np.count_nonzero(counted == TRUNCATED))
+    stats.bytes_discarded = int(arr.size - (ends - starts).sum())
+    mids = arr[starts + 2]
+    seqs = arr[starts + 3].astype(np.int64)
+    if seqs.size > 1:
+        stats.seq_gaps = int(((seqs[1:] - seqs[:-1] - 1) & 0xFF).sum())
+    by_id = np.bincount(mids, minlength=256)
+    for msg_id, name in NAMES.items():
+        stats.messages[name] = int(by_id[msg_id])
+    return build_messages(arr, starts, mids), stats
