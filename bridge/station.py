@@ -1,0 +1,313 @@
+"""The station runtime: owns the links, decodes each once, fans events out to consumers.
+
+Each link has a role. A ``platform`` link feeds a ``protocol.Decoder``; a ``vehicle`` link
+feeds the pymavlink dialect parser (``MavlinkParser``) and the ``VehicleState``; a ``raw``
+link is only recorded. Every chunk is stamped once with its arrival time (``loop.time()`` at
+the link) and everything decoded from it carries that stamp. Consumers subscribe::
+
+    station = Station([LinkSpec("platform", "udp::14600", "platform"),
+                       LinkSpec("heli", "udp::14550", "vehicle")])
+    async with station:                      # opens every link; LinkOpenError if one cannot
+        sub = station.subscribe("recorder", maxsize=10_000)
+        async for event in sub:              # RawChunk, PlatformMessage, VehicleMessage,
+            ...                              # LinkEvent (choose with kinds=...)
+
+Queues are bounded and never block a link: a slow consumer loses its oldest events and
+``sub.dropped`` counts them. ``station.stats()`` gives per-link ``LinkStatsSnapshot``s,
+``station.vehicle()`` the vehicle state, ``station.wall_time(t)`` epoch seconds for a stamp,
+``station.send(name, data)`` writes to a link without blocking. ``station.feed(name, data,
+t)`` injects bytes as if they had arrived (replay, tests).
+"""
+
+from __future__ import annotations
+
+import asyncio
+import time
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
+from types import MappingProxyType, TracebackType
+from typing import Literal
+
+from bridge.links import Backoff, Link, LinkEvent, LinkOpenError, LinkUrl, make_link
+from bridge.linkstats import LinkStats, LinkStatsSnapshot
+from bridge.station_events import PlatformMessage, RawChunk, StationEvent, VehicleMessage
+from bridge.station_mavlink import MavlinkParser
+from bridge.station_queue import DropPolicy, Subscription
+from bridge.vehicle_state import VehicleState
+from protocol import Decoder
+
+__all__ = [
+    "ROLES",
+    "DropPolicy",
+    "LinkEvent",
+    "LinkSpec",
+    "LinkStatsSnapshot",
+    "MavlinkParser",
+    "PlatformMessage",
+    "RawChunk",
+    "Role",
+    "Station",
+    "StationEvent",
+    "Subscription",
+    "VehicleMessage",
+    "VehicleState",
+]
+
+Role = Literal["platform", "vehicle", "raw"]
+ROLES: tuple[Role, ...] = ("platform", "vehicle", "raw")
+
+
+@dataclass(frozen=True, slots=True)
+class LinkSpec:
+    """A link the station opens: a unique name, a URL, a role, a baud for bare devices."""
+
+    name: str
+    url: str | LinkUrl
+    role: Role
+    baud: int | None = None
+
+
+class _Channel:
+    """One link with its decoder, statistics and (vehicle links) state."""
+
+    def __init__(self, spec: LinkSpec, link: Link, stats_window_s: float, hb_s: float) -> None:
+        self.spec = spec
+        self.link = link
+        self.stats = LinkStats(spec.name, spec.role, stats_window_s)
+        self.platform = Decoder() if spec.role == "platform" else None
+        self.mavlink = MavlinkParser() if spec.role == "vehicle" else None
+        self.vehicle = VehicleState(heartbeat_timeout_s=hb_s) if self.mavlink else None
+
+    def sync_errors(self) -> None:
+        if self.platform is not None:
+            s = self.platform.stats
+            self.stats.set_errors(
+                crc_errors=s.crc_errors,
+                bad_headers=s.bad_headers,
+                bytes_discarded=s.bytes_discarded,
+                seq_lost=s.seq_gaps,
+            )
+        elif self.mavlink is not None:
+            m = self.mavlink.stats
+            self.stats.set_errors(
+                crc_errors=m.crc_errors,
+                bad_headers=m.bad_headers + m.unknown,
+                bytes_discarded=m.bytes_discarded,
+            )
+
+
+class Station:
+    """Links in, typed stamped events out, to any number of bounded subscriptions."""
+
+    def __init__(
+        self,
+        links: Iterable[LinkSpec] = (),
+        *,
+        backoff: Backoff | None = None,
+        stats_window_s: float = 5.0,
+        heartbeat_timeout_s: float = 3.0,
+        serial_watch_s: float = 1.0,
+    ) -> None:
+        self._backoff = backoff
+        self._window_s = stats_window_s
+        self._hb_s = heartbeat_timeout_s
+        self._serial_watch_s = serial_watch_s
+        self._channels: dict[str, _Channel] = {}
+        self._subs: list[Subscription] = []
+        self._loop: asyncio.AbstractEventLoop | None = None
+        self._wall_offset = 0.0
+        self._running = False
+        for spec in links:
+            self.add_link(spec)
+
+    # --- links ------------------------------------------------------------------------------
+
+    def add_link(self, spec: LinkSpec) -> Link:
+        """Add a link (opened by ``start``, or by ``open_link`` once running)."""
+        if spec.name in self._channels:
+            raise ValueError(f"duplicate link name {spec.name!r}")
+        if spec.role not in ROLES:
+            raise ValueError(f"link {spec.name!r}: role must be one of {', '.join(ROLES)}")
+        link = make_link(
+            spec.url,
+            name=spec.name,
+            baud=spec.baud,
+            backoff=self._backoff,
+            serial_watch_s=self._serial_watch_s,
+        )
+        channel = _Channel(spec, link, self._window_s, self._hb_s)
+        link.on_data = lambda data, now: self._received(channel, data, now)
+        link.on_event = self._publish
+        self._channels[spec.name] = channel
+        return link
+
+    async def open_link(self, spec: LinkSpec) -> Link:
+        """Add and open a link while the station runs."""
+        link = self.add_link(spec)
+        try:
+            await link.open()
+        except LinkOpenError:
+            del self._channels[spec.name]
+            raise
+        return link
+
+    @property
+    def links(self) -> Mapping[str, Link]:
+        return MappingProxyType({name: ch.link for name, ch in self._channels.items()})
+
+    def role(self, name: str) -> Role:
+        return self._channel(name).spec.role
+
+    def _channel(self, name: str) -> _Channel:
+        try:
+            return self._channels[name]
+        except KeyError:
+            raise KeyError(f"no link named {name!r}") from None
+
+    # --- life cycle -------------------------------------------------------------------------
+
+    async def start(self) -> None:
+        """Open every link; on a ``LinkOpenError`` close the ones opened and re-raise."""
+        self._loop = asyncio.get_running_loop()
+        self._wall_offset = time.time() - self._loop.time()
+        self._running = True
+        opened: list[Link] = []
+        try:
+            for channel in self._channels.values():
+                await channel.link.open()
+                opened.append(channel.link)
+        except BaseException:
+            for link in opened:
+                await link.close()
+            self._running = False
+            raise
+
+    async def stop(self) -> None:
+        """Close every link, then end every subscription (queued events stay readable)."""
+        for channel in self._channels.values():
+            await channel.link.close()
+        self._running = False
+        for sub in list(self._subs):
+            sub.close()
+
+    async def __aenter__(self) -> Station:
+        await self.start()
+        return self
+
+    async def __aexit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        await self.stop()
+
+    # --- time -------------------------------------------------------------------------------
+
+    def now(self) -> float:
+        """The station's clock (its loop's time)."""
+        loop = self._loop or asyncio.get_running_loop()
+        return loop.time()
+
+    def wall_time(self, t: float) -> float:
+        """Epoch seconds of a loop-time stamp (offset taken at ``start``)."""
+        return t + self._wall_offset
+
+    @property
+    def wall_offset_s(self) -> float:
+        return self._wall_offset
+
+    # --- consumers --------------------------------------------------------------------------
+
+    def subscribe(
+        self,
+        name: str,
+        *,
+        maxsize: int = 1024,
+        kinds: Iterable[type] | None = None,
+        links: Iterable[str] | None = None,
+        drop: DropPolicy = "oldest",
+    ) -> Subscription:
+        """A new bounded queue of the events chosen by type (``kinds``) and link name."""
+        sub = Subscription(name, maxsize, kinds, links, drop, on_close=self._unsubscribe)
+        self._subs.append(sub)
+        return sub
+
+    def _unsubscribe(self, sub: Subscription) -> None:
+        if sub in self._subs:
+            self._subs.remove(sub)
+
+    @property
+    def subscriptions(self) -> tuple[Subscription, ...]:
+        return tuple(self._subs)
+
+    def publish(self, event: StationEvent) -> None:
+        """Offer an event to every subscription (links do this; so may other components)."""
+        self._publish(event)
+
+    def _publish(self, event: StationEvent) -> None:
+        for sub in self._subs:
+            sub.offer(event)
+
+    # --- data -------------------------------------------------------------------------------
+
+    def send(self, link_name: str, data: bytes) -> bool:
+        """Write to a link without blocking; False if the link cannot take the bytes now."""
+        channel = self._channel(link_name)
+        if not channel.link.send(data):
+            return False
+        self._publish(RawChunk(link_name, self.now(), bytes(data), outgoing=True))
+        return True
+
+    def feed(self, link_name: str, data: bytes, t: float | None = None) -> None:
+        """Handle bytes as if they had arrived on a link at loop time ``t`` (default now)."""
+        channel = self._channel(link_name)
+        self._received(channel, bytes(data), self.now() if t is None else t)
+
+    def _received(self, channel: _Channel, data: bytes, t: float) -> None:
+        name = channel.spec.name
+        channel.stats.on_bytes(len(data), t)
+        publish = self._publish
+        publish(RawChunk(name, t, data))
+        if channel.platform is not None:
+            for msg in channel.platform.feed(data):
+                channel.stats.on_message(msg.name, t)
+                publish(PlatformMessage(name, t, msg))
+            channel.sync_errors()
+        elif channel.mavlink is not None:
+            vehicle = channel.vehicle
+            assert vehicle is not None
+            for m in channel.mavlink.feed(data):
+                src = (m.get_srcSystem(), m.get_srcComponent())
+                channel.stats.on_message(m.get_type(), t, src, m.get_seq())
+                vehicle.update(m, t)
+                publish(VehicleMessage(name, t, m))
+            channel.sync_errors()
+
+    # --- state ------------------------------------------------------------------------------
+
+    def stats(self, now: float | None = None) -> dict[str, LinkStatsSnapshot]:
+        """Every link's statistics as of ``now`` (default the loop's time)."""
+        t = self.now() if now is None else now
+        return {name: ch.stats.snapshot(t, up=ch.link.is_up) for name, ch in self._channels.items()}
+
+    def link_stats(self, name: str, now: float | None = None) -> LinkStatsSnapshot:
+        ch = self._channel(name)
+        return ch.stats.snapshot(self.now() if now is None else now, up=ch.link.is_up)
+
+    def decoder(self, name: str) -> Decoder | MavlinkParser | None:
+        """The link's decoder (a platform Decoder, a MavlinkParser, or None for raw links)."""
+        ch = self._channel(name)
+        return ch.platform if ch.platform is not None else ch.mavlink
+
+    def vehicle(self, name: str | None = None) -> VehicleState:
+        """The vehicle state of a vehicle link (the first one if no name is given)."""
+        if name is not None:
+            state = self._channel(name).vehicle
+            if state is None:
+                raise KeyError(f"link {name!r} is not a vehicle link")
+            return state
+        for ch in self._channels.values():
+            if ch.vehicle is not None:
+                return ch.vehicle
+        raise KeyError("the station has no vehicle link")

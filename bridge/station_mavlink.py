@@ -1,0 +1,65 @@
+"""The vehicle link's parser: pymavlink's generated dialect, used sans-IO, counted.
+
+pymavlink's ``MAVLink.parse_char`` with ``robust_parsing`` returns ``MAVLink_bad_data`` for
+junk instead of raising. On top of it this parser resynchronises the way the platform decoder
+does: after a bad CRC, a bad length or an unknown message id, the search resumes one byte
+after the rejected magic (pymavlink alone would skip the whole claimed length and could lose a
+good message inside it). Boot text and other non-MAVLink bytes are counted as discarded.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+from pymavlink.dialects.v20 import ardupilotmega as mavlink2
+
+
+@dataclass(slots=True)
+class MavlinkStats:
+    messages: int = 0
+    crc_errors: int = 0
+    bad_headers: int = 0
+    unknown: int = 0
+    bytes_discarded: int = 0
+    bytes_in: int = 0
+
+
+class MavlinkParser:
+    """Feed MAVLink bytes in any chunks; get the messages they complete."""
+
+    def __init__(self) -> None:
+        self.mav = mavlink2.MAVLink(None)
+        self.mav.robust_parsing = True
+        self.stats = MavlinkStats()
+
+    def feed(self, data: bytes) -> list[Any]:
+        self.stats.bytes_in += len(data)
+        out: list[Any] = []
+        m = self.mav.parse_char(data)
+        while m is not None:
+            if isinstance(m, mavlink2.MAVLink_bad_data | mavlink2.MAVLink_unknown):
+                self._reject(m)
+            else:
+                self.stats.messages += 1
+                out.append(m)
+            m = self.mav.parse_char(b"")
+        return out
+
+    def _reject(self, m: Any) -> None:
+        data = bytes(m.data)
+        stats = self.stats
+        if isinstance(m, mavlink2.MAVLink_bad_data) and m.reason == "Bad prefix":
+            stats.bytes_discarded += len(data)
+            return
+        if isinstance(m, mavlink2.MAVLink_unknown):
+            stats.unknown += 1
+        elif "CRC" in m.reason:
+            stats.crc_errors += 1
+        else:
+            stats.bad_headers += 1
+        stats.bytes_discarded += 1  # the false magic; the rest is searched again
+        mav = self.mav
+        mav.buf = bytearray(data[1:]) + mav.buf[mav.buf_index :]
+        mav.buf_index = 0
+        mav.expected_length = mavlink2.HEADER_LEN_V1 + 2

@@ -1,0 +1,172 @@
+"""The station fed by real links: decoding, stamps, fan-out, bounded queues, boot text."""
+
+from __future__ import annotations
+
+import asyncio
+import socket
+import time
+
+import pytest
+from link_helpers import FAST, wait_for
+from mav_helpers import Sender, targets
+
+from bridge.links import LinkOpenError
+from bridge.modes import mode_name
+from bridge.station import (
+    LinkEvent,
+    LinkSpec,
+    PlatformMessage,
+    RawChunk,
+    Station,
+    VehicleMessage,
+)
+from protocol import encode
+
+
+def udp_sender() -> socket.socket:
+    s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    s.bind(("127.0.0.1", 0))
+    return s
+
+
+async def test_platform_bytes_arrive_decoded_and_stamped() -> None:
+    station = Station([LinkSpec("platform", "udp:127.0.0.1:0", "platform")])
+    async with station:
+        sub = station.subscribe("t", kinds=[RawChunk, PlatformMessage])
+        addr = station.links["platform"].local_address
+        assert addr is not None
+        tx = udp_sender()
+        sent = [targets(seq) for seq in range(3)]
+        loop = asyncio.get_running_loop()
+        before = loop.time()
+        wire = b"".join(encode(m, m.seq) for m in sent)
+        tx.sendto(wire[:80], addr)  # one message and a bit
+        tx.sendto(wire[80:], addr)
+        events: list[object] = []
+        while sum(isinstance(e, PlatformMessage) for e in events) < 3:
+            events.append(await asyncio.wait_for(sub.get(), 10))
+        tx.close()
+        chunks = [e for e in events if isinstance(e, RawChunk)]
+        msgs = [e for e in events if isinstance(e, PlatformMessage)]
+        assert [m.msg for m in msgs] == sent
+        assert b"".join(c.data for c in chunks) == wire
+        # each message carries the stamp of the chunk that completed it
+        assert msgs[0].t == chunks[0].t and msgs[1].t == msgs[2].t == chunks[1].t
+        assert before <= chunks[0].t <= chunks[1].t <= loop.time()
+        assert abs(station.wall_time(chunks[0].t) - time.time()) < 60
+    assert sub.closed
+
+
+async def test_mavlink_bytes_arrive_as_vehicle_messages() -> None:
+    station = Station([LinkSpec("heli", "udp:127.0.0.1:0", "vehicle")])
+    async with station:
+        sub = station.subscribe("t", kinds=[VehicleMessage])
+        addr = station.links["heli"].local_address
+        assert addr is not None
+        tx = udp_sender()
+        heli = Sender(1, 1)
+        tx.sendto(heli.heartbeat(custom_mode=4, armed=True), addr)
+        tx.sendto(heli.position(32.0, 118.0, 10.0), addr)
+        first = await asyncio.wait_for(sub.get(), 10)
+        second = await asyncio.wait_for(sub.get(), 10)
+        assert isinstance(first, VehicleMessage) and isinstance(second, VehicleMessage)
+        assert (first.type, first.system, first.component) == ("HEARTBEAT", 1, 1)
+        assert second.type == "GLOBAL_POSITION_INT" and second.msg.relative_alt == 10000
+        state = station.vehicle().snapshot(second.t)
+        assert state.mode == "GUIDED" and state.armed
+        assert state.position is not None and state.position.alt_rel_m == pytest.approx(10.0)
+        # replies go back to the vehicle (the last peer heard from)
+        assert station.send("heli", Sender(255, 190).heartbeat())
+        data, _ = tx.recvfrom(1024)
+        assert data[0] == 0xFD
+        tx.close()
+
+
+async def test_slow_consumer_drops_are_counted_and_do_not_stall_others() -> None:
+    station = Station([LinkSpec("platform", "memory:slow", "platform")], backoff=FAST)
+    async with station:
+        slow = station.subscribe("slow", maxsize=5, kinds=[PlatformMessage])
+        fast = station.subscribe("fast", maxsize=10, kinds=[PlatformMessage])
+        newest = station.subscribe("newest", maxsize=5, kinds=[PlatformMessage], drop="newest")
+        got: list[int] = []
+
+        async def consume() -> None:
+            async for ev in fast:
+                assert isinstance(ev, PlatformMessage)
+                got.append(ev.msg.seq)
+
+        task = asyncio.create_task(consume())
+        for seq in range(200):
+            station.feed("platform", encode(targets(seq), seq))
+            await asyncio.sleep(0)  # the fast consumer keeps up, the slow one never reads
+        await wait_for(lambda: len(got) == 200)
+        assert got == list(range(200))
+        assert slow.dropped == 195 and slow.qsize == 5
+        kept = [e.msg.seq for e in slow.drain() if isinstance(e, PlatformMessage)]
+        assert kept == [195, 196, 197, 198, 199]  # the oldest were dropped
+        kept = [e.msg.seq for e in newest.drain() if isinstance(e, PlatformMessage)]
+        assert kept == [0, 1, 2, 3, 4] and newest.dropped == 195
+        assert fast.dropped == 0
+    await asyncio.wait_for(task, 10)  # the station's stop ends the iteration
+
+
+async def test_boot_text_before_mavlink_on_tcp_is_skipped() -> None:
+    heli = Sender(1, 1)
+    boot = b"U-Boot 2016.03\r\nbooting ArduPilot...\r\nInit ArduCopter V4.5.0 heli\r\n"
+    frames = heli.heartbeat(custom_mode=0) + heli.heartbeat(custom_mode=5)
+
+    async def serve(reader: asyncio.StreamReader, writer: asyncio.StreamWriter) -> None:
+        writer.write(boot + frames[:7])
+        await writer.drain()
+        await asyncio.sleep(0.01)
+        writer.write(frames[7:])
+        await writer.drain()
+
+    server = await asyncio.start_server(serve, "127.0.0.1", 0)
+    port = server.sockets[0].getsockname()[1]
+    station = Station([LinkSpec("heli", f"tcp:127.0.0.1:{port}", "vehicle")], backoff=FAST)
+    try:
+        sub = station.subscribe("t", kinds=[VehicleMessage])
+        async with station:
+            modes = []
+            for _ in range(2):
+                ev = await asyncio.wait_for(sub.get(), 10)
+                assert isinstance(ev, VehicleMessage)
+                modes.append(mode_name(ev.msg.autopilot, ev.msg.base_mode, ev.msg.custom_mode))
+            assert modes == ["STABILIZE", "LOITER"]
+            assert station.vehicle().snapshot(ev.t).mode == "LOITER"
+            stats = station.link_stats("heli")
+            assert stats.bytes_discarded == len(boot)
+            assert stats.crc_errors == 0 and stats.messages == 2 and stats.lost == 0
+    finally:
+        server.close()
+        await server.wait_closed()
+
+
+async def test_link_events_reach_subscribers_and_a_bad_link_fails_start() -> None:
+    holder = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    holder.bind(("127.0.0.1", 0))
+    port = holder.getsockname()[1]
+    station = Station(
+        [
+            LinkSpec("ok", "udp:127.0.0.1:0", "raw"),
+            LinkSpec("busy", f"udp:127.0.0.1:{port}", "platform"),
+        ]
+    )
+    sub = station.subscribe("events", kinds=[LinkEvent])
+    with pytest.raises(LinkOpenError, match="busy"):
+        await station.start()
+    holder.close()
+    assert not station.links["ok"].is_up
+    kinds = [(e.link, e.kind) for e in sub.drain() if isinstance(e, LinkEvent)]
+    assert kinds == [("ok", "up"), ("ok", "down")]
+
+
+async def test_duplicate_names_and_bad_roles_are_refused() -> None:
+    station = Station([LinkSpec("a", "udp::0", "raw")])
+    with pytest.raises(ValueError, match="duplicate"):
+        station.add_link(LinkSpec("a", "udp::0", "raw"))
+    with pytest.raises(ValueError, match="role"):
+        station.add_link(LinkSpec("b", "udp::0", "bogus"))  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match="event type"):
+        station.subscribe("x", kinds=[int])
