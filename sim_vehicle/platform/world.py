@@ -136,6 +136,10 @@ class PlatformSim:
     def motion_enabled(self) -> bool:
         return self._motion_requested
 
+    @property
+    def standing_still(self) -> bool:
+        return self.car.speed_m_s == 0.0
+
     def add_dropout(self, start_s: float, duration_s: float) -> None:
         """No GPS fix (and so no TARGETS) from ``start_s`` for ``duration_s`` of sim time."""
         self.gps.add_dropout(start_s, duration_s)
