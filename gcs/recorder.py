@@ -113,9 +113,15 @@ class Recorder:
 
     # --- input ------------------------------------------------------------------------------
 
-    def raw(self, link: str, t_s: float, data: bytes) -> None:
+    def raw(self, link: str, t_s: float, data: bytes, outgoing: bool = False) -> None:
         self._buf["raw_chunks"].append(
-            {"session_id": self.session_id, "link": link, "t_s": t_s, "data": bytes(data)}
+            {
+                "session_id": self.session_id,
+                "link": link,
+                "t_s": t_s,
+                "outgoing": outgoing,
+                "data": bytes(data),
+            }
         )
 
     def platform(self, link: str, t_s: float, msg: Targets | Status | Survey | Ack) -> None:
@@ -139,7 +145,7 @@ class Recorder:
         t_s = to_epoch(item.t)  # type: ignore[attr-defined]
         link = getattr(item, "link", "")
         if hasattr(item, "data"):
-            self.raw(link, t_s, item.data)
+            self.raw(link, t_s, item.data, bool(getattr(item, "outgoing", False)))
         elif hasattr(item, "msg"):
             msg = item.msg
             if isinstance(msg, Targets | Status | Survey | Ack):

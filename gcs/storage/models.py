@@ -74,13 +74,15 @@ class SessionLinkRow(Base):
 
 
 class RawChunkRow(Base):
-    """Bytes as one read delivered them; every session replays from these."""
+    """Bytes as one read delivered them (or, ``outgoing``, as the station sent them); every
+    session replays from these."""
 
     __tablename__ = "raw_chunks"
     id: Mapped[int] = mapped_column(BigId, primary_key=True)
     session_id: Mapped[int] = _session_fk()
     link: Mapped[str] = mapped_column(String(64))
     t_s: Mapped[float]
+    outgoing: Mapped[bool]
     data: Mapped[bytes]
     __table_args__ = (Index("ix_raw_chunks_session_t", "session_id", "t_s"),)
 

@@ -131,12 +131,19 @@ def list_sessions(conn: Connection) -> list[SessionSummary]:
 
 
 def raw_chunks(
-    conn: Connection, session_id: int, from_t_s: float | None = None, batch: int = 2000
+    conn: Connection,
+    session_id: int,
+    from_t_s: float | None = None,
+    *,
+    links: Sequence[str] | None = None,
+    batch: int = 2000,
 ) -> Iterator[tuple[str, float, bytes]]:
-    """(link, t_s, data) in arrival order, streamed in batches (flat memory)."""
+    """(link, t_s, data) of the bytes received, in arrival order, streamed in batches."""
     query = select(RAW.c.id, RAW.c.link, RAW.c.t_s, RAW.c.data).where(
-        RAW.c.session_id == session_id
+        RAW.c.session_id == session_id, RAW.c.outgoing.is_(False)
     )
+    if links is not None:
+        query = query.where(RAW.c.link.in_(list(links)))
     if from_t_s is not None:
         query = query.where(RAW.c.t_s >= from_t_s)
     last_t, last_id = float("-inf"), -1

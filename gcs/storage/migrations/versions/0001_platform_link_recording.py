@@ -51,6 +51,7 @@ def upgrade() -> None:
     op.create_table(
         "raw_chunks",
         *series_columns("raw_chunks"),
+        sa.Column("outgoing", sa.Boolean(), nullable=False),
         sa.Column("data", sa.LargeBinary(), nullable=False),
     )
     points = [f"{axis}{k}_deg" for k in range(1, 9) for axis in ("lat", "lon")]
