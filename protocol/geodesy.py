@@ -35,6 +35,49 @@ def flat_earth_point(
     return lat, lon
 
 
+def paper_radii_m(lat: float) -> tuple[float, float]:
+    """(r_m, r_n): the paper's meridian and prime-vertical radii, equations 3 and 4.
+
+    First order in the flattening, so within about f^2 (1e-5) of the ellipsoid's own radii of
+    curvature: a tenth of a millimetre over 15 m.
+    """
+    s2 = math.sin(math.radians(lat)) ** 2
+    return R_E * (1.0 - 2.0 * WGS84_F + 3.0 * WGS84_F * s2), R_E * (1.0 + WGS84_F * s2)
+
+
+def local_offset(
+    lat0: float, lon0: float, lat: float, lon: float, alt_m: float = 0.0
+) -> tuple[float, float]:
+    """(north_m, east_m) of (lat, lon) from (lat0, lon0) on the ellipsoid: equations 1 and 2.
+
+    Like :func:`flat_earth_offset` but with the radii of equations 3 and 4 (at ``lat``, the
+    point being placed) instead of the equatorial radius, which overstates north offsets by
+    0.4% at 32 degrees of latitude. This is what survey maths uses.
+    """
+    r_m, r_n = paper_radii_m(lat)
+    north = math.radians(lat - lat0) * (r_m + alt_m)
+    east = math.radians(lon - lon0) * math.cos(math.radians(lat)) * (r_n + alt_m)
+    return north, east
+
+
+def local_point(
+    lat0: float, lon0: float, north_m: float, east_m: float, alt_m: float = 0.0
+) -> tuple[float, float]:
+    """(lat, lon) at (north_m, east_m) from (lat0, lon0): the inverse of :func:`local_offset`.
+
+    The radii depend on the latitude sought, so it is found by fixed-point iteration; the
+    radii change so slowly with latitude that three steps reach the last bit.
+    """
+    lat = lat0
+    r_n = paper_radii_m(lat)[1]
+    for _ in range(3):
+        r_m, r_n = paper_radii_m(lat)
+        lat = lat0 + math.degrees(north_m / (r_m + alt_m))
+    r_n = paper_radii_m(lat)[1]
+    lon = lon0 + math.degrees(east_m / (math.cos(math.radians(lat)) * (r_n + alt_m)))
+    return lat, lon
+
+
 def body_to_ned(forward_m: float, right_m: float, heading_deg: float) -> tuple[float, float]:
     """Rotate a body-frame offset (forward along the heading, right 90 deg clockwise) to N/E."""
     psi = math.radians(heading_deg)

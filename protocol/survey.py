@@ -4,6 +4,10 @@ A survey is made with the platform still: the antenna's fix on its mount (the re
 the heading psi0, then the antenna set on each bucket point in turn. Each point's north/east
 offset from the reference, rotated by -psi0, is its body offset (SPEC-platform-link.md,
 "Geometry"). In motion, each point is the antenna fix plus its offset rotated by the heading.
+
+North/east offsets here use the ellipsoid's radii (the paper's equations 1-4, via
+protocol.geodesy.local_offset and local_point), not the equatorial radius of equations 5-6:
+over 15 m the latter is off by 6 cm at 32 degrees of latitude, the former by 0.1 mm.
 """
 
 from __future__ import annotations
@@ -13,7 +17,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from protocol.codec import DELTA_SCALE, INT16, INT32
-from protocol.geodesy import body_to_ned, flat_earth_offset, flat_earth_point, ned_to_body
+from protocol.geodesy import body_to_ned, local_offset, local_point, ned_to_body
 from protocol.messages import N_POINTS
 
 Offsets = tuple[tuple[float, float], ...]
@@ -39,7 +43,7 @@ def mark_from_fixes(fixes: Sequence[tuple[float, float]], alts: Sequence[float] 
     lon = math.fsum(f[1] for f in fixes) / n
     sq = 0.0
     for f_lat, f_lon in fixes:
-        dn, de = flat_earth_offset(lat, lon, f_lat, f_lon)
+        dn, de = local_offset(lat, lon, f_lat, f_lon)
         sq += dn * dn + de * de
     alt = math.fsum(alts) / len(alts) if alts else 0.0
     return Mark(lat, lon, math.sqrt(sq / n), n, alt)
@@ -49,7 +53,7 @@ def body_offsets(reference: Mark, heading0_deg: float, points: Sequence[Mark]) -
     """Body-frame (forward_m, right_m) of each point mark from the reference mark."""
     out = []
     for p in points:
-        north, east = flat_earth_offset(reference.lat_deg, reference.lon_deg, p.lat_deg, p.lon_deg)
+        north, east = local_offset(reference.lat_deg, reference.lon_deg, p.lat_deg, p.lon_deg)
         out.append(ned_to_body(north, east, heading0_deg))
     return tuple(out)
 
@@ -64,7 +68,7 @@ def points_from_offsets(
     out = []
     for forward, right in offsets:
         north, east = body_to_ned(forward, right, heading_deg)
-        out.append(flat_earth_point(antenna_lat, antenna_lon, north, east))
+        out.append(local_point(antenna_lat, antenna_lon, north, east))
     return tuple(out)
 
 
