@@ -1,0 +1,65 @@
+"""The mission's settings, with the defaults the issue names."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Literal
+
+from bridge.guidance.targeting import GuidanceConfig
+
+FailsafeAction = Literal["hold", "return", "land"]
+
+
+@dataclass(frozen=True, slots=True)
+class MissionConfig:
+    """Everything the cargo mission can be told. Heights of the hook are above the deck."""
+
+    flavor: Literal["ardupilot", "px4"] = "ardupilot"
+    guidance: GuidanceConfig = field(default_factory=GuidanceConfig)
+    buckets: tuple[int, ...] = (1, 2, 3, 4)
+    # --- preflight
+    platform_min_fix: int = 6  # RTK fixed
+    vehicle_min_fix: int = 3
+    require_ekf: bool | None = None  # None: ArduPilot yes, PX4 no
+    deck_alt_m: float | None = None  # None: STATUS antenna altitude - antenna_above_deck_m
+    antenna_above_deck_m: float = 1.0
+    # --- heights and speeds
+    transit_height_m: float = 4.0
+    grab_height_m: float = 0.3
+    release_height_m: float = 0.3
+    descend_speed_m_s: float = 0.5
+    climb_speed_m_s: float = 1.0
+    alt_tolerance_m: float = 0.15
+    # --- alignment
+    transit_capture_m: float = 1.5
+    align_tolerance_m: float = 0.15
+    align_speed_tolerance_m_s: float = 0.2
+    align_dwell_s: float = 1.0
+    descent_abort_m: float = 0.4
+    # --- gripper
+    grab_retries: int = 2
+    gripper_timeout_s: float = 4.0
+    gripper_ack_confirms: bool = False  # True: an accepted DO_GRIPPER ack is the outcome
+    # --- failsafes
+    target_stale_s: float = 0.5
+    target_missing_s: float = 5.0
+    missing_action: FailsafeAction = "hold"
+    heartbeat_timeout_s: float = 3.0
+    # --- geofence around the take-off point
+    fence_radius_m: float = 100.0
+    fence_height_m: float = 30.0
+    # --- autopilot sequencing
+    setpoint_period_s: float = 0.1  # the least rate of set-points while airborne (>2 Hz)
+    offboard_prestream_s: float = 1.5
+    command_retry_s: float = 2.0
+    command_attempts: int = 5
+    runup_s: float = 12.0  # ArduPilot H_RSC_RUNUP_TIME is 10 s by default
+    home_capture_m: float = 1.0
+
+    @property
+    def ekf_required(self) -> bool:
+        return self.flavor == "ardupilot" if self.require_ekf is None else self.require_ekf
+
+    @property
+    def grab_attempts(self) -> int:
+        return 1 + max(self.grab_retries, 0)

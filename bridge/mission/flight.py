@@ -1,0 +1,346 @@
+"""The legs over the platform, the hold, the return and the landing.
+
+Each leg: transit at transit height to the (predicted) point, align over it (within a
+tolerance, at a small relative speed, for a dwell time), descend to hook height, grab or
+release, climb back. The hook height is ramped at the configured vertical speeds, and the ramp
+rate goes out as the vertical feed-forward.
+"""
+
+from __future__ import annotations
+
+from bridge.guidance.setpoint import SetPoint
+from bridge.guidance.targeting import Guidance
+from bridge.mission import state as st
+from bridge.mission.commands import Gripper, Land
+from bridge.mission.config import MissionConfig
+from bridge.mission.events import CommandAck, GripperAction, GripperOutcome
+from bridge.mission.phases import LEG_PHASES, Phase
+from bridge.mission.sequence import Sequencer
+
+
+class Flight(Sequencer):
+    """Legs, hold, return, landing; set-points for each."""
+
+    def __init__(self, cfg: MissionConfig, guidance: Guidance) -> None:
+        super().__init__(cfg, guidance)
+        self.hook_cmd_m = 0.0
+        self.v_down_m_s = 0.0
+        self._ramp_at: float | None = None
+        self._align_since: float | None = None
+        self._anchor: tuple[float, float] | None = None
+        self._resume_to = Phase.TRANSIT
+        self._climb_first = False
+        self._attempts: dict[int, int] = {}
+        self._climb_point: int | None = None
+
+    def descent_allowed(self, now: float) -> bool:
+        """Targets fresh, platform GPS good enough, and the helicopter heard."""
+        fresh = self.guidance.age_s(now) <= self.cfg.target_stale_s
+        gps = st.platform_gps_ok(self.cfg, self.world)
+        return fresh and gps and not self.vehicle_lost
+
+    # --- heights --------------------------------------------------------------------------
+
+    def deck(self) -> float:
+        deck = st.deck_alt_m(self.cfg, self.world)
+        return deck if deck is not None else (self.home.alt_m if self.home else 0.0)
+
+    def alt_for(self, hook_height_m: float) -> float:
+        """The reference point's altitude (AMSL) with the hook this high above the deck."""
+        return self.deck() + hook_height_m + self.cfg.guidance.hook_length_m
+
+    def hook_goal(self) -> float:
+        leg = self.leg
+        if self.phase in (Phase.DESCEND, Phase.GRAB, Phase.RELEASE) and leg is not None:
+            return self.cfg.grab_height_m if leg.action == "grab" else self.cfg.release_height_m
+        return self.cfg.transit_height_m
+
+    def _ramp(self, now: float) -> None:
+        dt = 0.0 if self._ramp_at is None else max(now - self._ramp_at, 0.0)
+        self._ramp_at = now
+        goal = self.hook_goal()
+        diff = goal - self.hook_cmd_m
+        if diff < 0:
+            step = min(-diff, self.cfg.descend_speed_m_s * dt)
+            self.hook_cmd_m -= step
+            self.v_down_m_s = self.cfg.descend_speed_m_s if step < -diff else 0.0
+        else:
+            step = min(diff, self.cfg.climb_speed_m_s * dt)
+            self.hook_cmd_m += step
+            self.v_down_m_s = -self.cfg.climb_speed_m_s if step < diff else 0.0
+
+    def at_height(self) -> bool:
+        """The ramp has reached its goal and the helicopter is there too."""
+        pos = self.world.position
+        goal = self.hook_goal()
+        if pos is None or abs(self.hook_cmd_m - goal) > 1e-6:
+            return False
+        return abs(pos.alt_m - self.alt_for(goal)) <= self.cfg.alt_tolerance_m
+
+    # --- phase entry ----------------------------------------------------------------------
+
+    def on_enter(self, phase: Phase) -> None:
+        self._align_since = None
+        if phase is Phase.TRANSIT and self.hook_cmd_m <= 0.0:
+            self.hook_cmd_m = self.cfg.transit_height_m
+        if phase is Phase.GRAB:
+            self._send_gripper(grab=True)
+        elif phase is Phase.RELEASE:
+            self._send_gripper(grab=False)
+        elif phase in (Phase.HOLD, Phase.OFFBOARD_PREP):
+            self.freeze_anchor()
+        elif phase is Phase.RETURNING:
+            self.freeze_anchor()
+            pos = self.world.position
+            self._climb_first = pos is not None and pos.alt_m < self._return_alt() - 1.0
+        elif phase is Phase.DONE:
+            self.report.finished_s = self.now
+
+    def _send_gripper(self, grab: bool) -> None:
+        leg = self.leg
+        if grab and leg is not None:
+            self.report.grab_attempts += 1
+            self._attempts[leg.bucket] = self._attempts.get(leg.bucket, 0) + 1
+        self.out.append(Gripper(grab))
+
+    def freeze_anchor(self) -> None:
+        pos = self.world.position
+        if pos is not None:
+            self._anchor = (pos.lat_deg, pos.lon_deg)
+
+    # --- operator verbs -------------------------------------------------------------------
+
+    def hold(self, why: str) -> None:
+        if self.phase is Phase.HOLD:
+            self.note("pause ignored", "already holding")
+            return
+        self._resume_to = self.phase
+        self.go(Phase.HOLD, why)
+
+    def resume(self) -> None:
+        if self.phase is not Phase.HOLD:
+            self.note("resume ignored", f"not holding ({self.phase.value})")
+            return
+        to = self._resume_to
+        if to in (Phase.ALIGN, Phase.DESCEND, Phase.GRAB, Phase.RELEASE):
+            to = Phase.TRANSIT
+        if to in LEG_PHASES and self.leg is None:
+            to = Phase.CLIMB
+        self.go(to, "resumed")
+
+    def skip_bucket(self) -> None:
+        leg = self.leg
+        if leg is None:
+            self.note("skip ignored", "no bucket left")
+            return
+        if leg.action == "release":
+            self.note("skip refused", f"carrying bucket {leg.bucket}: place it or abort")
+            return
+        self.report.skipped.append(leg.bucket)
+        self.alarm("bucket skipped", f"bucket {leg.bucket} by the operator")
+        self.next_leg(2)
+        if self.phase in LEG_PHASES:
+            self.go(Phase.CLIMB, "bucket skipped")
+        elif self.phase is Phase.HOLD and self._resume_to in LEG_PHASES:
+            self._resume_to = Phase.CLIMB
+
+    def failsafe_action(self) -> None:
+        action = self.cfg.missing_action
+        if action == "return":
+            self.start_return("targets missing")
+        elif action == "land":
+            self.go(Phase.LANDING, "targets missing")
+        else:
+            self.hold("targets missing: waiting for the operator")
+
+    # --- progress -------------------------------------------------------------------------
+
+    def _advance(self, now: float) -> None:
+        self._ramp(now)
+        handler = {
+            Phase.TRANSIT: self._transit,
+            Phase.ALIGN: self._align,
+            Phase.DESCEND: self._descend,
+            Phase.GRAB: self._action,
+            Phase.RELEASE: self._action,
+            Phase.CLIMB: self._climb,
+            Phase.RETURNING: self._returning,
+            Phase.LANDING: self._landing,
+        }.get(self.phase)
+        if handler is not None:
+            handler()
+        else:
+            self.advance_ground()
+
+    def track_point(self) -> int | None:
+        """The bucket point the helicopter follows: the task's, or in a climb the one left."""
+        if self.phase is Phase.CLIMB and self._climb_point is not None:
+            return self._climb_point
+        leg = self.leg
+        return leg.point if leg is not None else None
+
+    def next_leg(self, legs: int = 1) -> None:
+        """Move past ``legs`` legs, climbing over the point just worked."""
+        leg = self.leg
+        if leg is not None:
+            self._climb_point = leg.point
+        self.leg_index += legs
+
+    def _alignment(self) -> tuple[float, float] | None:
+        pos, leg = self.world.position, self.leg
+        if pos is None or leg is None or self.guidance.fix is None:
+            return None
+        return st.alignment(self.guidance, leg.point, pos, self.now)
+
+    def _transit(self) -> None:
+        a = self._alignment()
+        if a is not None and self.descent_allowed(self.now) and a[0] <= self.cfg.transit_capture_m:
+            self.go(Phase.ALIGN, f"{a[0]:.2f} m off")
+
+    def _align(self) -> None:
+        a = self._alignment()
+        ok = (
+            a is not None
+            and self.descent_allowed(self.now)
+            and self.at_height()
+            and a[0] <= self.cfg.align_tolerance_m
+            and a[1] <= self.cfg.align_speed_tolerance_m_s
+        )
+        if not ok:
+            self._align_since = None
+        elif self._align_since is None:
+            self._align_since = self.now
+        elif self.now - self._align_since >= self.cfg.align_dwell_s:
+            assert a is not None
+            self.go(Phase.DESCEND, f"aligned {a[0]:.2f} m, {a[1]:.2f} m/s")
+
+    def _lost_alignment(self) -> bool:
+        a = self._alignment()
+        if a is None or a[0] <= self.cfg.descent_abort_m:
+            return False
+        self.note("alignment lost", f"{a[0]:.2f} m off: climbing to realign")
+        return True
+
+    def _descend(self) -> None:
+        leg = self.leg
+        if self._lost_alignment():
+            self.go(Phase.ALIGN, "alignment lost")
+        elif leg is not None and self.at_height():
+            self.go(Phase.GRAB if leg.action == "grab" else Phase.RELEASE, "at hook height")
+
+    def _action(self) -> None:
+        if self._lost_alignment():
+            self._action_failed("alignment lost")
+        elif self.since() >= self.cfg.gripper_timeout_s:
+            self._action_failed("no gripper report")
+
+    def _climb(self) -> None:
+        if not self.at_height():
+            return
+        if self.leg is None:
+            self.start_return("all buckets done")
+        else:
+            self.go(Phase.TRANSIT, "at transit height")
+
+    def _returning(self) -> None:
+        pos, home = self.world.position, self.home
+        if pos is None or home is None:
+            return
+        high = pos.alt_m >= self._return_alt() - self.cfg.alt_tolerance_m * 3
+        if self._climb_first and high:
+            self._climb_first = False
+        dist = st.horizontal_m(home.lat_deg, home.lon_deg, pos.lat_deg, pos.lon_deg)
+        if not self._climb_first and dist <= self.cfg.home_capture_m:
+            self.go(Phase.LANDING, f"{dist:.2f} m from take-off point")
+
+    def _landing(self) -> None:
+        if not self.world.armed and self.since() > 0.0:
+            self.go(Phase.DONE, "landed and disarmed")
+        elif not self.retry(Land()):
+            self.alarm("landing not acknowledged", "sending LAND again")
+            self._tries = 0
+
+    # --- outcomes -------------------------------------------------------------------------
+
+    def on_ack(self, ack: CommandAck, now: float) -> None:
+        if ack.command != "gripper":
+            self.ground_ack(ack)
+        elif self.phase in (Phase.GRAB, Phase.RELEASE):
+            if not ack.accepted:
+                self._action_failed(f"gripper refused {ack.detail}".strip())
+            elif self.cfg.gripper_ack_confirms:
+                action: GripperAction = "grab" if self.phase is Phase.GRAB else "release"
+                self.on_gripper(GripperOutcome(action, True, "acknowledged"), now)
+
+    def on_gripper(self, outcome: GripperOutcome, now: float) -> None:
+        leg = self.leg
+        expected = {Phase.GRAB: "grab", Phase.RELEASE: "release"}.get(self.phase)
+        if leg is None or outcome.action != expected:
+            self.note("gripper report ignored", f"{outcome.action} in {self.phase.value}")
+            return
+        if not outcome.success:
+            self._action_failed(outcome.detail or "failed")
+            return
+        self.note(f"{outcome.action} ok", f"bucket {leg.bucket} at point {leg.point}")
+        if outcome.action == "release":
+            self.report.delivered.append(leg.bucket)
+        self.next_leg()
+        self.go(Phase.CLIMB, f"{outcome.action} done")
+
+    def _action_failed(self, why: str) -> None:
+        leg = self.leg
+        if leg is None:
+            return
+        if self.phase is Phase.RELEASE:
+            self._release_failed(why)
+            return
+        tries = self._attempts.get(leg.bucket, 0)
+        if tries < self.cfg.grab_attempts:
+            self.alarm("grab failed", f"bucket {leg.bucket} try {tries}: {why}; retrying")
+            self.go(Phase.ALIGN, "retry grab")
+            return
+        self.alarm("bucket skipped", f"bucket {leg.bucket} after {tries} failed grabs: {why}")
+        self.report.skipped.append(leg.bucket)
+        self.next_leg(2)
+        self.go(Phase.CLIMB, "bucket skipped")
+
+    def _release_failed(self, why: str) -> None:
+        leg = self.leg
+        assert leg is not None
+        self.alarm("release failed", f"bucket {leg.bucket} at point {leg.point}: {why}")
+        self.report.dropped.append(leg.bucket)
+        self.next_leg()
+        self.go(Phase.CLIMB, "release failed")
+
+    # --- set-points -----------------------------------------------------------------------
+
+    def _return_alt(self) -> float:
+        return self.alt_for(self.cfg.transit_height_m)
+
+    def _anchored(self, alt_m: float, yaw_deg: float = 0.0) -> SetPoint | None:
+        if self._anchor is None:
+            return None
+        return SetPoint(self.now, self._anchor[0], self._anchor[1], alt_m, yaw_deg=yaw_deg)
+
+    def desired_setpoint(self, now: float) -> SetPoint | None:
+        """The set-point the current phase wants now (None: send nothing)."""
+        phase, point = self.phase, self.track_point()
+        if phase in (Phase.OFFBOARD_PREP, Phase.OFFBOARD) and self.home is not None:
+            return self._anchored(self.home.alt_m + self.takeoff_rel_alt_m())
+        if not self.airborne:
+            return None
+        if phase in LEG_PHASES and point is not None:
+            fresh = self.guidance.age_s(now) <= self.cfg.target_stale_s
+            if fresh and self.guidance.fix is not None:
+                return self.guidance.setpoint(
+                    point, self.hook_cmd_m, self.deck(), now, self.v_down_m_s
+                )
+            return self._anchored(self._return_alt())
+        if phase is Phase.HOLD or phase in LEG_PHASES:
+            return self._anchored(max(self._return_alt(), self.alt_for(self.hook_cmd_m)))
+        if phase is Phase.RETURNING and self.home is not None:
+            if self._climb_first:
+                return self._anchored(self._return_alt())
+            home = self.home
+            return SetPoint(now, home.lat_deg, home.lon_deg, self._return_alt())
+        return None

@@ -1,0 +1,94 @@
+"""What the mission knows of the world: the latest platform and vehicle state, kept from events.
+
+A plain mutable holder, updated by ``Mission.handle``; the checks that read it (preflight,
+alignment, freshness) are functions here, so the state machine itself stays about phases.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from bridge.guidance.targeting import Guidance
+from bridge.mission.config import MissionConfig
+from bridge.mission.events import VehiclePosition
+from protocol.geodesy import flat_earth_offset
+from protocol.messages import Status, Survey
+
+
+@dataclass(slots=True)
+class World:
+    """The latest of everything, with the ``now`` it was heard at."""
+
+    status: Status | None = None
+    survey: Survey | None = None
+    heartbeat_s: float | None = None
+    armed: bool = False
+    mode: str = ""
+    position: VehiclePosition | None = None
+    vehicle_fix: int = 0
+    ekf_ready: bool = False
+
+
+def deck_alt_m(cfg: MissionConfig, world: World) -> float | None:
+    """The deck's height above mean sea level: configured, or from STATUS's antenna altitude."""
+    if cfg.deck_alt_m is not None:
+        return cfg.deck_alt_m
+    if world.status is None:
+        return None
+    return world.status.antenna_alt_m - cfg.antenna_above_deck_m
+
+
+def platform_gps_ok(cfg: MissionConfig, world: World) -> bool:
+    return world.status is not None and world.status.fix_type >= cfg.platform_min_fix
+
+
+def survey_matches(world: World) -> bool:
+    """A survey is loaded on the platform and it is the one the station holds."""
+    s, v = world.status, world.survey
+    return (
+        s is not None and v is not None and s.survey_loaded and (v.survey_id & 0xFF) == s.survey_id
+    )
+
+
+def heartbeat_ok(cfg: MissionConfig, world: World, now: float) -> bool:
+    return world.heartbeat_s is not None and now - world.heartbeat_s <= cfg.heartbeat_timeout_s
+
+
+def preflight_problems(
+    cfg: MissionConfig, world: World, guidance: Guidance, now: float
+) -> list[str]:
+    """The preflight checks that do not pass yet (empty when the mission may arm)."""
+    problems: list[str] = []
+    if guidance.age_s(now) > cfg.target_stale_s:
+        problems.append("platform link not fresh")
+    if not platform_gps_ok(cfg, world):
+        problems.append(f"platform GPS fix below {cfg.platform_min_fix}")
+    if not survey_matches(world):
+        problems.append("survey not loaded or not matching the platform's survey_id")
+    if deck_alt_m(cfg, world) is None:
+        problems.append("deck altitude unknown")
+    if not heartbeat_ok(cfg, world, now):
+        problems.append("no vehicle heartbeat")
+    if world.position is None:
+        problems.append("no vehicle position")
+    if world.vehicle_fix < cfg.vehicle_min_fix:
+        problems.append(f"vehicle GPS fix below {cfg.vehicle_min_fix}")
+    if cfg.ekf_required and not world.ekf_ready:
+        problems.append("EKF not ready")
+    return problems
+
+
+def horizontal_m(lat0: float, lon0: float, lat1: float, lon1: float) -> float:
+    dn, de = flat_earth_offset(lat0, lon0, lat1, lon1)
+    return math.hypot(dn, de)
+
+
+def alignment(
+    guidance: Guidance, point: int, pos: VehiclePosition, now: float
+) -> tuple[float, float]:
+    """(horizontal distance, relative speed) of the helicopter to the predicted point now."""
+    p = guidance.predict(point, now)
+    dist = horizontal_m(p.lat_deg, p.lon_deg, pos.lat_deg, pos.lon_deg)
+    rel = math.hypot(pos.v_north_m_s - p.v_north_m_s, pos.v_east_m_s - p.v_east_m_s)
+    return dist, rel
