@@ -24,15 +24,14 @@ from __future__ import annotations
 import asyncio
 import time
 from collections.abc import Iterable, Mapping
-from dataclasses import dataclass
 from types import MappingProxyType, TracebackType
-from typing import Literal
 
-from bridge.links import Backoff, Link, LinkEvent, LinkOpenError, LinkUrl, make_link
+from bridge.links import Backoff, Link, LinkEvent, LinkOpenError, make_link
 from bridge.linkstats import LinkStats, LinkStatsSnapshot
 from bridge.station_events import PlatformMessage, RawChunk, StationEvent, VehicleMessage
 from bridge.station_mavlink import MavlinkParser
 from bridge.station_queue import DropPolicy, Subscription
+from bridge.station_spec import ROLES, LinkSpec, Role
 from bridge.vehicle_state import VehicleState
 from protocol import Decoder
 
@@ -52,19 +51,6 @@ __all__ = [
     "VehicleMessage",
     "VehicleState",
 ]
-
-Role = Literal["platform", "vehicle", "raw"]
-ROLES: tuple[Role, ...] = ("platform", "vehicle", "raw")
-
-
-@dataclass(frozen=True, slots=True)
-class LinkSpec:
-    """A link the station opens: a unique name, a URL, a role, a baud for bare devices."""
-
-    name: str
-    url: str | LinkUrl
-    role: Role
-    baud: int | None = None
 
 
 class _Channel:

@@ -1,0 +1,330 @@
+"""The station's configuration: a TOML file (``--config FILE``) overridden by options.
+
+Typed frozen dataclasses, loaded with ``tomllib``. Every key is checked: an unknown key or a
+value of the wrong type is a ``ConfigError`` whose one-line message names the key. The file::
+
+    log_level = "info"
+
+    [database]
+    url = "sqlite:///deckhand.db"
+
+    [recorder]
+    commit_interval_s = 0.25
+
+    [station]
+    stats_window_s = 5.0
+    heartbeat_timeout_s = 3.0
+
+    [[links]]
+    name = "platform"
+    role = "platform"          # platform | vehicle | raw
+    url = "udp:0.0.0.0:14600"
+
+    [[links]]
+    name = "heli"
+    role = "vehicle"
+    url = "/dev/ttyUSB0"
+    baud = 57600
+
+Command-line options (``add_config_arguments``) win over the file: ``--platform URL`` (again
+for more links) replaces the file's platform links, ``--vehicle URL`` its vehicle links,
+``--baud`` sets the rate of bare serial devices given on the command line, ``--db URL`` the
+database, ``--log-level`` the log level. ``to_toml(config)`` writes the effective
+configuration back (``deckhand config show``). This module imports neither Textual nor
+SQLAlchemy.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import tomllib
+import types
+import typing
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Final, get_args, get_origin
+
+from bridge.links.url import LinkUrlError, parse_link_url
+from bridge.station_spec import ROLES, LinkSpec, Role
+
+if typing.TYPE_CHECKING:
+    from bridge.links.base import Backoff
+    from bridge.station import Station
+
+LOG_LEVELS: Final = ("debug", "info", "warning", "error")
+
+
+class ConfigError(ValueError):
+    """A configuration that cannot be used; the message is one line naming the key."""
+
+
+@dataclass(frozen=True, slots=True)
+class LinkConfig:
+    name: str
+    role: Role
+    url: str
+    baud: int | None = None
+
+
+@dataclass(frozen=True, slots=True)
+class DatabaseConfig:
+    url: str = "sqlite:///deckhand.db"
+
+
+@dataclass(frozen=True, slots=True)
+class RecorderConfig:
+    """How the recorder batches: a commit at least every ``commit_interval_s``."""
+
+    commit_interval_s: float = 0.25
+    record_raw: bool = True
+    queue_size: int = 100_000
+
+
+@dataclass(frozen=True, slots=True)
+class StationConfig:
+    stats_window_s: float = 5.0
+    heartbeat_timeout_s: float = 3.0
+    reconnect_initial_s: float = 0.25
+    reconnect_max_s: float = 5.0
+    serial_watch_s: float = 1.0
+    status_interval_s: float = 5.0
+
+    def backoff(self) -> Backoff:
+        from bridge.links.base import Backoff
+
+        return Backoff(self.reconnect_initial_s, self.reconnect_max_s)
+
+
+@dataclass(frozen=True, slots=True)
+class Config:
+    links: tuple[LinkConfig, ...] = ()
+    database: DatabaseConfig = field(default_factory=DatabaseConfig)
+    recorder: RecorderConfig = field(default_factory=RecorderConfig)
+    station: StationConfig = field(default_factory=StationConfig)
+    log_level: str = "info"
+
+    def links_with_role(self, role: Role) -> tuple[LinkConfig, ...]:
+        return tuple(link for link in self.links if link.role == role)
+
+    def link_specs(self) -> tuple[LinkSpec, ...]:
+        return tuple(LinkSpec(lk.name, lk.url, lk.role, lk.baud) for lk in self.links)
+
+    def make_station(self) -> Station:
+        """A Station with these links and settings (not started)."""
+        from bridge.station import Station
+
+        s = self.station
+        return Station(
+            self.link_specs(),
+            backoff=s.backoff(),
+            stats_window_s=s.stats_window_s,
+            heartbeat_timeout_s=s.heartbeat_timeout_s,
+            serial_watch_s=s.serial_watch_s,
+        )
+
+
+# --- building typed values from TOML tables --------------------------------------------------
+
+
+def _type_name(tp: Any) -> str:
+    names = {int: "an integer", float: "a number", str: "a string", bool: "true or false"}
+    return names.get(tp, getattr(tp, "__name__", str(tp)))
+
+
+def _value(tp: Any, value: Any, key: str) -> Any:
+    origin = get_origin(tp)
+    if origin in (types.UnionType, typing.Union):
+        inner = [a for a in get_args(tp) if a is not type(None)]
+        return _value(inner[0], value, key)
+    if origin is tuple:
+        if not isinstance(value, list):
+            raise ConfigError(f"{key}: expected a list of tables")
+        item = get_args(tp)[0]
+        return tuple(_value(item, v, f"{key}[{i}]") for i, v in enumerate(value))
+    if origin is typing.Literal:
+        if value not in get_args(tp):
+            allowed = ", ".join(str(a) for a in get_args(tp))
+            raise ConfigError(f"{key}: expected one of {allowed}, got {value!r}")
+        return value
+    if dataclasses.is_dataclass(tp):
+        if not isinstance(value, dict):
+            raise ConfigError(f"{key}: expected a table")
+        return _build(tp, value, key)
+    ok = isinstance(value, tp) and not (tp is not bool and isinstance(value, bool))
+    if tp is float and isinstance(value, int) and not isinstance(value, bool):
+        return float(value)
+    if not ok:
+        raise ConfigError(f"{key}: expected {_type_name(tp)}, got {value!r}")
+    return value
+
+
+def _build(cls: Any, table: dict[str, Any], where: str) -> Any:
+    hints = typing.get_type_hints(cls)
+    names = {f.name for f in dataclasses.fields(cls)}
+    prefix = f"{where}." if where else ""
+    for key in table:
+        if key not in names:
+            raise ConfigError(f"unknown key {prefix}{key}")
+    kwargs: dict[str, Any] = {}
+    for f in dataclasses.fields(cls):
+        if f.name in table:
+            kwargs[f.name] = _value(hints[f.name], table[f.name], prefix + f.name)
+        elif f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING:
+            raise ConfigError(f"missing key {prefix}{f.name}")
+    return cls(**kwargs)
+
+
+def _check(config: Config) -> Config:
+    seen: set[str] = set()
+    for i, link in enumerate(config.links):
+        if link.name in seen:
+            raise ConfigError(f"links[{i}].name: duplicate link name {link.name!r}")
+        seen.add(link.name)
+        try:
+            parse_link_url(link.url, link.baud)
+        except LinkUrlError as exc:
+            raise ConfigError(f"links[{i}].url: {exc}") from None
+    if config.log_level not in LOG_LEVELS:
+        raise ConfigError(f"log_level: expected one of {', '.join(LOG_LEVELS)}")
+    for section in (config.recorder, config.station):
+        for f in dataclasses.fields(section):
+            value = getattr(section, f.name)
+            if isinstance(value, float | int) and not isinstance(value, bool) and value <= 0:
+                name = type(section).__name__.removesuffix("Config").lower()
+                raise ConfigError(f"{name}.{f.name}: must be positive, got {value}")
+    return config
+
+
+def config_from_dict(table: dict[str, Any]) -> Config:
+    """A checked Config from a parsed TOML document."""
+    return _check(_build(Config, table, ""))
+
+
+def load_config(path: str | Path | None) -> Config:
+    """The file's configuration (defaults for None); ``ConfigError`` names what is wrong."""
+    if path is None:
+        return Config()
+    try:
+        with open(path, "rb") as fh:
+            table = tomllib.load(fh)
+    except OSError as exc:
+        raise ConfigError(f"cannot read config {path}: {exc.strerror}") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"config {path}: {exc}") from None
+    try:
+        return config_from_dict(table)
+    except ConfigError as exc:
+        raise ConfigError(f"config {path}: {exc}") from None
+
+
+# --- command-line options ----------------------------------------------------------------------
+
+
+def add_config_arguments(
+    parser: argparse.ArgumentParser, *, links: bool = True, database: bool = True
+) -> None:
+    """The shared options: ``--config``, and (by default) links, ``--baud``, ``--db``."""
+    parser.add_argument("--config", metavar="FILE", help="TOML configuration file")
+    if links:
+        parser.add_argument(
+            "--platform",
+            metavar="URL",
+            action="append",
+            help="platform link URL (repeat for more); replaces the file's platform links",
+        )
+        parser.add_argument(
+            "--vehicle", metavar="URL", help="vehicle (MAVLink) link URL; replaces the file's"
+        )
+        parser.add_argument(
+            "--baud", type=int, metavar="N", help="baud rate for bare serial devices"
+        )
+    if database:
+        parser.add_argument("--db", metavar="URL", help="database URL (SQLAlchemy)")
+    parser.add_argument("--log-level", choices=LOG_LEVELS, help="log level")
+
+
+def _cli_links(role: Role, urls: list[str], baud: int | None) -> list[LinkConfig]:
+    out = []
+    for i, url in enumerate(urls):
+        name = role if i == 0 else f"{role}{i + 1}"
+        try:
+            parsed = parse_link_url(url, baud)
+        except LinkUrlError as exc:
+            raise ConfigError(f"--{role}: {exc}") from None
+        out.append(LinkConfig(name, role, url, baud if parsed.kind == "serial" else None))
+    return out
+
+
+def apply_overrides(config: Config, args: argparse.Namespace) -> Config:
+    """Command-line options over the file's values."""
+    links = list(config.links)
+    baud = getattr(args, "baud", None)
+    given: list[tuple[Role, list[str]]] = []
+    if getattr(args, "platform", None):
+        given.append(("platform", list(args.platform)))
+    if getattr(args, "vehicle", None):
+        given.append(("vehicle", [args.vehicle]))
+    for role, urls in given:
+        links = [lk for lk in links if lk.role != role]
+        links += _cli_links(role, urls, baud)
+    database = config.database
+    if getattr(args, "db", None):
+        database = DatabaseConfig(args.db)
+    level = getattr(args, "log_level", None) or config.log_level
+    return _check(
+        dataclasses.replace(config, links=tuple(links), database=database, log_level=level)
+    )
+
+
+def config_from_args(args: argparse.Namespace) -> Config:
+    """The effective configuration: ``--config`` file, then the options over it."""
+    return apply_overrides(load_config(getattr(args, "config", None)), args)
+
+
+# --- writing TOML --------------------------------------------------------------------------
+
+
+def _toml_value(value: Any) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, int | float):
+        return repr(value)
+    text = str(value).replace("\\", "\\\\").replace('"', '\\"')
+    return f'"{text}"'
+
+
+def _toml_table(obj: Any) -> list[str]:
+    return [
+        f"{f.name} = {_toml_value(getattr(obj, f.name))}"
+        for f in dataclasses.fields(obj)
+        if getattr(obj, f.name) is not None
+    ]
+
+
+def to_toml(config: Config) -> str:
+    """The configuration as a TOML document that ``load_config`` reads back equal."""
+    lines = [f"log_level = {_toml_value(config.log_level)}"]
+    for name in ("database", "recorder", "station"):
+        lines += ["", f"[{name}]", *_toml_table(getattr(config, name))]
+    for link in config.links:
+        lines += ["", "[[links]]", *_toml_table(link)]
+    return "\n".join(lines) + "\n"
+
+
+__all__ = [
+    "LOG_LEVELS",
+    "ROLES",
+    "Config",
+    "ConfigError",
+    "DatabaseConfig",
+    "LinkConfig",
+    "RecorderConfig",
+    "StationConfig",
+    "add_config_arguments",
+    "apply_overrides",
+    "config_from_args",
+    "config_from_dict",
+    "load_config",
+    "to_toml",
+]
