@@ -16,7 +16,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path as FilePath
 
-from protocol.geodesy import flat_earth_offset
+from protocol.geodesy import local_offset
 from sim_vehicle.platform.path import Path, PathBuilder, Segment, wrap_pi
 
 #: The original test field (Table 2 of the paper), about 32.0356 N, 118.8146 E.
@@ -133,7 +133,7 @@ def build_course(spec: str, turn_radius_m: float = 6.0) -> Course:
     if frame == "ne":
         return Course(spec, waypoint_path(points, turn_radius_m))
     lat0, lon0 = points[0]
-    ne = [flat_earth_offset(lat0, lon0, lat, lon) for lat, lon in points]
+    ne = [local_offset(lat0, lon0, lat, lon) for lat, lon in points]
     return Course(spec, waypoint_path(ne, turn_radius_m), lat0, lon0)
 
 

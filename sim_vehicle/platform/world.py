@@ -16,7 +16,7 @@ import math
 import random
 from collections import deque
 
-from protocol.geodesy import flat_earth_point
+from protocol.geodesy import local_point
 from sim_vehicle.gps import QUALITIES, GpsFix, GpsModel, InsHeading
 from sim_vehicle.platform.car import Car, Driver
 from sim_vehicle.platform.config import PlatformConfig
@@ -70,9 +70,7 @@ class PlatformSim:
 
     def latlon(self, north_m: float, east_m: float) -> tuple[float, float]:
         """(lat, lon) of a local north/east position."""
-        return flat_earth_point(
-            self.course.origin_lat_deg, self.course.origin_lon_deg, north_m, east_m
-        )
+        return local_point(self.course.origin_lat_deg, self.course.origin_lon_deg, north_m, east_m)
 
     def _default_takeoff(self) -> tuple[float, float]:
         samples = self.course.path.sample(0.5)
