@@ -109,9 +109,9 @@ PX4: Final[dict[str, float]] = {
     "GF_ACTION": 3.0,  # 1 warn, 2 hold, 3 RTL, 4 terminate(=land here), 5 land
     "GF_MAX_HOR_DIST": 300.0,  # m, 0 off
     "GF_MAX_VER_DIST": 100.0,  # m, 0 off
-    "NAV_FT_DST": 8.0,  # m, follow-target distance
-    "NAV_FT_HT": 8.0,  # m, follow-target height
-    "NAV_FT_FS": 1.0,  # side: 1 behind
+    "FLW_TGT_DST": 8.0,  # m, horizontal distance from the followed target
+    "FLW_TGT_HT": 8.0,  # m, height above home while following
+    "FLW_TGT_FA": 180.0,  # deg from the target's course: 180 behind, 0 in front, 90 right
     "MPC_XY_VEL_MAX": 5.0,
     "MPC_Z_VEL_MAX_UP": 2.5,
     "MPC_LAND_SPEED": 0.5,
@@ -136,7 +136,6 @@ INTEGER: Final[frozenset[str]] = frozenset(
         "COM_OBL_RC_ACT",
         "NAV_DLL_ACT",
         "GF_ACTION",
-        "NAV_FT_FS",
         "SYSID_THISMAV",
         "SYSID_MYGCS",
         "SIM_SEED",
