@@ -47,6 +47,7 @@ class Recorder:
         notes: str | None = None,
         commit_interval_s: float = COMMIT_INTERVAL_S,
         epoch: Callable[[], float] = time.time,
+        record_raw: bool = True,
     ) -> None:
         self.engine = engine
         self.links = tuple(links)
@@ -54,6 +55,7 @@ class Recorder:
         self.notes = notes
         self.commit_interval_s = commit_interval_s
         self._epoch = epoch
+        self.record_raw = record_raw
         self.session_id = -1
         self.rows_written: dict[str, int] = defaultdict(int)
         self.commits = 0
@@ -114,6 +116,8 @@ class Recorder:
     # --- input ------------------------------------------------------------------------------
 
     def raw(self, link: str, t_s: float, data: bytes, outgoing: bool = False) -> None:
+        if not self.record_raw:
+            return
         self._buf["raw_chunks"].append(
             {
                 "session_id": self.session_id,
@@ -225,9 +229,12 @@ class Recorder:
         return written
 
     async def _commit_loop(self) -> None:
+        loop = asyncio.get_running_loop()
+        due = loop.time()
         while not self._closing.is_set():
+            due = max(due + self.commit_interval_s, loop.time())  # a period, not a pause
             with contextlib.suppress(TimeoutError):
-                await asyncio.wait_for(self._closing.wait(), self.commit_interval_s)
+                await asyncio.wait_for(self._closing.wait(), due - loop.time())
             await self.flush()
 
     async def _in_worker(self, fn: Callable[..., Any], *args: Any) -> Any:

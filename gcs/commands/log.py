@@ -1,0 +1,135 @@
+"""``deckhand log``: the headless logging daemon. Records every link; never transmits.
+
+    deckhand log --platform udp::14600 [--platform /dev/ttyUSB0:57600] [--vehicle udp::14550]
+                 [--db URL] [--log-level info] [--config FILE]
+
+Logs go to stderr as ``key=value`` lines (``--log-format json`` for JSON objects), with a
+status line every ``--status-interval`` seconds (rates, loss, rows written). SIGTERM and
+SIGINT stop it: the links are closed, everything queued is written, the session is closed,
+and it exits 0. Options win over the ``--config`` file.
+"""
+
+from __future__ import annotations
+
+import argparse
+import asyncio
+import signal
+import sys
+from typing import Any
+
+from bridge.config import add_config_arguments
+
+HELP = "headless logging daemon: record platform and vehicle links into the database"
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    add_config_arguments(p)
+    p.add_argument(
+        "--status-interval", type=float, metavar="S", help="seconds between status lines (5)"
+    )
+    p.add_argument(
+        "--silence",
+        type=float,
+        default=2.0,
+        metavar="S",
+        help="a link quiet this long is logged as silent (default 2 s)",
+    )
+    p.add_argument("--log-format", choices=("kv", "json"), default="kv", help="log line format")
+    p.add_argument("--notes", metavar="TEXT", help="notes stored with the session")
+
+
+def _positive(args: argparse.Namespace) -> None:
+    from gcs.cli import UsageError
+
+    for name in ("status_interval", "silence"):
+        value = getattr(args, name)
+        if value is not None and value <= 0:
+            raise UsageError(f"--{name.replace('_', '-')} must be positive, got {value:g}")
+
+
+async def _daemon(args: argparse.Namespace, config: Any, engine: Any) -> int:
+    from bridge.links import LinkOpenError
+    from gcs.recorder import Recorder
+    from gcs.storage.cmdutil import error
+    from gcs.storage.live import log, record
+    from gcs.storage.sessions import LinkSpec
+
+    loop = asyncio.get_running_loop()
+    stop = asyncio.Event()
+    for sig in (signal.SIGTERM, signal.SIGINT):
+        loop.add_signal_handler(sig, stop.set)
+    station = config.make_station()
+    try:
+        await station.start()
+    except LinkOpenError as e:
+        return error("log", str(e))
+    links = [LinkSpec(lk.name, lk.role, lk.url) for lk in config.links]
+    recorder = Recorder(
+        engine,
+        links,
+        source="log",
+        notes=args.notes,
+        commit_interval_s=config.recorder.commit_interval_s,
+        record_raw=config.recorder.record_raw,
+    )
+    try:
+        await recorder.start()
+    except Exception:
+        await station.stop()
+        raise
+    status_s = args.status_interval or config.station.status_interval_s
+    log.info("started session=%d links=%s", recorder.session_id, _links_text(config))
+    task = asyncio.create_task(
+        record(
+            station,
+            recorder,
+            stop,
+            queue_size=config.recorder.queue_size,
+            silence_s=args.silence,
+            status_interval_s=status_s,
+        )
+    )
+    await stop.wait()
+    log.info("stopping session=%d", recorder.session_id)
+    await station.stop()
+    rec = await task
+    await recorder.close()
+    log.info("stopped %s", rec.status_line(station).removeprefix("status "))
+    return 0
+
+
+def _links_text(config: Any) -> str:
+    return ",".join(f"{lk.name}={lk.url}" for lk in config.links)
+
+
+def run(args: argparse.Namespace) -> int:
+    from sqlalchemy import exc
+
+    from bridge.config import ConfigError, config_from_args
+    from gcs.cli import UsageError
+    from gcs.storage.cmdutil import error
+    from gcs.storage.db import StorageError, describe_error, open_database
+    from gcs.storage.logsetup import setup_logging
+
+    _positive(args)
+    try:
+        config = config_from_args(args)
+    except ConfigError as e:
+        raise UsageError(str(e)) from None
+    if not config.links:
+        raise UsageError("nothing to record: give --platform URL and/or --vehicle URL")
+    setup_logging(config.log_level, args.log_format)
+    db = args.db or (config.database.url if args.config else None)
+    try:
+        engine = open_database(db)
+    except StorageError as e:
+        return error("log", str(e))
+    try:
+        return asyncio.run(_daemon(args, config, engine))
+    except StorageError as e:
+        return error("log", str(e))
+    except exc.SQLAlchemyError as e:
+        return error("log", f"database: {describe_error(e)}")
+    finally:
+        engine.dispose()
+        sys.stderr.flush()

@@ -1,0 +1,137 @@
+"""Recording a running station: the consume loop, gap detection and the status line.
+
+``record(station, recorder, ...)`` is what the logging daemon runs and what the bridge and the
+demo can run beside their own work: it takes the station's events from a bounded
+subscription (a slow database never stalls a link; drops are counted and reported), feeds
+the recorder, and notes silences. A link that delivers nothing for ``silence_s`` gets a
+``link.silent`` event; its next bytes a ``link.resumed`` event with the gap's length. Over UDP
+that is the only way to see a sender stop; serial and TCP links also report down and up.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import logging
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass, field
+from typing import Any
+
+from gcs.recorder import Recorder
+
+log = logging.getLogger("deckhand.log")
+
+
+@dataclass(slots=True)
+class SilenceWatch:
+    """Per-link last-arrival times (loop time) and which links are silent now."""
+
+    silence_s: float
+    last: dict[str, float] = field(default_factory=dict)
+    silent: set[str] = field(default_factory=set)
+
+    def seen(self, link: str, t: float) -> float | None:
+        """Data on ``link`` at ``t``; returns the gap's length if the link was silent."""
+        prev = self.last.get(link)
+        self.last[link] = t
+        if link in self.silent and prev is not None:
+            self.silent.discard(link)
+            return t - prev
+        return None
+
+    def check(self, now: float) -> list[tuple[str, float]]:
+        """Links that have just gone silent, with the time of their last data."""
+        out = []
+        for link, t in self.last.items():
+            if link not in self.silent and now - t >= self.silence_s:
+                self.silent.add(link)
+                out.append((link, t))
+        return out
+
+
+@dataclass(slots=True)
+class Recording:
+    """What ``record`` did, for the status line and the final report."""
+
+    recorder: Recorder
+    watch: SilenceWatch
+    subscription: Any
+    started: float = 0.0
+    gaps: int = 0
+
+    def status_line(self, station: Any) -> str:
+        rec = self.recorder
+        links = "; ".join(s.line() for s in station.stats().values())
+        return (
+            f"status session={rec.session_id} rows={rec.total_rows} pending={rec.pending_rows} "
+            f"commits={rec.commits} write_errors={rec.write_errors} "
+            f'queue_dropped={self.subscription.dropped} gaps={self.gaps} links="{links}"'
+        )
+
+
+def _note(rec: Recording, event: Any, to_epoch: Callable[[float], float]) -> None:
+    if hasattr(event, "data") and not getattr(event, "outgoing", False):
+        gap = rec.watch.seen(event.link, event.t)
+        if gap is not None:
+            rec.gaps += 1
+            rec.recorder.event(to_epoch(event.t), "link.resumed", event.link, {"gap_s": gap})
+            log.warning("link resumed link=%s gap_s=%.2f", event.link, gap)
+    elif hasattr(event, "kind") and not hasattr(event, "msg"):
+        bad = event.kind == "error" or (event.kind == "down" and event.detail != "closed")
+        level = logging.WARNING if bad else logging.INFO
+        log.log(level, "link event link=%s kind=%s detail=%r", event.link, event.kind, event.detail)
+
+
+async def _consume(rec: Recording, events: Any, to_epoch: Callable[[float], float]) -> None:
+    recorder = rec.recorder
+    while True:
+        try:
+            first = await events.get()
+        except StopAsyncIteration:
+            return
+        for event in (first, *events.drain()):
+            _note(rec, event, to_epoch)
+            recorder.add(event, to_epoch)
+
+
+async def _watch(rec: Recording, station: Any, status_s: float, period_s: float) -> None:
+    loop = asyncio.get_running_loop()
+    next_status = loop.time() + status_s
+    while True:
+        await asyncio.sleep(period_s)
+        now = loop.time()
+        for link, last in rec.watch.check(now):
+            detail = {"last_data_s": station.wall_time(last), "silence_s": rec.watch.silence_s}
+            rec.recorder.event(station.wall_time(now), "link.silent", link, detail)
+            log.warning("link silent link=%s for_s=%.2f", link, now - last)
+        if now >= next_status:
+            next_status += status_s
+            log.info(rec.status_line(station))
+
+
+async def record(
+    station: Any,
+    recorder: Recorder,
+    stop: asyncio.Event,
+    *,
+    queue_size: int = 100_000,
+    silence_s: float = 2.0,
+    status_interval_s: float = 5.0,
+    kinds: Iterable[type] | None = None,
+) -> Recording:
+    """Record ``station`` (started) into ``recorder`` (started) until ``stop`` is set.
+
+    The caller stops the station afterwards; ``record`` drains what is queued and flushes.
+    """
+    sub = station.subscribe("recorder", maxsize=queue_size, kinds=kinds)
+    rec = Recording(recorder, SilenceWatch(silence_s), sub, station.now())
+    consumer = asyncio.create_task(_consume(rec, sub, station.wall_time), name="recorder-feed")
+    period = min(0.5, silence_s / 4, status_interval_s)
+    watcher = asyncio.create_task(_watch(rec, station, status_interval_s, period), name="watch")
+    try:
+        await stop.wait()
+    finally:
+        watcher.cancel()
+        sub.close()  # no more events: the consumer takes what is queued and ends
+        await asyncio.gather(watcher, consumer, return_exceptions=True)
+        await recorder.flush()
+    return rec
