@@ -123,7 +123,7 @@ class Station:
         )
         channel = _Channel(spec, link, self._window_s, self._hb_s)
         link.on_data = lambda data, now: self._received(channel, data, now)
-        link.on_event = self._publish
+        link.on_event = lambda event: self._link_event(channel, event)
         self._channels[spec.name] = channel
         return link
 
@@ -249,6 +249,25 @@ class Station:
         """Handle bytes as if they had arrived on a link at loop time ``t`` (default now)."""
         channel = self._channel(link_name)
         self._received(channel, bytes(data), self.now() if t is None else t)
+
+    def _link_event(self, channel: _Channel, event: LinkEvent) -> None:
+        if event.kind in ("down", "peer_down"):
+            self._stream_ended(channel, event.t)
+        self._publish(event)
+
+    def _stream_ended(self, channel: _Channel, t: float) -> None:
+        """A dropped connection ends the byte stream: a message cut off by it is truncated.
+
+        A TCP server link's clients share one decoder, so a client leaving ends the stream
+        too (a server link is meant for one platform or vehicle with reconnecting clients).
+        """
+        if channel.platform is not None:
+            for msg in channel.platform.finish():
+                channel.stats.on_message(msg.name, t)
+                self._publish(PlatformMessage(channel.spec.name, t, msg))
+        elif channel.mavlink is not None:
+            channel.mavlink.reset()
+        channel.sync_errors()
 
     def _received(self, channel: _Channel, data: bytes, t: float) -> None:
         name = channel.spec.name

@@ -21,6 +21,7 @@ class MavlinkStats:
     crc_errors: int = 0
     bad_headers: int = 0
     unknown: int = 0
+    truncated: int = 0
     bytes_discarded: int = 0
     bytes_in: int = 0
 
@@ -45,6 +46,17 @@ class MavlinkParser:
                 out.append(m)
             m = self.mav.parse_char(b"")
         return out
+
+    def reset(self) -> None:
+        """The stream ended (a link dropped): bytes of an unfinished message are discarded."""
+        mav = self.mav
+        pending = len(mav.buf) - mav.buf_index
+        if pending > 0:
+            self.stats.truncated += 1
+            self.stats.bytes_discarded += pending
+        mav.buf = bytearray()
+        mav.buf_index = 0
+        mav.expected_length = mavlink2.HEADER_LEN_V1 + 2
 
     def _reject(self, m: Any) -> None:
         data = bytes(m.data)
