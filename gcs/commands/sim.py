@@ -18,18 +18,19 @@ from typing import Any
 
 from gcs.cli import UsageError
 
-HELP = "run a simulator: the moving platform (sim platform)"
+HELP = "run a simulator: the moving platform (sim platform) or the helicopter (sim heli)"
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     sub = p.add_subparsers(dest="simulator", metavar="SIMULATOR", parser_class=type(p))
     _add_platform(sub)
+    _add_heli(sub)
 
 
 def run(args: argparse.Namespace) -> int:
     runner = getattr(args, "_sim_run", None)
     if runner is None:
-        raise UsageError("name a simulator: platform")
+        raise UsageError("name a simulator: platform or heli")
     return int(runner(args))
 
 
@@ -193,3 +194,23 @@ def run_platform(args: argparse.Namespace) -> int:
     except ValueError as exc:  # a bad link URL, course file or parameter range
         raise UsageError(str(exc)) from None
     return execute(setup, sys.stderr)
+
+
+# --- sim heli (sim_vehicle/heli/cli_run.py holds the options and the run) ---------------------
+
+
+def _add_heli(sub: Any) -> None:
+    from sim_vehicle.heli import cli_run
+
+    p = sub.add_parser("heli", help=cli_run.HELP, description=cli_run.HELP)
+    cli_run.add_arguments(p)
+    p.set_defaults(_sim_run=run_heli)
+
+
+def run_heli(args: argparse.Namespace) -> int:
+    from sim_vehicle.heli import cli_run
+
+    try:
+        return cli_run.execute(args)
+    except cli_run.HeliUsageError as exc:
+        raise UsageError(str(exc)) from None

@@ -89,9 +89,7 @@ class Failsafes:
             return
         landed_for = now - max(since, f.armed_at)
         if v.flavor == "ardupilot":
-            if (
-                f.behaviour in (modes.LAND, modes.RTL) and landed_for >= 1.0 and since > f.armed_at
-            ):
+            if f.behaviour in (modes.LAND, modes.RTL) and landed_for >= 1.0 and since > f.armed_at:
                 f.disarm("landed")
             elif not f.interlock and landed_for >= v.params["DISARM_DELAY"]:
                 f.disarm("interlock not engaged")
