@@ -14,7 +14,7 @@ import math
 from dataclasses import dataclass, replace
 
 from bridge.guidance.setpoint import SetPoint
-from protocol.geodesy import flat_earth_offset, flat_earth_point
+from protocol.geodesy import local_offset, local_point
 from protocol.messages import Targets
 
 
@@ -61,7 +61,7 @@ def max_jump_m(a: Targets, b: Targets) -> float:
     """The largest horizontal distance any of the eight points moved between two frames."""
     worst = 0.0
     for (lat0, lon0), (lat1, lon1) in zip(a.points, b.points, strict=False):
-        dn, de = flat_earth_offset(lat0, lon0, lat1, lon1)
+        dn, de = local_offset(lat0, lon0, lat1, lon1)
         worst = max(worst, math.hypot(dn, de))
     return worst
 
@@ -79,11 +79,11 @@ class Geofence:
     def clamp(self, sp: SetPoint) -> tuple[SetPoint, str]:
         """The set-point inside the fence, and an alarm text when it had to be moved."""
         problems: list[str] = []
-        dn, de = flat_earth_offset(self.lat_deg, self.lon_deg, sp.lat_deg, sp.lon_deg)
+        dn, de = local_offset(self.lat_deg, self.lon_deg, sp.lat_deg, sp.lon_deg)
         dist = math.hypot(dn, de)
         if dist > self.radius_m:
             k = self.radius_m / dist
-            lat, lon = flat_earth_point(self.lat_deg, self.lon_deg, dn * k, de * k)
+            lat, lon = local_point(self.lat_deg, self.lon_deg, dn * k, de * k)
             sp = sp.moved(lat, lon)
             problems.append(f"{dist:.1f} m from take-off (fence {self.radius_m:.0f} m)")
         ceiling = self.alt_m + self.max_height_m

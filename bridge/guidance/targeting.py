@@ -23,7 +23,7 @@ from bridge.guidance.prediction import (
     velocity_ne,
 )
 from bridge.guidance.setpoint import SetPoint
-from protocol.geodesy import body_to_ned, flat_earth_point
+from protocol.geodesy import body_to_ned, local_point
 from protocol.messages import N_POINTS, Targets
 
 
@@ -122,7 +122,7 @@ class Guidance:
         arm = self.arm_ne(point_no, m.heading_deg)
         dn, de = displacement_ne(m, arm, h)
         vn, ve = velocity_ne(m, arm, h)
-        plat, plon = flat_earth_point(lat, lon, dn, de)
+        plat, plon = local_point(lat, lon, dn, de)
         return PointState(at_s, plat, plon, vn, ve, predicted_heading_deg(m, h))
 
     def setpoint(

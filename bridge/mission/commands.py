@@ -60,9 +60,13 @@ class MotorInterlock:
 
 @dataclass(frozen=True, slots=True)
 class Takeoff:
-    """Climb to ``alt_m`` above the take-off point."""
+    """Climb to ``alt_m`` above the take-off point (``alt_amsl_m`` above mean sea level).
+
+    ArduPilot takes the relative height, PX4 the altitude above mean sea level.
+    """
 
     alt_m: float
+    alt_amsl_m: float
 
 
 @dataclass(frozen=True, slots=True)

@@ -111,7 +111,9 @@ class Sequencer(Core):
     def _takeoff(self) -> None:
         if self._disarmed_early():
             return
-        if not self.retry(Takeoff(self.takeoff_rel_alt_m())):
+        rel = self.takeoff_rel_alt_m()
+        amsl = rel + (self.home.alt_m if self.home else 0.0)
+        if not self.retry(Takeoff(rel, amsl)):
             self.disarm_and_stop("take-off refused")
 
     def _climb_out(self) -> None:

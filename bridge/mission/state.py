@@ -12,7 +12,7 @@ from dataclasses import dataclass
 from bridge.guidance.targeting import Guidance
 from bridge.mission.config import MissionConfig
 from bridge.mission.events import VehiclePosition
-from protocol.geodesy import flat_earth_offset
+from protocol.geodesy import local_offset
 from protocol.messages import Status, Survey
 
 
@@ -80,7 +80,7 @@ def preflight_problems(
 
 
 def horizontal_m(lat0: float, lon0: float, lat1: float, lon1: float) -> float:
-    dn, de = flat_earth_offset(lat0, lon0, lat1, lon1)
+    dn, de = local_offset(lat0, lon0, lat1, lon1)
     return math.hypot(dn, de)
 
 

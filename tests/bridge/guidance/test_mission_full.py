@@ -3,17 +3,18 @@
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import Any
 
 import pytest
 
 from bridge.mission import Phase
 
-Factory = Callable[..., object]
+Factory = Callable[..., Any]
 
 
 @pytest.mark.parametrize("flavor", ["ardupilot", "px4"])
 @pytest.mark.parametrize("turn", [0.0, 2.0])
-def test_four_buckets_delivered(world_factory, flavor: str, turn: float) -> None:
+def test_four_buckets_delivered(world_factory: Factory, flavor: str, turn: float) -> None:
     w = world_factory(flavor=flavor, turn_deg_s=turn)
     w.operator("start")
     w.run(lambda w: w.mission.phase is Phase.DONE, max_s=600)
