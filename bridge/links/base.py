@@ -144,6 +144,8 @@ class Link(Sink):
 
     async def open(self) -> None:
         """Open for the first time; raises ``LinkOpenError`` if the link cannot work."""
+        if self._up or (self._retry is not None and not self._retry.done()):
+            return
         self._loop = asyncio.get_running_loop()
         self._closing = False
         self._lost_while_opening = None
@@ -234,8 +236,6 @@ class Link(Sink):
             self.lost(reason)
 
     def _emit(self, kind: LinkEventKind, detail: str) -> None:
-        if kind == "error" and self._loop is None:
-            return
         if self.on_event is None or self._loop is None:
             return
         self.on_event(LinkEvent(self.name, self._loop.time(), kind, detail))

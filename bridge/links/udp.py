@@ -9,13 +9,14 @@ from __future__ import annotations
 
 import asyncio
 import socket
-from typing import Any
+from typing import Any, Final
 
 from bridge.links.base import Backend, Sink
 from bridge.links.events import describe
 from bridge.links.url import LinkUrl
 
 Address = tuple[Any, ...]
+WRITE_LIMIT: Final = 256 * 1024
 
 
 class _Protocol(asyncio.DatagramProtocol):
@@ -50,6 +51,14 @@ class _UdpBackend(Backend):
             self._transport = None
             self._sink.lost(describe(exc) if exc else "socket closed")
 
+    def congested(self) -> bool:
+        """The socket's send buffer is full and asyncio holds more than ``WRITE_LIMIT``."""
+        t = self._transport
+        if t is None:
+            return False
+        size = getattr(t, "get_write_buffer_size", lambda: 0)()  # not in DatagramTransport's ABC
+        return int(size) > WRITE_LIMIT
+
     def close(self) -> None:
         transport, self._transport = self._transport, None
         if transport is not None:
@@ -64,11 +73,17 @@ class _UdpBackend(Backend):
 
 
 class UdpListenBackend(_UdpBackend):
-    """Binds HOST:PORT; sends go to the last peer a datagram came from."""
+    """Binds HOST:PORT; sends go to the last peer a datagram came from.
+
+    The first datagram from each peer is announced as ``peer_up`` (up to ``MAX_PEERS``).
+    """
+
+    MAX_PEERS = 64
 
     def __init__(self, url: LinkUrl) -> None:
         super().__init__(url)
         self.peer_addr: Address | None = None
+        self._peers: set[Address] = set()
 
     async def open(self, sink: Sink) -> None:
         loop = asyncio.get_running_loop()
@@ -81,12 +96,14 @@ class UdpListenBackend(_UdpBackend):
     def datagram(self, data: bytes, addr: Address) -> None:
         if addr != self.peer_addr:
             self.peer_addr = addr
-            if self._sink is not None:
-                self._sink.peer("peer_up", f"{addr[0]}:{addr[1]}")
+            if addr not in self._peers and len(self._peers) < self.MAX_PEERS:
+                self._peers.add(addr)
+                if self._sink is not None:
+                    self._sink.peer("peer_up", f"{addr[0]}:{addr[1]}")
         super().datagram(data, addr)
 
     def write(self, data: bytes) -> bool:
-        if self._transport is None or self.peer_addr is None:
+        if self._transport is None or self.peer_addr is None or self.congested():
             return False
         self._transport.sendto(data, self.peer_addr)
         return True
@@ -107,7 +124,7 @@ class UdpOutBackend(_UdpBackend):
         self._transport = transport
 
     def write(self, data: bytes) -> bool:
-        if self._transport is None:
+        if self._transport is None or self.congested():
             return False
         self._transport.sendto(data)
         return True
