@@ -17,7 +17,7 @@ bad URL, ``LinkOpenError`` (an OSError) when a link cannot be opened; both are o
 
 from bridge.links.base import Backend, Backoff, Link, LinkCounters, Sink
 from bridge.links.events import DataCallback, EventCallback, LinkEvent, LinkEventKind, LinkOpenError
-from bridge.links.factory import make_link, open_link
+from bridge.links.factory import make_link, memory_pair, open_link
 from bridge.links.memory import MemoryBackend
 from bridge.links.url import DEFAULT_BAUD, FORMS, LinkKind, LinkUrl, LinkUrlError, parse_link_url
 
@@ -39,6 +39,7 @@ __all__ = [
     "MemoryBackend",
     "Sink",
     "make_link",
+    "memory_pair",
     "open_link",
     "parse_link_url",
 ]

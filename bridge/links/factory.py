@@ -71,3 +71,17 @@ async def open_link(
     )
     await link.open()
     return link
+
+
+def memory_pair(
+    bus: str, *, baud: int | None = None, backoff: Backoff | None = None
+) -> tuple[Link, Link]:
+    """Two unopened in-process links on the bus ``memory:BUS``, named ``BUS.a`` and ``BUS.b``.
+
+    ``baud`` gives both a nominal serial rate (for code that computes transmission times).
+    """
+    url = parse_link_url(f"memory:{bus}")
+    return (
+        Link(f"{bus}.a", url, MemoryBackend(url, baud), backoff=backoff),
+        Link(f"{bus}.b", url, MemoryBackend(url, baud), backoff=backoff),
+    )

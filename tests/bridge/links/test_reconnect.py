@@ -7,7 +7,7 @@ import socket
 
 from link_helpers import FAST, Recorder, wait_for
 
-from bridge.links import Backoff, MemoryBackend, make_link, open_link
+from bridge.links import Backoff, MemoryBackend, make_link, memory_pair, open_link
 
 
 def free_port() -> int:
@@ -120,3 +120,15 @@ async def test_memory_bus_and_its_drop(recorder: Recorder) -> None:
         await wait_for(lambda: a.is_up and b.is_up)
         assert a.send(b"!")
         await wait_for(lambda: recorder.received == b"xyz!")
+
+
+async def test_memory_pair_both_ways(recorder: Recorder) -> None:
+    a, b = memory_pair("pair", baud=57600)
+    b.on_data = recorder.data
+    got: list[bytes] = []
+    a.on_data = lambda data, now: got.append(data)
+    async with a, b:
+        assert a.baud == 57600 and a.transmission_time_s(57) == 57 * 10 / 57600
+        assert a.send(b"ping") and b.send(b"pong")
+        await wait_for(lambda: recorder.received == b"ping" and got == [b"pong"])
+    assert not a.send(b"closed")
