@@ -135,6 +135,11 @@ class PlatformSim:
         return self._motion_requested
 
     @property
+    def stepped(self) -> bool:
+        """Whether ``step`` has been called (the first call fixes the start time)."""
+        return self._t0 is not None
+
+    @property
     def standing_still(self) -> bool:
         return self.car.speed_m_s == 0.0
 
