@@ -141,6 +141,11 @@ class Station:
     def links(self) -> Mapping[str, Link]:
         return MappingProxyType({name: ch.link for name, ch in self._channels.items()})
 
+    @property
+    def specs(self) -> tuple[LinkSpec, ...]:
+        """The links' specs (name, URL, role, baud), in the order they were added."""
+        return tuple(ch.spec for ch in self._channels.values())
+
     def role(self, name: str) -> Role:
         return self._channel(name).spec.role
 
