@@ -170,3 +170,41 @@ async def test_duplicate_names_and_bad_roles_are_refused() -> None:
         station.add_link(LinkSpec("b", "udp::0", "bogus"))  # type: ignore[arg-type]
     with pytest.raises(ValueError, match="event type"):
         station.subscribe("x", kinds=[int])
+
+
+async def test_a_real_mavutil_client_on_a_udp_vehicle_link() -> None:
+    from pymavlink import mavutil
+
+    station = Station([LinkSpec("heli", "udp:127.0.0.1:0", "vehicle")])
+    sub = station.subscribe("t", kinds=[VehicleMessage])
+    async with station:
+        addr = station.links["heli"].local_address
+        assert addr is not None
+        conn = mavutil.mavlink_connection(
+            f"udpout:127.0.0.1:{addr[1]}",
+            source_system=1,
+            source_component=1,
+            dialect="ardupilotmega",
+        )
+        try:
+            conn.mav.heartbeat_send(
+                mavutil.mavlink.MAV_TYPE_HELICOPTER,
+                mavutil.mavlink.MAV_AUTOPILOT_ARDUPILOTMEGA,
+                mavutil.mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED,
+                6,
+                mavutil.mavlink.MAV_STATE_STANDBY,
+            )
+            ev = await asyncio.wait_for(sub.get(), 10)
+            assert isinstance(ev, VehicleMessage) and ev.type == "HEARTBEAT"
+            assert station.vehicle().snapshot(ev.t).mode == "RTL"
+            # and the client hears the station's reply on its own socket
+            assert station.send("heli", Sender(255, 190).heartbeat())
+            loop = asyncio.get_running_loop()
+            deadline = loop.time() + 10
+            reply = None
+            while reply is None and loop.time() < deadline:
+                reply = conn.recv_match(type="HEARTBEAT", blocking=False)
+                await asyncio.sleep(0.005)
+            assert reply is not None and reply.get_srcSystem() == 255
+        finally:
+            conn.close()
