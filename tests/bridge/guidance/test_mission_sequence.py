@@ -1,0 +1,164 @@
+"""Preflight checks, arming, interlock, run-up, take-off and the PX4 offboard switch."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+from bridge.mission import (
+    Arm,
+    Mission,
+    MissionConfig,
+    MotorInterlock,
+    OperatorAction,
+    Phase,
+    RequestStreams,
+    SendSetPoint,
+    SetMode,
+    SurveyIn,
+    Takeoff,
+    VehicleText,
+)
+from protocol.messages import Survey
+
+Factory = Callable[..., Any]
+
+
+def _until(phase: Phase) -> Callable[[Any], bool]:
+    return lambda w: w.mission.phase is phase
+
+
+def test_idle_until_start(world_factory: Factory) -> None:
+    w = world_factory()
+    for _ in range(100):
+        w.step()
+    assert w.mission.phase is Phase.IDLE and w.commands == []
+
+
+def test_preflight_waits_for_rtk_fixed(world_factory: Factory) -> None:
+    w = world_factory()
+    w.platform_fix = lambda t: 5  # RTK float
+    w.operator("start")
+    for _ in range(200):
+        w.step()
+    assert w.mission.phase is Phase.PREFLIGHT
+    waiting = [r.detail for r in w.records if r.name == "preflight waiting"]
+    assert waiting[-1] == "platform GPS fix below 6"
+    w.platform_fix = lambda t: 6
+    w.run(_until(Phase.SET_GUIDED), max_s=2)
+
+
+def test_preflight_accepts_a_configured_fix(world_factory: Factory) -> None:
+    w = world_factory(platform_min_fix=5)
+    w.platform_fix = lambda t: 5
+    w.operator("start")
+    w.run(_until(Phase.SET_GUIDED), max_s=3)
+
+
+def test_preflight_needs_the_matching_survey(world_factory: Factory) -> None:
+    w = world_factory()
+    w.mission.handle(SurveyIn(Survey(8, w.mission.guidance._offsets)), 0.0)
+    w.operator("start")
+    for _ in range(100):
+        w.step()
+    assert w.mission.phase is Phase.PREFLIGHT
+    assert "survey not loaded or not matching" in w.records[-1].detail
+
+
+def test_preflight_needs_heartbeat_and_ekf(world_factory: Factory) -> None:
+    w = world_factory()
+    w.heartbeat_off = lambda t: True
+    w.operator("start")
+    for _ in range(100):
+        w.step()
+    assert w.mission.phase is Phase.PREFLIGHT
+    detail = w.records[-1].detail
+    assert "no vehicle heartbeat" in detail and "EKF not ready" in detail
+    assert any(isinstance(c, RequestStreams) for c in w.commands)
+
+
+def test_ardupilot_arms_with_interlock_low_then_raises_it(world_factory: Factory) -> None:
+    w = world_factory()
+    w.operator("start")
+    w.run(_until(Phase.CLIMB_OUT), max_s=30)
+    seq = [c for c in w.commands if isinstance(c, (SetMode, Arm, MotorInterlock, Takeoff))]
+    kinds = [type(c).__name__ for c in seq]
+    assert kinds[:4] == ["SetMode", "MotorInterlock", "Arm", "MotorInterlock"]
+    assert seq[1] == MotorInterlock(False) and seq[3] == MotorInterlock(True)
+    assert isinstance(seq[4], Takeoff)
+    runup = next(r for r in w.records if r.name == "runup")
+    takeoff = next(r for r in w.records if r.name == "takeoff")
+    assert takeoff.time_s - runup.time_s >= w.mission.cfg.runup_s
+    assert seq[4].alt_m == 11.0 + 4.0 + 2.0 - 10.0  # deck + transit + hook - ground
+
+
+def test_runup_text_ends_the_wait(world_factory: Factory) -> None:
+    w = world_factory(runup_s=60.0)
+    w.operator("start")
+    w.run(_until(Phase.RUNUP), max_s=30)
+    w.pending.append(VehicleText("RunUp Complete"))
+    w.run(_until(Phase.TAKEOFF), max_s=1)
+    assert "rotor run-up complete" in w.records[-1].detail
+
+
+def test_arming_refused_fails_after_attempts(world_factory: Factory) -> None:
+    w = world_factory(command_attempts=3)
+    w.heli.refuse.add("arm")
+    w.operator("start")
+    w.run(_until(Phase.FAILED), max_s=30)
+    assert sum(isinstance(c, Arm) for c in w.commands) == 3
+    assert "arming refused" in w.names("alarm")[0] + w.records[-1].detail
+
+
+def test_takeoff_refused_is_retried(world_factory: Factory) -> None:
+    w = world_factory()
+    w.heli.refuse.add("takeoff")
+    w.operator("start")
+    w.run(_until(Phase.TAKEOFF), max_s=30)
+    for _ in range(60):
+        w.step()
+    assert w.mission.phase is Phase.TAKEOFF
+    assert "takeoff refused" in w.names("info")
+    w.heli.refuse.clear()
+    w.run(_until(Phase.CLIMB_OUT), max_s=5)
+
+
+def test_disarm_during_runup_rearms(world_factory: Factory) -> None:
+    w = world_factory(runup_s=10.0)
+    w.operator("start")
+    w.run(_until(Phase.RUNUP), max_s=30)
+    w.heli.armed = False
+    w.run(_until(Phase.ARMING), max_s=3)
+    w.run(_until(Phase.RUNUP), max_s=10)
+
+
+def test_px4_streams_setpoints_before_and_in_offboard(world_factory: Factory) -> None:
+    w = world_factory(flavor="px4")
+    w.operator("start")
+    w.run(_until(Phase.TRANSIT), max_s=60)
+    first_sp = next(i for i, c in enumerate(w.commands) if isinstance(c, SendSetPoint))
+    mode_i = next(i for i, c in enumerate(w.commands) if isinstance(c, SetMode))
+    assert first_sp < mode_i
+    prep = next(r for r in w.records if r.name == "offboard_prep")
+    switch = next(r for r in w.records if r.name == "offboard")
+    assert switch.time_s - prep.time_s >= w.mission.cfg.offboard_prestream_s
+    # cut the platform link: the set-point stream (proof of life) must not stop
+    w.targets_off = lambda t: True
+    start = len(w.commands)
+    for _ in range(100):
+        w.step()
+    assert sum(isinstance(c, SendSetPoint) for c in w.commands[start:]) >= 40
+
+
+def test_pure_mission_without_world() -> None:
+    """The machine itself: an unknown bucket is refused, a start with nothing heard waits."""
+    m = Mission(MissionConfig())
+    out = m.step(0.0, [OperatorAction("start")])
+    assert m.phase is Phase.PREFLIGHT
+    assert any(isinstance(c, RequestStreams) for c in out)
+    try:
+        Mission(MissionConfig(buckets=(5,)))
+    except ValueError as e:
+        assert "bucket 5" in str(e)
+    else:
+        raise AssertionError("bucket 5 accepted")
