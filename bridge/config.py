@@ -234,10 +234,15 @@ def add_config_arguments(
             help="platform link URL (repeat for more); replaces the file's platform links",
         )
         parser.add_argument(
-            "--vehicle", metavar="URL", help="vehicle (MAVLink) link URL; replaces the file's"
+            "--vehicle",
+            metavar="URL",
+            help="vehicle (MAVLink) link URL; replaces the file's vehicle links",
         )
         parser.add_argument(
-            "--baud", type=int, metavar="N", help="baud rate for bare serial devices"
+            "--baud",
+            type=int,
+            metavar="N",
+            help="baud rate for serial devices given without one (default 57600)",
         )
     if database:
         parser.add_argument("--db", metavar="URL", help="database URL (SQLAlchemy)")
