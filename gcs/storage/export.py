@@ -66,11 +66,12 @@ def _pages(conn: Connection, table: Table, session_id: int) -> Iterator[dict[str
 
 
 def platform_rows(conn: Connection, session_id: int) -> Iterator[tuple[str, dict[str, Any]]]:
-    """("TARGETS" | "STATUS", row) for the session, merged in arrival order."""
+    """("TARGETS" | "STATUS", row) for the session, merged in arrival order (at one arrival
+    time, TARGETS first: the tables keep no order between each other)."""
     t = Base.metadata.tables
     targets = (("TARGETS", r) for r in _pages(conn, t["targets"], session_id))
     statuses = (("STATUS", r) for r in _pages(conn, t["statuses"], session_id))
-    return heapq.merge(targets, statuses, key=lambda item: (item[1]["t_s"], item[0]))
+    return heapq.merge(targets, statuses, key=lambda item: (item[1]["t_s"], item[0] != "TARGETS"))
 
 
 def write_csv(

@@ -56,17 +56,24 @@ async def replay(
     speed: float,
     tick: Callable[[], None] = lambda: None,
 ) -> ReplayCounts:
-    """Send each chunk to its link's sink at its recorded offset from ``t_from``."""
+    """Send each chunk to its link's sink at its recorded offset from ``t_from``.
+
+    A silence between ``t_from`` and the first chunk is not waited out: the first chunk goes
+    at once, the rest keep their spacing from it.
+    """
     loop = asyncio.get_running_loop()
     start = loop.time()
     counts = ReplayCounts()
+    base: float | None = None
     for link, t_s, data in chunks:
         tick()
         sink = sinks.get(link)
         if sink is None:
             continue
+        if base is None:
+            base = max(t_from, t_s)
         if speed > 0:
-            delay = start + (t_s - t_from) / speed - loop.time()
+            delay = start + (t_s - base) / speed - loop.time()
             if delay > 0:
                 await asyncio.sleep(delay)
         else:

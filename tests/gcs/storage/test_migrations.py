@@ -40,7 +40,7 @@ def test_an_old_database_is_refused_until_upgraded_then_keeps_its_rows(
     db_url: str, capsys: pytest.CaptureFixture[str]
 ) -> None:
     _make_at_first_revision(db_url)
-    with pytest.raises(StorageError, match="older than this deckhand.*deckhand db upgrade"):
+    with pytest.raises(StorageError, match=r"older than this deckhand.*deckhand db upgrade"):
         open_database(db_url)
     assert main(["sessions", "--db", db_url]) == 1
     assert "deckhand db upgrade" in capsys.readouterr().err

@@ -1,0 +1,243 @@
+"""Import of a damaged capture, export to CSV / JSON lines / tlog, replay to a live socket."""
+
+from __future__ import annotations
+
+import contextlib
+import csv
+import json
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import gcs_test_data as data
+import pytest
+from pymavlink import mavutil
+from sqlalchemy import text
+
+from bridge.clock import run
+from gcs.cli import main
+from gcs.recorder import Recorder
+from gcs.storage.db import open_database
+from gcs.storage.sessions import LinkSpec, summary
+from protocol import Decoder, Targets, encode
+
+LINKS = (LinkSpec("p0", "platform", "udp::14600"), LinkSpec("heli", "vehicle", "udp::14550"))
+T0 = 1.8e9
+
+
+def clean_stream(n: int) -> bytes:
+    out = bytearray()
+    for k in range(n):
+        out += encode(data.targets(k), k % 256)
+        if k % 4 == 0:
+            out += encode(data.status(k), (k + 1) % 256)
+    return bytes(out)
+
+
+def damage(stream: bytes) -> bytes:
+    """A flipped CRC byte, a false magic with a bad length, junk, and a cut-off tail."""
+    b = bytearray(stream)
+    b[57 * 3 + 40] ^= 0xFF
+    b[1000:1000] = b"\xeb\x90\x01\x07junk"
+    b[5000:5000] = bytes(range(200))
+    return bytes(b[:-20])
+
+
+def test_a_damaged_capture_imports_with_the_decoders_counts(
+    db_url: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    stream = damage(clean_stream(3000))
+    path = tmp_path / "capture.bin"
+    path.write_bytes(stream)
+    assert main(["import", str(path), "--db", db_url]) == 0
+    printed = capsys.readouterr().out
+    ref = Decoder()
+    expected = ref.feed(stream) + ref.finish()
+    st = ref.stats
+    assert st.crc_errors >= 1 and st.bad_headers >= 1 and st.truncated == 1
+    assert f"crc_errors {st.crc_errors}, bad_headers {st.bad_headers}" in printed
+    engine = open_database(db_url)
+    with engine.connect() as conn:
+        s = summary(conn, 1)
+        detail = conn.execute(
+            text("SELECT detail FROM events WHERE kind = 'import.stats'")
+        ).scalar_one()
+        times = conn.execute(text("SELECT t_s FROM targets ORDER BY id")).scalars().all()
+    engine.dispose()
+    detail = json.loads(detail) if isinstance(detail, str) else detail
+    assert detail["crc_errors"] == st.crc_errors and detail["bad_headers"] == st.bad_headers
+    assert detail["truncated"] == st.truncated and detail["bytes_discarded"] == st.bytes_discarded
+    assert (
+        s.counts["targets"]
+        == st.messages["TARGETS"]
+        == sum(isinstance(m, Targets) for m in expected)
+    )
+    assert s.counts["statuses"] == st.messages["STATUS"]
+    assert times == sorted(times) and s.source == "import"
+    assert b"".join(_raw(db_url, 1)) == stream
+
+
+def _raw(db_url: str, session: int) -> list[bytes]:
+    from gcs.storage.sessions import raw_chunks
+
+    engine = open_database(db_url)
+    with engine.connect() as conn:
+        out = [d for _, _, d in raw_chunks(conn, session)]
+    engine.dispose()
+    return out
+
+
+def record_session(db_url: str, n: int = 300) -> int:
+    """A session as the daemon makes it: platform bytes and MAVLink bytes, 20 Hz, decoded."""
+    engine = open_database(db_url)
+    conn = data.mav()
+
+    async def go() -> int:
+        async with Recorder(engine, LINKS, epoch=lambda: T0) as rec:
+            dec = Decoder()
+            for k in range(n):
+                t = T0 + k * 0.05
+                raw = encode(data.targets(k), k % 256)
+                if k % 4 == 0:
+                    raw += encode(data.status(k), k % 256)
+                rec.raw("p0", t, raw)
+                for m in dec.feed(raw):
+                    rec.platform("p0", t, m)
+                mav = data.mav_bytes(conn, k)
+                rec.raw("heli", t + 0.01, mav)
+                for msg in data.parse(mav):
+                    rec.vehicle("heli", t + 0.01, msg)
+        return rec.session_id
+
+    sid = run(go(), speedup=None)
+    engine.dispose()
+    return sid
+
+
+def test_export_csv_and_jsonl_hold_every_platform_message(db_url: str, tmp_path: Path) -> None:
+    sid = record_session(db_url)
+    out_csv, out_json = tmp_path / "s.csv", tmp_path / "s.jsonl"
+    assert (
+        main(
+            [
+                "export",
+                "--db",
+                db_url,
+                "--session",
+                str(sid),
+                "--format",
+                "csv",
+                "--out",
+                str(out_csv),
+            ]
+        )
+        == 0
+    )
+    assert (
+        main(
+            [
+                "export",
+                "--db",
+                db_url,
+                "--session",
+                str(sid),
+                "--format",
+                "jsonl",
+                "--out",
+                str(out_json),
+            ]
+        )
+        == 0
+    )
+    rows = list(csv.DictReader(out_csv.open()))
+    assert [r["msg"] for r in rows].count("TARGETS") == 300
+    assert [r["msg"] for r in rows].count("STATUS") == 75
+    first = next(r for r in rows if r["msg"] == "TARGETS")
+    assert float(first["lat1_deg"]) == data.targets(0).points[0][0] and first["hdop"] == ""
+    lines = [json.loads(line) for line in out_json.read_text().splitlines()]
+    assert len(lines) == 375
+    assert [ln["t_s"] for ln in lines] == sorted(ln["t_s"] for ln in lines)
+    tgt = [ln for ln in lines if ln["msg"] == "TARGETS"]
+    assert tgt[7]["points"] == [list(p) for p in data.targets(7).points]
+    sts = [ln for ln in lines if ln["msg"] == "STATUS"]
+    assert sts[0]["hdop"] is None and sts[1]["hdop"] == 0.9
+
+
+def test_export_tlog_reads_back_with_mavutil(db_url: str, tmp_path: Path) -> None:
+    sid = record_session(db_url)
+    out = tmp_path / "heli.tlog"
+    assert (
+        main(
+            ["export", "--db", db_url, "--session", str(sid), "--format", "tlog", "--out", str(out)]
+        )
+        == 0
+    )
+    log = mavutil.mavlink_connection(str(out), dialect="ardupilotmega")
+    got = []
+    while (msg := log.recv_match()) is not None:
+        got.append((msg.get_type(), round(msg._timestamp, 3)))
+    expected = [
+        (m.get_type(), round(T0 + k * 0.05 + 0.01, 3))
+        for k in range(300)
+        for m in data.parse(data.mav_bytes(data.mav(), k))
+    ]
+    assert [g[0] for g in got] == [e[0] for e in expected]
+    assert got[-1][1] == pytest.approx(expected[-1][1], abs=1e-3)
+    assert got[0][1] == pytest.approx(T0 + 0.01, abs=1e-3)
+
+
+def test_replay_decodes_to_the_recorded_messages(db_url: str) -> None:
+    sid = record_session(db_url, n=200)
+    rx = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    rx.bind(("127.0.0.1", 0))
+    rx.settimeout(0.2)
+    port = rx.getsockname()[1]
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "gcs.cli",
+            "replay",
+            "--db",
+            db_url,
+            "--session",
+            str(sid),
+            "--speed",
+            "20",
+            "--out",
+            f"p0=udpout:127.0.0.1:{port}",
+        ],
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    got = bytearray()
+    deadline = time.monotonic() + 30
+    while proc.poll() is None or _pending(rx):
+        assert time.monotonic() < deadline, "replay did not finish"
+        with contextlib.suppress(TimeoutError):
+            got += rx.recv(65536)
+    rx.close()
+    assert proc.returncode == 0, proc.stderr.read() if proc.stderr else ""
+    dec = Decoder()
+    replayed = dec.feed(bytes(got)) + dec.finish()
+    sent = b"".join(
+        encode(data.targets(k), k % 256) + (encode(data.status(k), k % 256) if k % 4 == 0 else b"")
+        for k in range(200)
+    )
+    ref = Decoder()
+    expected = ref.feed(sent)
+    assert len(expected) == 250
+    assert replayed == expected
+    assert dec.stats.crc_errors == 0 and dec.stats.bytes_discarded == 0
+
+
+def _pending(sock: socket.socket) -> bool:
+    sock.setblocking(False)
+    try:
+        return bool(sock.recv(1, socket.MSG_PEEK))
+    except BlockingIOError:
+        return False
+    finally:
+        sock.settimeout(0.2)
