@@ -33,10 +33,12 @@ class CarParams:
     speed_kp: float = 1.2
     speed_ki: float = 0.4
     heading_kp: float = 2.0
-    heading_ki: float = 0.05
+    heading_ki: float = 0.02
+    #: The heading integrator runs only within this error, so a turn does not wind it up.
+    heading_int_band_deg: float = 3.0
     yaw_rate_kd: float = 0.25
     lookahead_min_m: float = 2.0
-    lookahead_time_s: float = 2.0
+    lookahead_time_s: float = 1.5
 
     def min_turn_radius_m(self, wheelbase_m: float) -> float:
         return wheelbase_m / math.tan(math.radians(self.max_steer_deg))
@@ -129,13 +131,22 @@ class Car:
 class Driver:
     """The speed loop, the heading loop and the path-following law, run at the control rate."""
 
-    __slots__ = ("_heading_int", "_speed_int", "car", "heading_cmd_rad", "params", "speed_cmd_m_s")
+    __slots__ = (
+        "_heading_int",
+        "_int_band",
+        "_speed_int",
+        "car",
+        "heading_cmd_rad",
+        "params",
+        "speed_cmd_m_s",
+    )
 
     def __init__(self, car: Car) -> None:
         self.car = car
         self.params = car.params
         self._speed_int = 0.0
         self._heading_int = 0.0
+        self._int_band = math.radians(car.params.heading_int_band_deg)
         self.speed_cmd_m_s = 0.0
         self.heading_cmd_rad = car.heading_rad
 
@@ -174,7 +185,8 @@ class Driver:
         self.heading_cmd_rad = psi_cmd
         # Heading loop: PID on heading, yaw-rate feedback as its derivative term.
         err = wrap_pi(psi_cmd - heading_rad)
-        self._heading_int = max(-0.2, min(0.2, self._heading_int + p.heading_ki * err * dt_s))
+        if abs(err) < self._int_band:
+            self._heading_int = max(-0.2, min(0.2, self._heading_int + p.heading_ki * err * dt_s))
         rate_ref = speed_m_s * curvature_1_m
         steer_ff = math.atan(car.wheelbase_m * curvature_1_m)
         car.steer_cmd_rad = (

@@ -180,9 +180,8 @@ class PlatformSim:
         fol = self.follower
         fol.update(*self.nav_ne)
         target = self.config.speed_m_s if self._motion_requested else 0.0
-        self.driver.control(
-            dt, target, fol.heading_rad, fol.curvature_1_m, fol.cross_track_m, heading, rate, v
-        )
+        kappa = fol.curvature_1_m
+        self.driver.control(dt, target, fol.heading_rad, kappa, fol.cross_track_m, heading, rate, v)
 
     def _gps_step(self, t: float, t0: float) -> list[OutFrame]:
         pose = self._history[0]  # the pose gps_latency_s ago (or the oldest there is)
