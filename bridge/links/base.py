@@ -155,6 +155,7 @@ class Link(Sink):
             if not self._backend.retry_first_open(exc):
                 why = describe(exc)
                 raise LinkOpenError(f"{self.name}: cannot open {self.url.text}: {why}") from None
+            self.counters.errors += 1
             self._emit("error", describe(exc))
             self._start_retry()
             return
@@ -227,13 +228,15 @@ class Link(Sink):
 
     # --- internals -------------------------------------------------------------------------
 
-    def _set_up(self) -> None:
+    def _set_up(self) -> bool:
+        """Mark the link up; False if the peer went away before the open had returned."""
         self._up = True
         self.counters.ups += 1
         self._emit("up", str(self.url))
         reason, self._lost_while_opening = self._lost_while_opening, None
-        if reason is not None:  # the peer went away before the open had returned
-            self.lost(reason)
+        if reason is not None:
+            self.lost(reason)  # inside the retry task this only marks it down; the loop retries
+        return self._up
 
     def _emit(self, kind: LinkEventKind, detail: str) -> None:
         if self.on_event is None or self._loop is None:
@@ -262,5 +265,6 @@ class Link(Sink):
             if self._closing:
                 self._backend.close()
                 return
-            self._set_up()
-            return
+            if self._set_up():
+                return
+            delay = self._backoff.next(delay)

@@ -132,3 +132,31 @@ async def test_memory_pair_both_ways(recorder: Recorder) -> None:
         assert a.send(b"ping") and b.send(b"pong")
         await wait_for(lambda: recorder.received == b"ping" and got == [b"pong"])
     assert not a.send(b"closed")
+
+
+async def test_a_server_that_hangs_up_at_once_is_retried(recorder: Recorder) -> None:
+    accepted = 0
+
+    async def serve(reader: asyncio.StreamReader, writer: asyncio.StreamWriter) -> None:
+        nonlocal accepted
+        accepted += 1
+        if accepted > 3:
+            writer.write(b"finally")
+            await writer.drain()
+        else:
+            writer.close()
+
+    server = await asyncio.start_server(serve, "127.0.0.1", 0)
+    port = server.sockets[0].getsockname()[1]
+    link = await open_link(
+        f"tcp:127.0.0.1:{port}", on_data=recorder.data, on_event=recorder.event, backoff=FAST
+    )
+    try:
+        await wait_for(lambda: recorder.received == b"finally")
+        assert link.is_up and link.counters.ups == 4 and link.counters.downs == 3
+        kinds = recorder.kinds()
+        assert kinds.count("up") == 4 and kinds.count("down") == 3
+    finally:
+        await link.close()
+        server.close()
+        await server.wait_closed()
