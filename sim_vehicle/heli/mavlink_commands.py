@@ -31,6 +31,11 @@ Result = tuple[int, int]  # (MAV_RESULT, reason code)
 Args = tuple[float, float, float, float, float, float, float]
 
 
+def _i(x: float) -> int:
+    """A command parameter as an integer; NaN (\"unset\") and infinities become 0."""
+    return round(x) if math.isfinite(x) else 0
+
+
 def _params(msg: Any) -> Args:
     if msg.get_type() == "COMMAND_INT":
         return (msg.param1, msg.param2, msg.param3, msg.param4, msg.x * 1e-7, msg.y * 1e-7,
@@ -70,7 +75,7 @@ def _refuse(v: SimVehicle, text: str, result: int, code: int) -> Result:
 
 def arm_disarm(v: SimVehicle, a: Args, now: float, extra: list[Any]) -> Result:
     f = v.flight
-    force = round(a[1]) == FORCE_MAGIC
+    force = _i(a[1]) == FORCE_MAGIC
     if a[0] < 0.5:
         if f.armed and not f.landed and not force:
             return _refuse(v, "Disarm refused: not landed", DENIED, NOT_LANDED)
@@ -125,9 +130,9 @@ def rtl(v: SimVehicle, a: Args, now: float, extra: list[Any]) -> Result:
 
 
 def do_set_mode(v: SimVehicle, a: Args, now: float, extra: list[Any]) -> Result:
-    custom = round(a[1])
+    custom = _i(a[1])
     if v.flavor == "px4":
-        custom = modes.px4_custom_mode(round(a[1]), round(a[2]))
+        custom = modes.px4_custom_mode(_i(a[1]), _i(a[2]))
     reason = v.set_custom_mode(custom, now)
     return _refuse(v, reason, DENIED, BAD_MODE) if reason else (ACCEPTED, 0)
 
@@ -135,7 +140,7 @@ def do_set_mode(v: SimVehicle, a: Args, now: float, extra: list[Any]) -> Result:
 def gripper(v: SimVehicle, a: Args, now: float, extra: list[Any]) -> Result:
     if v.cargo is None:
         return _refuse(v, "Gripper: no deck to work on", FAILED, NOT_READY)
-    grab = round(a[1]) == M.GRIPPER_ACTION_GRAB
+    grab = _i(a[1]) == M.GRIPPER_ACTION_GRAB
     _ok, text = v.cargo.grab(v.hook()) if grab else v.cargo.release(v.hook())
     v.say(text)
     return ACCEPTED, 0
@@ -151,7 +156,7 @@ def reposition(v: SimVehicle, a: Args, now: float, extra: list[Any]) -> Result:
     up = d.u if math.isnan(alt) else alt - v.home[2]
     yaw = None if math.isnan(a[3]) else math.radians(a[3])
     if v.flavor == "ardupilot":
-        change = int(a[1]) & M.MAV_DO_REPOSITION_FLAGS_CHANGE_MODE
+        change = _i(a[1]) & M.MAV_DO_REPOSITION_FLAGS_CHANGE_MODE
         if f.behaviour != modes.GUIDED:
             if not change:
                 return _refuse(v, "Reposition refused: not in GUIDED", DENIED, BAD_MODE)
@@ -166,14 +171,14 @@ def reposition(v: SimVehicle, a: Args, now: float, extra: list[Any]) -> Result:
 
 
 def message_interval(v: SimVehicle, a: Args, now: float, extra: list[Any]) -> Result:
-    ok = v.streams.set_interval(round(a[0]), a[1])
+    ok = v.streams.set_interval(_i(a[0]), a[1] if math.isfinite(a[1]) else 0.0)
     return (ACCEPTED, 0) if ok else (UNSUPPORTED, BAD_VALUE)
 
 
 def request_message(v: SimVehicle, a: Args, now: float, extra: list[Any]) -> Result:
     from sim_vehicle.heli.mavlink_messages import BUILDERS
 
-    builder = BUILDERS.get(round(a[0]))
+    builder = BUILDERS.get(_i(a[0]))
     if builder is None:
         return UNSUPPORTED, BAD_VALUE
     extra.append(builder(v, now))
@@ -191,9 +196,9 @@ def home_position(v: SimVehicle, a: Args, now: float, extra: list[Any]) -> Resul
 def aux_function(v: SimVehicle, a: Args, now: float, extra: list[Any]) -> Result:
     if v.flavor != "ardupilot":
         return UNSUPPORTED, 0
-    if round(a[0]) != AUX_MOTOR_INTERLOCK:
+    if _i(a[0]) != AUX_MOTOR_INTERLOCK:
         return UNSUPPORTED, BAD_VALUE
-    engage = round(a[1]) == 2
+    engage = _i(a[1]) == 2
     v.failsafes.aux_interlock = engage
     v.flight.interlock = v.interlock_engaged(now)
     v.say("Motor interlock enabled" if engage else "Motor interlock disabled")

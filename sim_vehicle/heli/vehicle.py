@@ -65,6 +65,7 @@ class SimVehicle:
             self._setup_signing(signing_key, signing_timestamp)
         self._outbox: list[Any] = []
         self.rejected = 0  # messages refused for their signature (or lack of one)
+        self.errors = 0  # messages whose fields could not be used
         self.statustexts: list[str] = []
         self.last_gcs_heartbeat: float | None = None
         self.armed_time_s = 0.0
@@ -95,8 +96,13 @@ class SimVehicle:
             if msg.get_srcSystem() == self.mav.srcSystem:
                 continue
             handler = self._handlers.get(kind)
-            if handler is not None:
+            if handler is None:
+                continue
+            try:
                 out.extend(handler(msg, now))
+            except (ValueError, TypeError, OverflowError, KeyError, IndexError) as exc:
+                self.errors += 1
+                self.say(f"{kind} refused: {exc}"[:50], M.MAV_SEVERITY_WARNING)
         return self._pack(out)
 
     def tick(self, now: float) -> bytes:
