@@ -88,6 +88,7 @@ class StationConfig:
     reconnect_initial_s: float = 0.25
     reconnect_max_s: float = 5.0
     serial_watch_s: float = 1.0
+    silence_s: float = 2.0
     status_interval_s: float = 5.0
 
     def backoff(self) -> Backoff:
@@ -121,6 +122,7 @@ class Config:
             stats_window_s=s.stats_window_s,
             heartbeat_timeout_s=s.heartbeat_timeout_s,
             serial_watch_s=s.serial_watch_s,
+            silence_s=s.silence_s,
         )
 
 

@@ -15,8 +15,10 @@ the link) and everything decoded from it carries that stamp. Consumers subscribe
 Queues are bounded and never block a link: a slow consumer loses its oldest events and
 ``sub.dropped`` counts them. ``station.stats()`` gives per-link ``LinkStatsSnapshot``s,
 ``station.vehicle()`` the vehicle state, ``station.wall_time(t)`` epoch seconds for a stamp,
-``station.send(name, data)`` writes to a link without blocking. ``station.feed(name, data,
-t)`` injects bytes as if they had arrived (replay, tests).
+``station.send(name, data)`` writes to a link without blocking, ``station.feed(name, data, t)``
+injects bytes as if they had arrived (replay, tests). A link without bytes for ``silence_s``
+(default 2 s) gets a ``silent`` LinkEvent, and ``active`` when bytes come back: that is how a
+gap shows on a UDP link, which has no connection to lose.
 """
 
 from __future__ import annotations
@@ -63,6 +65,8 @@ class _Channel:
         self.platform = Decoder() if spec.role == "platform" else None
         self.mavlink = MavlinkParser() if spec.role == "vehicle" else None
         self.vehicle = VehicleState(heartbeat_timeout_s=hb_s) if self.mavlink else None
+        self.last_rx: float | None = None
+        self.silent = False
 
     def sync_errors(self) -> None:
         if self.platform is not None:
@@ -93,8 +97,11 @@ class Station:
         stats_window_s: float = 5.0,
         heartbeat_timeout_s: float = 3.0,
         serial_watch_s: float = 1.0,
+        silence_s: float | None = 2.0,
     ) -> None:
         self._backoff = backoff
+        self._silence_s = silence_s
+        self._watch: asyncio.TimerHandle | None = None
         self._window_s = stats_window_s
         self._hb_s = heartbeat_timeout_s
         self._serial_watch_s = serial_watch_s
@@ -162,6 +169,8 @@ class Station:
         self._loop = asyncio.get_running_loop()
         self._wall_offset = time.time() - self._loop.time()
         self._running = True
+        for channel in self._channels.values():
+            channel.last_rx, channel.silent = self._loop.time(), False
         opened: list[Link] = []
         try:
             for channel in self._channels.values():
@@ -172,9 +181,13 @@ class Station:
                 await link.close()
             self._running = False
             raise
+        self._schedule_watch()
 
     async def stop(self) -> None:
         """Close every link, then end every subscription (queued events stay readable)."""
+        if self._watch is not None:
+            self._watch.cancel()
+            self._watch = None
         for channel in self._channels.values():
             await channel.link.close()
         self._running = False
@@ -274,8 +287,28 @@ class Station:
             channel.mavlink.reset()
         channel.sync_errors()
 
+    def _schedule_watch(self) -> None:
+        if self._silence_s is not None and self._loop is not None and self._running:
+            self._watch = self._loop.call_later(min(0.5, self._silence_s / 4), self._check_silence)
+
+    def _check_silence(self) -> None:
+        """Publish ``silent`` for a link that has had no bytes for ``silence_s``."""
+        assert self._loop is not None and self._silence_s is not None
+        now = self._loop.time()
+        for name, ch in self._channels.items():
+            last = ch.last_rx
+            if not ch.silent and last is not None and now - last > self._silence_s:
+                ch.silent = True
+                self._publish(LinkEvent(name, now, "silent", f"no data for {now - last:.1f} s"))
+        self._schedule_watch()
+
     def _received(self, channel: _Channel, data: bytes, t: float) -> None:
         name = channel.spec.name
+        if channel.silent:
+            channel.silent = False
+            gap = t - channel.last_rx if channel.last_rx is not None else 0.0
+            self._publish(LinkEvent(name, t, "active", f"data again after {gap:.1f} s"))
+        channel.last_rx = t
         channel.stats.on_bytes(len(data), t)
         publish = self._publish
         publish(RawChunk(name, t, data))

@@ -12,8 +12,11 @@ from typing import Literal
 #: ``up``: open (again); ``down``: lost, with the reason; ``reconnecting``: a retry is
 #: scheduled (detail says when); ``error``: a failed open or a send/receive error;
 #: ``peer_up``/``peer_down``: a client of a TCP server came or went, or a UDP listener heard
-#: a new peer.
-LinkEventKind = Literal["up", "down", "reconnecting", "error", "peer_up", "peer_down"]
+#: a new peer. The station adds ``silent`` (no bytes for its ``silence_s``) and ``active``
+#: (bytes again, the detail gives the gap), which is how a gap shows on a UDP link.
+LinkEventKind = Literal[
+    "up", "down", "reconnecting", "error", "peer_up", "peer_down", "silent", "active"
+]
 
 
 @dataclass(frozen=True, slots=True)

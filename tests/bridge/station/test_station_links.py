@@ -133,3 +133,27 @@ def test_a_minute_at_20_hz_on_the_virtual_clock() -> None:
     assert n == 1200
     assert abs(span - 59.95) < 1e-6  # the stamps are loop time, exact on the virtual clock
     assert abs(rates["TARGETS"] - 20.0) < 0.5
+
+
+def test_a_pause_on_a_connectionless_link_is_a_silent_then_active_gap() -> None:
+    async def main() -> list[LinkEvent]:
+        station = Station([LinkSpec("platform", "memory:pause", "platform")], silence_s=2.0)
+        sub = station.subscribe("rec", kinds=[LinkEvent])
+        async with station:
+            tx = await open_link("memory:pause")
+            loop = asyncio.get_running_loop()
+            start = loop.time()
+            schedule = [k * 0.05 for k in range(60)] + [8.0 + k * 0.05 for k in range(60)]
+            for seq, at in enumerate(schedule):
+                await asyncio.sleep(max(0.0, start + at - loop.time()))
+                tx.send(encode(targets(seq), seq))
+            await asyncio.sleep(0.01)
+            await tx.close()
+        return [e for e in sub.drain() if isinstance(e, LinkEvent)]
+
+    events = run(main(), speedup=None)
+    gap = [e for e in events if e.kind in ("silent", "active")]
+    assert [e.kind for e in gap] == ["silent", "active"]
+    silent, active = gap
+    assert 2.95 + 2.0 <= silent.t <= 2.95 + 2.6  # noticed within a check period
+    assert active.detail == "data again after 5.0 s"
