@@ -57,6 +57,7 @@ class PlatformSim:
         self._ctrl_every = cfg.physics_rate_hz // cfg.control_rate_hz
         self._gps_every = cfg.physics_rate_hz // cfg.gps_rate_hz
         lag = round(cfg.gps_latency_s * cfg.physics_rate_hz)
+        self._lag_steps = lag
         self._history: deque[Pose] = deque(maxlen=lag + 1)
         self._k = 0
         self._t0: float | None = None
@@ -193,7 +194,8 @@ class PlatformSim:
             f, r = self._points_body[self.antenna_on - 1]
             alt = geo.deck_alt_m + self.config.survey_pole_m
         n, e, vn, ve = self._at(pose, f, r)
-        fix = self.gps.fix(t - t0 - self.gps.latency_s, (n, e, alt), (vn, ve))
+        valid_s = (self._k - self._lag_steps) * self.dt_s  # sim time, counted in whole steps
+        fix = self.gps.fix(valid_s, (n, e, alt), (vn, ve))
         self.last_fix = fix
         if fix is None:
             return self.controller.on_fix(None, t, self.gps.satellites // 3)
