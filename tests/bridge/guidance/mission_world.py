@@ -117,6 +117,8 @@ class Heli:
     landing: bool = False
     carrying: int | None = None
     grab_failures: int = 0
+    release_failures: int = 0
+    silent_gripper: int = 0
     refuse: set[str] = field(default_factory=set)
 
     def position(self) -> VehiclePosition:
@@ -237,7 +239,11 @@ class World:
                 n, e = local_offset(LAT0, LON0, sp.lat_deg, sp.lon_deg)
                 h.target = (n, e, sp.alt_m, sp.v_north_m_s, sp.v_east_m_s, sp.v_down_m_s)
             case Gripper():
-                self.pending += [CommandAck("gripper", True), self.gripper(cmd.grab)]
+                self.pending.append(CommandAck("gripper", True))
+                if h.silent_gripper > 0:
+                    h.silent_gripper -= 1
+                else:
+                    self.pending.append(self.gripper(cmd.grab))
             case Land():
                 h.landing = True
                 h.mode = "LAND"
@@ -267,6 +273,9 @@ class World:
                 self.heli.carrying = leg.bucket
             return GripperOutcome("grab", ok, f"d={dist:.2f} hook={hook:.2f}")
         delivered = ok and self.heli.carrying == leg.bucket
+        if self.heli.release_failures > 0:
+            self.heli.release_failures -= 1
+            delivered = False
         self.heli.carrying = None
         return GripperOutcome("release", delivered, f"d={dist:.2f}")
 
