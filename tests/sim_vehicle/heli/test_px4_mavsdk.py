@@ -1,4 +1,4 @@
-"""MAVSDK (the native v4 binding) flies the px4 flavour: connect, telemetry, arm, take off, offboard.
+"""MAVSDK (the native v4 binding) flies the px4 flavour: telemetry, arm, take-off, offboard.
 
 MAVSDK runs in real time, so the simulator runs at a modest speed-up in a subprocess, with a
 short GPS start-up and spool-up so the test stays quick.
