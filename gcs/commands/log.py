@@ -59,6 +59,7 @@ async def _daemon(args: argparse.Namespace, config: Any, engine: Any) -> int:
     for sig in (signal.SIGTERM, signal.SIGINT):
         loop.add_signal_handler(sig, stop.set)
     station = config.make_station()
+    sub = station.subscribe("recorder", maxsize=config.recorder.queue_size)
     try:
         await station.start()
     except LinkOpenError as e:
@@ -87,6 +88,7 @@ async def _daemon(args: argparse.Namespace, config: Any, engine: Any) -> int:
             queue_size=config.recorder.queue_size,
             silence_s=args.silence,
             status_interval_s=status_s,
+            subscription=sub,
         )
     )
     await stop.wait()

@@ -117,12 +117,15 @@ async def record(
     silence_s: float = 2.0,
     status_interval_s: float = 5.0,
     kinds: Iterable[type] | None = None,
+    subscription: Any = None,
 ) -> Recording:
     """Record ``station`` (started) into ``recorder`` (started) until ``stop`` is set.
 
-    The caller stops the station afterwards; ``record`` drains what is queued and flushes.
+    Pass a ``subscription`` made before ``station.start()`` to keep the links' first ``up``
+    events too. The caller stops the station afterwards; ``record`` drains what is queued and
+    flushes.
     """
-    sub = station.subscribe("recorder", maxsize=queue_size, kinds=kinds)
+    sub = subscription or station.subscribe("recorder", maxsize=queue_size, kinds=kinds)
     rec = Recording(recorder, SilenceWatch(silence_s), sub, station.now())
     consumer = asyncio.create_task(_consume(rec, sub, station.wall_time), name="recorder-feed")
     period = min(0.5, silence_s / 4, status_interval_s)
