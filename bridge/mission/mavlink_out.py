@@ -86,6 +86,16 @@ class CommandEncoder:
                 return []
         return [self._simple(cmd)]
 
+    def heartbeat(self) -> mavlink.MAVLink_message:
+        """The ground station's own HEARTBEAT, to send at 1 Hz.
+
+        Both autopilots watch for it: ArduPilot's GCS failsafe (FS_GCS_ENABLE, FS_GCS_TIMEOUT)
+        and PX4's data-link loss (NAV_DLL_ACT) trigger when it stops.
+        """
+        return self.mav.heartbeat_encode(
+            mavlink.MAV_TYPE_GCS, mavlink.MAV_AUTOPILOT_INVALID, 0, 0, mavlink.MAV_STATE_ACTIVE
+        )
+
     def _simple(self, cmd: Command) -> mavlink.MAVLink_message:
         p: Params
         match cmd:

@@ -163,3 +163,9 @@ def test_px4_mode_names() -> None:
     assert mode_name("px4", 6 << 16) == "OFFBOARD"
     assert mode_name("px4", (4 << 16) | (6 << 24)) == "AUTO.LAND"
     assert mode_name("ardupilot", 9) == "LAND"
+
+
+def test_gcs_heartbeat() -> None:
+    hb = _roundtrip(CommandEncoder(_mav(), "px4").heartbeat())
+    assert hb.get_type() == "HEARTBEAT" and hb.type == mavlink.MAV_TYPE_GCS
+    assert events_from_mavlink(hb, "px4") == []
