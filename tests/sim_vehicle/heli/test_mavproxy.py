@@ -1,4 +1,4 @@
-"""MAVProxy, headless, connects to the ardupilot flavour: sees the vehicle, its mode, its parameters."""
+"""MAVProxy, headless, connects to the ardupilot flavour: sees the vehicle, its mode, parameters."""
 
 from __future__ import annotations
 
