@@ -1,0 +1,88 @@
+"""SIGKILL at random moments, 20 times, on one database that the daemon keeps recording into.
+
+After every kill the database opens, passes ``PRAGMA integrity_check``, has only grown, and
+(once the daemon was recording) lacks at most about one commit interval of the newest data.
+"""
+
+from __future__ import annotations
+
+import random
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+from daemon_helpers import Daemon, Senders, count, free_udp_port, query
+
+pytestmark = pytest.mark.slow
+
+COMMIT_S = 0.25  # the default commit interval (bridge.config.RecorderConfig)
+SLACK_S = 1.0  # scheduling noise on a shared machine, on top of one interval
+TABLES = ("sessions", "raw_chunks", "targets", "vehicle_messages", "events")
+
+
+def _totals(db: Path) -> dict[str, int]:
+    return {t: count(db, t) for t in TABLES}
+
+
+def test_sigkill_at_random_moments_loses_at_most_one_commit_interval(tmp_path: Path) -> None:
+    rng = random.Random(20261213)
+    db = tmp_path / "kill.sqlite"
+    p_udp, p_heli = free_udp_port(), free_udp_port()
+    args = [
+        "--platform", f"udp:127.0.0.1:{p_udp}", "--vehicle", f"udp:127.0.0.1:{p_heli}",
+        "--db", str(db), "--log-level", "info",
+    ]  # fmt: skip
+    senders = Senders(p_udp, p_heli).start()
+    before = dict.fromkeys(TABLES, 0)
+    checked_loss = 0
+    losses: list[float] = []
+    try:
+        for _ in range(20):
+            with Daemon(tmp_path, args) as d:
+                time.sleep(rng.uniform(0.3, 2.4))  # a random moment: startup, migration, commit
+                d.proc.send_signal(signal.SIGKILL)
+                d.proc.wait(10)
+                killed_at = time.time()
+                log = d.text()
+            assert "Traceback" not in log
+            if not db.exists():
+                continue
+            assert query(db, "PRAGMA integrity_check") == [("ok",)]
+            after = _totals(db)
+            assert all(after[t] >= before[t] for t in TABLES), (before, after)
+            before = after
+            started = [ln for ln in log.splitlines() if "started session=" in ln]
+            if started and _recording_for(log, killed_at) > COMMIT_S:
+                sid = int(started[0].split("session=")[1].split()[0])
+                newest = query(db, "SELECT max(t_s) FROM raw_chunks WHERE session_id = ?", sid)
+                assert newest[0][0] is not None
+                losses.append(killed_at - float(newest[0][0]))
+                assert losses[-1] <= COMMIT_S + SLACK_S
+                checked_loss += 1
+    finally:
+        senders.close()
+    print(f"newest committed data before each kill, s: {sorted(round(x, 3) for x in losses)}")
+    assert checked_loss >= 5, "too few kills landed while recording to check the loss bound"
+    out = subprocess.run(
+        [sys.executable, "-m", "gcs.cli", "sessions", "--db", str(db)],
+        capture_output=True, text=True,
+    )  # fmt: skip
+    assert out.returncode == 0 and "(not closed)" in out.stdout
+
+
+def _recording_for(log: str, killed_at: float) -> float:
+    """Seconds between the daemon's 'started' line and the kill."""
+    import datetime as dt
+
+    def stamp(line: str) -> float:
+        ts = line.split()[0].removeprefix("ts=").removesuffix("Z")
+        return dt.datetime.fromisoformat(ts).replace(tzinfo=dt.UTC).timestamp()
+
+    lines = [ln for ln in log.splitlines() if ln.startswith("ts=")]
+    first = next((ln for ln in lines if "started session=" in ln), None)
+    if first is None:
+        return 0.0
+    return killed_at - stamp(first)
