@@ -7,8 +7,12 @@
   targets time out after 3 s, so the stream is what keeps the feed-forward alive.
 - PX4 OFFBOARD (docs.px4.io, flight_modes/offboard): SET_POSITION_TARGET_GLOBAL_INT with a
   position, optionally a velocity as feed-forward ("added to the output of the position
-  controller"), in MAV_FRAME_GLOBAL; the set-points must stream at more than 2 Hz before the
-  mode is entered and while in it (the "proof of life"; COM_OF_LOSS_T, COM_OBL_RC_ACT).
+  controller"); the set-points must stream at more than 2 Hz before the mode is entered and
+  while in it (the "proof of life"; COM_OF_LOSS_T, COM_OBL_RC_ACT). The docs name
+  MAV_FRAME_GLOBAL, but PX4's receiver (mavlink_receiver.cpp,
+  handle_message_set_position_target_global_int) takes MAV_FRAME_GLOBAL_INT (AMSL),
+  GLOBAL_RELATIVE_ALT_INT and GLOBAL_TERRAIN_ALT_INT and rejects any other frame, and the
+  MAVLink spec now treats GLOBAL_INT as a synonym of GLOBAL: so MAV_FRAME_GLOBAL_INT it is.
 
 Both get position + velocity + yaw, with acceleration and yaw rate ignored.
 """
@@ -38,7 +42,7 @@ assert TYPE_MASK_POS_VEL_YAW == 0x09C0
 #: Frame of the altitude, per autopilot: both take it above mean sea level.
 FRAME: Final[dict[str, int]] = {
     "ardupilot": mavlink.MAV_FRAME_GLOBAL_INT,
-    "px4": mavlink.MAV_FRAME_GLOBAL,
+    "px4": mavlink.MAV_FRAME_GLOBAL_INT,
 }
 TYPE_MASK: Final[dict[str, int]] = {
     "ardupilot": TYPE_MASK_POS_VEL_YAW,

@@ -72,7 +72,8 @@ def test_type_mask_uses_position_velocity_and_yaw(flavor: str) -> None:
 
 def test_frames_per_autopilot() -> None:
     assert FRAME["ardupilot"] == mavlink.MAV_FRAME_GLOBAL_INT == 5
-    assert FRAME["px4"] == mavlink.MAV_FRAME_GLOBAL == 0
+    # PX4's docs say MAV_FRAME_GLOBAL, its receiver accepts only the *_INT global frames
+    assert FRAME["px4"] == mavlink.MAV_FRAME_GLOBAL_INT
 
 
 @pytest.mark.parametrize("flavor", ["ardupilot", "px4"])
