@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
+import os
 import sys
 from typing import IO, Any
 
@@ -58,9 +60,28 @@ def message_json(m: Message) -> dict[str, Any]:
     }
 
 
+def _finite_or_null(value: Any) -> Any:
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, list | tuple):
+        return [_finite_or_null(v) for v in value]
+    if isinstance(value, dict):
+        return {k: _finite_or_null(v) for k, v in value.items()}
+    return value
+
+
+def message_line(m: Message) -> str:
+    """One JSON line; a NaN or infinity (only in a forged, CRC-valid payload) becomes null."""
+    obj = message_json(m)
+    try:
+        return json.dumps(obj, allow_nan=False)
+    except ValueError:
+        return json.dumps(_finite_or_null(obj), allow_nan=False)
+
+
 def _write(out: IO[str], messages: list[Message]) -> None:
-    dumps = json.dumps
-    out.write("".join(dumps(message_json(m)) + "\n" for m in messages))
+    if messages:
+        out.write("".join([message_line(m) + "\n" for m in messages]))
 
 
 def decode_stream(src: IO[bytes], out: IO[str]) -> Decoder:
@@ -73,16 +94,26 @@ def decode_stream(src: IO[bytes], out: IO[str]) -> Decoder:
     return decoder
 
 
+def _open(path: str) -> IO[bytes]:
+    return sys.stdin.buffer if path == "-" else open(path, "rb")
+
+
 def run(args: argparse.Namespace) -> int:
     try:
-        if args.file == "-":
-            decode_stream(sys.stdin.buffer, sys.stdout)
-        else:
-            with open(args.file, "rb") as src:
-                decode_stream(src, sys.stdout)
+        src = _open(args.file)
+    except OSError as exc:
+        print(f"deckhand decode: error: cannot open {args.file}: {exc.strerror}", file=sys.stderr)
+        return 1
+    try:
+        with src:
+            decode_stream(src, sys.stdout)
     except BrokenPipeError:
+        # The reader went away (| head): stop quietly, and keep the interpreter's own final
+        # flush from complaining about the pipe as well.
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
         return 0
     except OSError as exc:
-        print(f"deckhand decode: error: cannot read {args.file}: {exc.strerror}", file=sys.stderr)
+        print(f"deckhand decode: error: {args.file}: {exc.strerror or exc}", file=sys.stderr)
         return 1
     return 0
