@@ -73,6 +73,7 @@ class SurveyWorkflow:
         self.ack_result: int | None = None
         self._next_send = 0.0
         self._seq = 0
+        self._antenna_on: int | None = None
 
     # --- what the platform says -------------------------------------------------------------
 
@@ -160,6 +161,7 @@ class SurveyWorkflow:
     def redo(self, target: int) -> None:
         """Mark a step again (from the review)."""
         self.marks.pop(target, None)
+        self.offsets = None
         self._goto("reference" if target == 0 else f"point {target}")
 
     def compute(self) -> tuple[tuple[float, float], ...]:
@@ -221,8 +223,12 @@ class SurveyWorkflow:
     def _goto(self, step: str) -> None:
         self.step = step
         target = self.target
-        if self.place_antenna is not None and step != "upload":
-            self.place_antenna(target if target else None)
+        # The antenna moves to each point in turn and back on its mount after the last one
+        # (or to re-mark the reference); at the start it is on its mount already.
+        wanted = target if target else None
+        if self.place_antenna is not None and wanted != self._antenna_on:
+            self.place_antenna(wanted)
+            self._antenna_on = wanted
         if target == 0:
             self.message = "Antenna on its mount: press Enter to mark the reference."
         elif target is not None:
