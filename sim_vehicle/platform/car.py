@@ -50,6 +50,7 @@ class Car:
     __slots__ = (
         "_max_steer",
         "_steer_rate",
+        "_tan_steer",
         "accel_cmd_m_s2",
         "east_m",
         "heading_rad",
@@ -84,21 +85,34 @@ class Car:
         self.yaw_rate_rad_s = 0.0
         self._max_steer = math.radians(params.max_steer_deg)
         self._steer_rate = math.radians(params.steer_rate_deg_s)
+        self._tan_steer = 0.0
 
     def step(self, dt_s: float) -> None:
         """Advance the kinematics by ``dt_s`` (explicit Euler at the physics rate)."""
-        cmd = max(-self._max_steer, min(self._max_steer, self.steer_cmd_rad))
-        max_d = self._steer_rate * dt_s
-        d = cmd - self.steer_rad
-        self.steer_rad += max(-max_d, min(max_d, d))
         p = self.params
-        a = max(-p.max_brake_m_s2, min(p.max_accel_m_s2, self.accel_cmd_m_s2))
+        lim = self._max_steer
+        cmd = self.steer_cmd_rad
+        cmd = lim if cmd > lim else (-lim if cmd < -lim else cmd)
+        steer = self.steer_rad
+        d = cmd - steer
+        if d:
+            max_d = self._steer_rate * dt_s
+            steer += max_d if d > max_d else (-max_d if d < -max_d else d)
+            self.steer_rad = steer
+            self._tan_steer = math.tan(steer)
+        a = self.accel_cmd_m_s2
+        if a > p.max_accel_m_s2:
+            a = p.max_accel_m_s2
+        elif a < -p.max_brake_m_s2:
+            a = -p.max_brake_m_s2
         v = self.speed_m_s
         if v > 0.0:
             a -= p.rolling_resistance_m_s2
-        v = max(0.0, v + a * dt_s)
+        v += a * dt_s
+        if v < 0.0:
+            v = 0.0
         self.speed_m_s = v
-        r = v * math.tan(self.steer_rad) / self.wheelbase_m
+        r = v * self._tan_steer / self.wheelbase_m
         self.yaw_rate_rad_s = r
         h = self.heading_rad + r * dt_s
         self.heading_rad = h

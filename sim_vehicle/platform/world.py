@@ -157,13 +157,13 @@ class PlatformSim:
         k = self._k
         t = self._t0 + k * self.dt_s
         self.time_s = t
-        self._history.append(self._pose())
+        c = self.car
+        self._history.append((c.north_m, c.east_m, c.heading_rad, c.speed_m_s, c.yaw_rate_rad_s))
         out: list[OutFrame] = []
-        if k % self._gps_every == 0:
-            out += self._gps_step(t, self._t0)
+        if k % self._gps_every == 0:  # STATUS is due only on the fix grid too
+            out = self._gps_step(t, self._t0) + self.controller.poll(t)
         if k % self._ctrl_every == 0:
             self._control(self.dt_s * self._ctrl_every)
-        out += self.controller.poll(t)
         self.car.step(self.dt_s)
         self._k = k + 1
         return out
