@@ -54,7 +54,7 @@ def _collect(
 
 
 def _counts(decoded: Decoded) -> dict[str, int]:
-    return decoded[-1]["summary"]["messages"]
+    return dict(decoded[-1]["summary"]["messages"])
 
 
 def test_udp_links_carry_targets_and_status_to_the_right_places(

@@ -31,10 +31,10 @@ def test_deck_gives_true_points_velocity_and_height_not_the_gps_view() -> None:
     body = sim.geometry.points_body()
     h = sim.car.heading_rad
     n0, e0 = sim.car.centre()
-    for (lat, lon), (f, r) in zip(points, body, strict=True):
+    for (lat, lon), (fwd, right) in zip(points, body, strict=True):
         n, e = local_offset(sim.course.origin_lat_deg, sim.course.origin_lon_deg, lat, lon)
-        want_n = n0 + f * math.cos(h) - r * math.sin(h)
-        want_e = e0 + f * math.sin(h) + r * math.cos(h)
+        want_n = n0 + fwd * math.cos(h) - right * math.sin(h)
+        want_e = e0 + fwd * math.sin(h) + right * math.cos(h)
         assert math.hypot(n - want_n, e - want_e) < 1e-3
     # Plain GPS puts the broadcast points metres away from the truth.
     assert last is not None

@@ -9,7 +9,7 @@ import statistics
 
 import pytest
 
-from protocol import Decoder, Status, Targets
+from protocol import Decoder, Message, Status, Targets
 from sim_vehicle.gps import QUALITIES, GpsModel, InsHeading
 from sim_vehicle.platform.config import PlatformConfig
 from sim_vehicle.platform.world import PlatformSim
@@ -17,7 +17,7 @@ from sim_vehicle.platform.world import PlatformSim
 
 def _errors(quality: str, seconds: float, seed: int = 1) -> list[tuple[float, float]]:
     gps = GpsModel(QUALITIES[quality], random.Random(seed))
-    out = []
+    out: list[tuple[float, float]] = []
     for k in range(round(seconds * 20)):
         fix = gps.fix(k * 0.05, (0.0, 0.0, 0.0), (0.0, 0.0))
         assert fix is not None
@@ -74,9 +74,9 @@ def test_fix_type_satellites_and_hdop_follow_the_quality() -> None:
     assert seen["rtk"][0] > seen["gps"][0] and seen["rtk"][1] < seen["gps"][1]
 
 
-def _run(sim: PlatformSim, seconds: float) -> list[tuple[float, object]]:
+def _run(sim: PlatformSim, seconds: float) -> list[tuple[float, Message]]:
     d = Decoder()
-    out = []
+    out: list[tuple[float, Message]] = []
     for k in range(round(seconds / sim.dt_s)):
         for f in sim.step(k * sim.dt_s):
             if f.link == 1:

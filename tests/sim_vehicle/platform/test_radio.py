@@ -61,7 +61,7 @@ def test_bit_errors_flip_bits_at_the_rate_asked_for() -> None:
 def test_validation_of_radio_parameters() -> None:
     for bad in ({"baud": 0}, {"ber": 0.6}, {"loss": 1.5}, {"latency_s": -1.0}):
         with pytest.raises(ValueError):
-            RadioConfig(**bad)  # type: ignore[arg-type]
+            RadioConfig(**bad)
 
 
 def _receive(radio: RadioConfig, seconds: float, seed: int = 0) -> Decoder:
