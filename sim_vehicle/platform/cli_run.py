@@ -113,11 +113,13 @@ async def _main(setup: Setup, err: TextIO) -> int:
     runner = PlatformRunner(ports, setup.config, setup.course, survey_script=script)
     for start, length in o.dropouts:
         runner.sim.add_dropout(start, length)
+    running = False
     try:
         for i, link in enumerate(links):
             link.on_data = runner.on_data(i)
             await link.open()
         print(_describe(setup), file=err, flush=True)
+        running = True
         await runner.run(o.duration_s)
     except LinkOpenError as exc:
         print(f"deckhand sim platform: error: {exc}", file=err)
@@ -126,6 +128,14 @@ async def _main(setup: Setup, err: TextIO) -> int:
         for link in links:
             with contextlib.suppress(Exception):
                 await link.close()
+        if running:  # also after Ctrl-C
+            _report(runner, err)
+    return 0
+
+
+def _report(runner: PlatformRunner, err: TextIO) -> None:
+    t = runner.sim.time_s
+    print(f"deckhand sim platform: {t:.1f} s simulated", file=err)
     for port, radio in zip(runner.ports, runner.downlinks, strict=True):
         st = radio.stats
         print(
@@ -133,7 +143,6 @@ async def _main(setup: Setup, err: TextIO) -> int:
             f"{st.frames_corrupted} corrupted, {st.frames_overflowed} overflowed",
             file=err,
         )
-    return 0
 
 
 def execute(setup: Setup, err: TextIO) -> int:

@@ -5,6 +5,7 @@ from __future__ import annotations
 import contextlib
 import os
 import select
+import signal
 import socket
 import subprocess
 import sys
@@ -207,3 +208,44 @@ def test_a_link_that_cannot_open_is_a_runtime_error() -> None:
     assert proc.returncode == 1
     assert proc.stderr.startswith("deckhand sim platform: error:")
     assert "Traceback" not in proc.stderr
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+def test_tcp_server_link_serves_a_ground_station_and_ctrl_c_ends_cleanly() -> None:
+    port = _free_port()
+    proc = subprocess.Popen(
+        [*DECKHAND, "sim", "platform", "--gs", f"tcpin:127.0.0.1:{port}", "--speedup", "5"],
+        stderr=subprocess.PIPE,
+    )
+    deadline = time.monotonic() + 30.0
+    client = None
+    while client is None and time.monotonic() < deadline:
+        try:
+            client = socket.create_connection(("127.0.0.1", port), timeout=1.0)
+        except OSError:
+            time.sleep(0.05)
+    assert client is not None, "the platform's TCP server never came up"
+    d = Decoder()
+    acks: list[Ack] = []
+    client.settimeout(0.2)
+    sent = False
+    while not acks and time.monotonic() < deadline:
+        with contextlib.suppress(TimeoutError):
+            acks += [m for m in d.feed(client.recv(65536)) if isinstance(m, Ack)]
+        if d.stats.messages["STATUS"] and not sent:
+            client.sendall(encode(Survey(3, PlatformGeometry().survey_offsets()), seq=1))
+            sent = True
+    client.close()
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=30)
+    assert [(a.acked_seq, a.result) for a in acks] == [(1, 0)]
+    assert d.stats.messages["TARGETS"] > 0 and d.stats.crc_errors == 0
+    assert proc.returncode == 130
+    text = err.decode()
+    assert "Traceback" not in text
+    assert "s simulated" in text and "frames sent" in text
