@@ -1,0 +1,297 @@
+"""The pilot: the cargo mission flown on a running station.
+
+``Pilot(station, mission_config)`` subscribes to the station's platform and vehicle links,
+turns their messages into mission events (``bridge.mission.mavlink_in``), steps the mission
+with ``now`` = loop time on every TARGETS and on a 20 Hz timer (each TARGETS carries its
+arrival stamp and size on the wire, so guidance predicts from the moment it was measured), and
+sends the mission's commands and set-points to the vehicle link through
+``bridge.mission.mavlink_out``, plus the ground station's HEARTBEAT at 1 Hz (the autopilots'
+GCS failsafes watch for it). Until the platform reports the survey the pilot holds, it uploads
+it (SURVEY, re-sent every second until STATUS shows its id).
+
+Operator actions are methods (``start``, ``pause``, ``resume``, ``skip``, ``abort``, ``arm``,
+``disarm``; ``act(name)`` takes the console's action names). Every state change, alarm, note
+and operator action is a ``Record`` handed to the listeners (``add_listener``): the recorder
+stores them as events, the console shows them. ``snapshot()`` is what the console draws.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import contextlib
+from collections import deque
+from collections.abc import Callable
+from dataclasses import dataclass, replace
+from typing import Any
+
+from pymavlink.dialects.v20 import ardupilotmega as mavlink
+
+from bridge.clock import every
+from bridge.guidance.prediction import TARGETS_WIRE_BYTES
+from bridge.guidance.setpoint import SetPoint
+from bridge.mission import (
+    Arm,
+    Disarm,
+    Event,
+    Mission,
+    MissionConfig,
+    OperatorAction,
+    Record,
+    SendSetPoint,
+    StatusIn,
+    SurveyIn,
+    TargetsIn,
+)
+from bridge.mission.commands import Command
+from bridge.mission.events import OperatorKind
+from bridge.mission.mavlink_in import events_from_mavlink
+from bridge.mission.mavlink_out import CommandEncoder
+from bridge.pilot_state import PilotSnapshot, mission_snapshot
+from bridge.station import PlatformMessage, Station, VehicleMessage
+from protocol import Status, Survey, Targets, encode
+
+Listener = Callable[[Record], None]
+ALARM_LINES = 8
+
+
+@dataclass(frozen=True, slots=True)
+class PilotConfig:
+    """Which links the pilot uses, and its rates and MAVLink identity."""
+
+    platform_link: str = "platform"
+    vehicle_link: str = "vehicle"
+    rate_hz: float = 20.0  # the platform's fix rate
+    heartbeat_hz: float = 1.0
+    survey_retry_s: float = 1.0
+    system_id: int = 255
+    component_id: int = 190
+
+
+class Pilot:
+    """Runs one ``Mission`` on one station; ``run()`` until cancelled or ``stop()``."""
+
+    def __init__(
+        self,
+        station: Station,
+        mission_config: MissionConfig | None = None,
+        survey: Survey | None = None,
+        config: PilotConfig | None = None,
+    ) -> None:
+        self.station = station
+        self.config = config or PilotConfig()
+        self.mission = Mission(mission_config)
+        self.flavor = self.mission.cfg.flavor
+        mav = mavlink.MAVLink(None, self.config.system_id, self.config.component_id)
+        self.encoder = CommandEncoder(mav, self.flavor)
+        self.mav = mav
+        self.survey = survey
+        self.setpoint: SetPoint | None = None
+        self.alarms: deque[str] = deque(maxlen=ALARM_LINES)
+        self.records: list[Record] = []
+        self.sent: dict[str, int] = {}
+        self.send_failures = 0
+        self._listeners: list[Listener] = []
+        self._status: Status | None = None
+        self._survey_sent_s = float("-inf")
+        self._survey_seq = 0
+        self._tasks: list[asyncio.Task[None]] = []
+        self._vehicle_system: int | None = None
+        self._sub = station.subscribe(
+            "pilot",
+            maxsize=4096,
+            kinds=[PlatformMessage, VehicleMessage],
+            links=[self.config.platform_link, self.config.vehicle_link],
+        )
+        if survey is not None:
+            self._apply([SurveyIn(survey)], self.station.now())
+
+    # --- life cycle -----------------------------------------------------------------------
+
+    def add_listener(self, fn: Listener) -> None:
+        """Call ``fn(record)`` for every state change, alarm, note and operator action."""
+        self._listeners.append(fn)
+
+    async def run(self) -> None:
+        """Consume the station's events and keep the timers, until cancelled."""
+        self.encoder.boot_time_s = self.station.now()
+        loop = asyncio.get_running_loop()
+        self._tasks = [
+            loop.create_task(self._consume(), name="pilot-events"),
+            loop.create_task(every(1.0 / self.config.rate_hz, self._tick), name="pilot-tick"),
+            loop.create_task(
+                every(1.0 / self.config.heartbeat_hz, self._heartbeat, catch_up=False),
+                name="pilot-heartbeat",
+            ),
+        ]
+        try:
+            done, _ = await asyncio.wait(self._tasks, return_when=asyncio.FIRST_COMPLETED)
+            for task in done:
+                task.result()
+        finally:
+            await self.stop()
+
+    async def stop(self) -> None:
+        """Cancel the timers and close the subscription."""
+        self._sub.close()
+        for task in self._tasks:
+            task.cancel()
+        for task in self._tasks:
+            with contextlib.suppress(asyncio.CancelledError):
+                await task
+        self._tasks = []
+
+    # --- operator -------------------------------------------------------------------------
+
+    def start(self) -> None:
+        self._operator("start")
+
+    def pause(self) -> None:
+        self._operator("pause")
+
+    def resume(self) -> None:
+        self._operator("resume")
+
+    def skip(self) -> None:
+        self._operator("skip")
+
+    def abort(self) -> None:
+        self._operator("abort")
+
+    def arm(self) -> None:
+        self._direct("arm", Arm())
+
+    def disarm(self) -> None:
+        self._direct("disarm", Disarm())
+
+    def act(self, name: str) -> str:
+        """A console action (``mission.start``, ``vehicle.arm``, ...); returns one line."""
+        verb = name.split(".", 1)[-1]
+        method = {
+            "start": self.start, "pause": self.pause, "resume": self.resume, "skip": self.skip,
+            "abort": self.abort, "arm": self.arm, "disarm": self.disarm,
+        }.get(verb)  # fmt: skip
+        if method is None:
+            return f"unknown action {name!r}"
+        before = len(self.records)
+        method()
+        said = self.records[before:]
+        last = said[-1] if said else None
+        if last is None:
+            return "done"
+        return f"{last.name}: {last.detail}" if last.detail else last.name
+
+    def _operator(self, kind: OperatorKind) -> None:
+        self._apply([OperatorAction(kind)], self.station.now())
+
+    def _direct(self, verb: str, command: Command) -> None:
+        now = self.station.now()
+        self._emit(Record(now, "operator", verb, f"in {self.mission.phase.value}"))
+        self._send(command, now)
+
+    # --- what the console shows -----------------------------------------------------------
+
+    def snapshot(self) -> PilotSnapshot:
+        return mission_snapshot(self.mission, self.station.now(), self.setpoint, self.alarms)
+
+    # --- events in ------------------------------------------------------------------------
+
+    async def _consume(self) -> None:
+        while True:
+            try:
+                first = await self._sub.get()
+            except StopAsyncIteration:
+                return
+            for event in (first, *self._sub.drain()):
+                self._on_station_event(event)
+
+    def _on_station_event(self, event: object) -> None:
+        now = self.station.now()
+        if isinstance(event, PlatformMessage):
+            self._apply(self._platform_events(event), now)
+        elif isinstance(event, VehicleMessage):
+            self._note_vehicle(event.msg)
+            self._apply(events_from_mavlink(event.msg, self.flavor), now)
+
+    def _platform_events(self, event: PlatformMessage) -> list[Event]:
+        msg = event.msg
+        if isinstance(msg, Targets):
+            # The arrival stamp is the chunk's; the mission's link timing turns the size on
+            # the wire into a transmission time (see ``link_timing``).
+            return [TargetsIn(msg, event.t, TARGETS_WIRE_BYTES)]
+        if isinstance(msg, Status):
+            self._status = msg
+            return [StatusIn(msg)]
+        return []
+
+    def _note_vehicle(self, msg: Any) -> None:
+        if self._vehicle_system is not None or msg.get_type() != "HEARTBEAT":
+            return
+        if events_from_mavlink(msg, self.flavor):  # an autopilot, not another ground station
+            self._vehicle_system = msg.get_srcSystem()
+            self.encoder.target_system = msg.get_srcSystem()
+            self.encoder.target_component = msg.get_srcComponent()
+
+    # --- stepping -------------------------------------------------------------------------
+
+    def _apply(self, events: list[Event], now: float) -> None:
+        out: list[Command] = []
+        for ev in events:
+            out += self.mission.handle(ev, now)
+        self._carry_out(out, now)
+
+    def _tick(self, now: float) -> None:
+        self._carry_out(self.mission.tick(now), now)
+        self._upload_survey(now)
+
+    def _carry_out(self, commands: list[Command], now: float) -> None:
+        for cmd in commands:
+            if isinstance(cmd, Record):
+                self._emit(cmd)
+            else:
+                if isinstance(cmd, SendSetPoint):
+                    self.setpoint = cmd.setpoint
+                self._send(cmd, now)
+
+    def _emit(self, record: Record) -> None:
+        self.records.append(record)
+        if record.kind == "alarm":
+            self.alarms.append(f"{record.name}: {record.detail}" if record.detail else record.name)
+        for fn in self._listeners:
+            fn(record)
+
+    def _send(self, cmd: Command, now: float) -> None:
+        for msg in self.encoder.encode(cmd, now):
+            self._send_mavlink(msg)
+
+    def _send_mavlink(self, msg: mavlink.MAVLink_message) -> None:
+        name = msg.get_type()
+        if self.station.send(self.config.vehicle_link, msg.pack(self.mav)):
+            self.sent[name] = self.sent.get(name, 0) + 1
+        else:
+            self.send_failures += 1
+
+    def _heartbeat(self, now: float) -> None:
+        self._send_mavlink(self.encoder.heartbeat())
+
+    # --- the survey on the platform -------------------------------------------------------
+
+    def survey_on_platform(self) -> bool:
+        """Whether the platform's STATUS reports the survey the pilot holds."""
+        s, v = self._status, self.survey
+        return (
+            s is not None
+            and v is not None
+            and s.survey_loaded
+            and s.survey_id == (v.survey_id & 0xFF)
+        )
+
+    def _upload_survey(self, now: float) -> None:
+        if self.survey is None or self._status is None or self.survey_on_platform():
+            return
+        if now - self._survey_sent_s < self.config.survey_retry_s:
+            return
+        self._survey_sent_s = now
+        frame = replace(self.survey, seq=self._survey_seq)
+        self._survey_seq = (self._survey_seq + 1) & 0xFF
+        if self.station.send(self.config.platform_link, encode(frame, frame.seq)):
+            self._emit(Record(now, "info", "survey upload", f"survey id {self.survey.survey_id}"))

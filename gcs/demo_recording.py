@@ -1,0 +1,95 @@
+"""Recording a station that flies a mission: the daemon's recorder plus the mission's events.
+
+Shared by ``deckhand bridge`` and ``deckhand demo``. ``MissionRecording`` starts a ``Recorder``
+session on an engine, records every station event the way ``deckhand log`` does
+(``gcs.storage.live.record``), and stores each of the pilot's records (state changes, alarms,
+notes, operator actions) in the events table as ``mission.<kind>`` from source ``mission``.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import contextlib
+from collections.abc import Sequence
+from typing import Any
+
+from sqlalchemy import Engine
+
+from bridge.mission import Record
+from bridge.pilot import Pilot
+from bridge.station import Station
+from gcs.recorder import Recorder
+from gcs.storage.live import Recording, record
+from gcs.storage.sessions import LinkSpec
+
+
+def mission_event_detail(rec: Record) -> dict[str, Any]:
+    return {"name": rec.name, "detail": rec.detail, "mission_time_s": rec.time_s}
+
+
+class MissionRecording:
+    """One recorded session of a station and its pilot."""
+
+    def __init__(
+        self,
+        engine: Engine,
+        station: Station,
+        links: Sequence[LinkSpec],
+        *,
+        source: str,
+        notes: str | None = None,
+        commit_interval_s: float = 0.2,
+        record_raw: bool = True,
+        queue_size: int = 100_000,
+        silence_s: float = 2.0,
+        status_interval_s: float = 5.0,
+    ) -> None:
+        self.station = station
+        self.recorder = Recorder(
+            engine,
+            links,
+            source=source,
+            notes=notes,
+            commit_interval_s=commit_interval_s,
+            record_raw=record_raw,
+        )
+        self._queue_size = queue_size
+        self._silence_s = silence_s
+        self._status_s = status_interval_s
+        self._sub = station.subscribe("recorder", maxsize=queue_size)
+        self._stop = asyncio.Event()
+        self._task: asyncio.Task[Recording] | None = None
+
+    def attach(self, pilot: Pilot) -> None:
+        """Store the pilot's records as events."""
+        pilot.add_listener(self.on_record)
+
+    def on_record(self, rec: Record) -> None:
+        t = self.station.wall_time(rec.time_s)
+        self.recorder.event(t, f"mission.{rec.kind}", "mission", mission_event_detail(rec))
+
+    async def start(self) -> int:
+        """Open the session and start recording (the station must be started)."""
+        session = await self.recorder.start()
+        self._task = asyncio.create_task(
+            record(
+                self.station,
+                self.recorder,
+                self._stop,
+                queue_size=self._queue_size,
+                silence_s=self._silence_s,
+                status_interval_s=self._status_s,
+                subscription=self._sub,
+            ),
+            name="recording",
+        )
+        return session
+
+    async def close(self) -> None:
+        """Write what is queued and close the session."""
+        self._stop.set()
+        if self._task is not None:
+            with contextlib.suppress(asyncio.CancelledError):
+                await self._task
+            self._task = None
+        await self.recorder.close()

@@ -1,0 +1,138 @@
+"""One demo run: the system up, recorded, the mission started, run until done, the report.
+
+``run_demo(options, run)`` is a coroutine for the run's loop (``bridge.clock.run`` chooses the
+clock); it returns the report dict the issue specifies. ``DemoRun.console`` is an optional
+coroutine factory: given the live ``DemoContext`` it runs the console and returns when the
+operator quits (the run then ends too). ``script`` lets a test act on the running system
+(cut the link, spoof a frame) while the mission flies.
+"""
+
+from __future__ import annotations
+
+import asyncio
+from collections.abc import Callable, Coroutine
+from dataclasses import dataclass, field
+from typing import Any
+
+from bridge.station import LinkSpec as StationLinkSpec
+from gcs.demo_recording import MissionRecording
+from gcs.demo_system import DemoOptions, DemoSystem
+from gcs.storage.sessions import LinkSpec
+
+POLL_S = 0.25
+
+
+@dataclass(slots=True)
+class DemoContext:
+    """What is running: the system, its recording and the database URL."""
+
+    system: DemoSystem
+    recording: MissionRecording | None
+    db_url: str
+
+
+ConsoleFn = Callable[[DemoContext], Coroutine[Any, Any, None]]
+ScriptFn = Callable[[DemoContext], Coroutine[Any, Any, None]]
+
+
+@dataclass(slots=True)
+class DemoRun:
+    """How long, where to record, and what else runs beside the mission."""
+
+    duration_s: float | None = None
+    engine: Any = None  # a SQLAlchemy Engine, or None: no recording
+    db_url: str = ""
+    console: ConsoleFn | None = None
+    script: ScriptFn | None = None
+    autostart: bool = True
+    extra: dict[str, Any] = field(default_factory=dict)
+
+
+def _link_specs(specs: tuple[StationLinkSpec, ...]) -> list[LinkSpec]:
+    return [
+        LinkSpec(s.name, s.role, s.url if isinstance(s.url, str) else s.url.text) for s in specs
+    ]
+
+
+async def _wait_for_end(ctx: DemoContext, run: DemoRun, console: asyncio.Task[None] | None) -> str:
+    """Why the run ended: finished, duration, console or a component's failure."""
+    loop = asyncio.get_running_loop()
+    end = None if run.duration_s is None else loop.time() + run.duration_s
+    pilot = ctx.system.pilot
+    while True:
+        if pilot.snapshot().finished:
+            return "finished"
+        if end is not None and loop.time() >= end:
+            return "duration"
+        if console is not None and console.done():
+            return "console"
+        failure = ctx.system.failed_task()
+        if failure is not None:
+            raise failure
+        await asyncio.sleep(POLL_S)
+
+
+async def run_demo(options: DemoOptions, run: DemoRun) -> dict[str, Any]:
+    """Run the demo; returns the report."""
+    system = DemoSystem(options)
+    await system.start()
+    recording = None
+    tasks: list[asyncio.Task[None]] = []
+    try:
+        if run.engine is not None:
+            specs = _link_specs(system.station.specs)
+            recording = MissionRecording(
+                run.engine, system.station, specs, source="demo", silence_s=options.silence_s or 2.0
+            )
+            await recording.start()
+            recording.attach(system.pilot)
+        ctx = DemoContext(system, recording, run.db_url)
+        if run.autostart:
+            system.pilot.start()
+        console: asyncio.Task[None] | None = None
+        if run.console is not None:
+            console = asyncio.create_task(run.console(ctx))
+        if console is not None:
+            tasks.append(console)
+        if run.script is not None:
+            tasks.append(asyncio.create_task(run.script(ctx)))
+        ended = await _wait_for_end(ctx, run, console)
+    finally:
+        for task in tasks:
+            task.cancel()
+        await asyncio.gather(*tasks, return_exceptions=True)
+        await system.stop()
+        if recording is not None:
+            await recording.close()
+    return demo_report(system, run.db_url, ended)
+
+
+def demo_report(system: DemoSystem, db_url: str, ended: str) -> dict[str, Any]:
+    """The report: the issue's fields first, then how far the run got."""
+    pilot = system.pilot
+    snap = pilot.snapshot()
+    rep = pilot.mission.report
+    stats = system.station.stats()["platform"]
+    mission_time = snap.elapsed_s
+    return {
+        "buckets_delivered": len(rep.delivered),
+        "grab_attempts": rep.grab_attempts,
+        "mission_time_s": round(mission_time, 1),
+        "tracking_error_m": system.tracker.figures(),
+        "platform_link": {
+            "sent": system.platform_frames_sent,
+            "received": stats.messages,
+            "crc_errors": stats.crc_errors,
+            "seq_gaps": stats.lost,
+        },
+        "db": db_url,
+        "flavor": system.options.flavor,
+        "phase": snap.phase,
+        "ended": ended,
+        "complete": len(rep.delivered) == 4,
+        "buckets": dict(zip(("1", "2", "3", "4"), snap.buckets, strict=True)),
+        "skipped": list(rep.skipped),
+        "dropped": list(rep.dropped),
+        "alarms": rep.alarms,
+        "simulator_cargo": system.vehicle.cargo.log.as_dict() if system.vehicle.cargo else {},
+    }
