@@ -82,7 +82,10 @@ class _GaussMarkov:
 
 
 class GpsModel:
-    """Turns the antenna's true position into fixes of a chosen quality, at ``rate_hz``."""
+    """Turns the antenna's true position into fixes of a chosen quality, at ``rate_hz``.
+
+    After a dropout an RTK fixed receiver reports RTK float for ``reconverge_s``.
+    """
 
     WEEK_MS: Final = 604_800_000
 
@@ -94,20 +97,26 @@ class GpsModel:
         rate_hz: float = 20.0,
         latency_s: float = 0.05,
         tow_start_ms: int = 259_200_000,
+        reconverge_s: float = 10.0,
     ) -> None:
-        self.quality = quality
         self.rate_hz = rate_hz
         self.latency_s = latency_s
+        self.reconverge_s = reconverge_s
         self._rng = rng
         self._tow0 = tow_start_ms
-        dt = 1.0 / rate_hz
-        q = quality
+        self._dropouts: list[tuple[float, float]] = []
+        self._degraded_until = -math.inf
+        self.set_quality(quality)
+
+    def set_quality(self, quality: GpsQuality) -> None:
+        """Switch to another fix quality (its bias starts afresh)."""
+        self.quality = q = quality
+        dt = 1.0 / self.rate_hz
         self._bias = tuple(
-            _GaussMarkov(q.bias_sigma_m * f, q.bias_tau_s, dt, rng)
+            _GaussMarkov(q.bias_sigma_m * f, q.bias_tau_s, dt, self._rng)
             for f in (1.0, 1.0, q.vertical_factor)
         )
         self._sats = q.satellites
-        self._dropouts: list[tuple[float, float]] = []
 
     def add_dropout(self, start_s: float, duration_s: float) -> None:
         """No fix for fixes valid in [start_s, start_s + duration_s)."""
@@ -129,9 +138,14 @@ class GpsModel:
         bn, be, bu = (b.step(rng) for b in self._bias)
         self._wander_satellites()
         if self.in_dropout(valid_time_s):
+            # An RTK receiver needs time to fix its ambiguities again after losing lock.
+            self._degraded_until = valid_time_s + 1.0 / self.rate_hz + self.reconverge_s
             return None
         q = self.quality
         noise = q.noise_m
+        if q.fix_type == FIX_RTK_FIXED and valid_time_s < self._degraded_until:
+            q = QUALITIES["float"]
+            noise = q.total_sigma_m  # the float solution's error, about the fixed one's bias
         n, e, alt = true_ne_alt
         tow = (self._tow0 + round(valid_time_s * 1000.0)) % self.WEEK_MS
         return GpsFix(

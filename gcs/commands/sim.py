@@ -127,6 +127,12 @@ def _add_platform(sub: Any) -> None:
         help="when the survey script starts (default 0: before the car drives off)",
     )
     p.add_argument(
+        "--takeoff",
+        default=None,
+        metavar="LAT,LON",
+        help="the helicopter's take-off point in STATUS (default: beside the course)",
+    )
+    p.add_argument(
         "--seq",
         default="link",
         choices=("link", "sender"),
@@ -161,6 +167,16 @@ def _dropouts(items: list[str]) -> list[tuple[float, float]]:
     return out
 
 
+def _latlon(text: str | None) -> tuple[float, float] | None:
+    if text is None:
+        return None
+    lat, _, lon = text.partition(",")
+    try:
+        return float(lat), float(lon)
+    except ValueError:
+        raise UsageError(f"--takeoff must be LAT,LON in degrees, got {text!r}") from None
+
+
 def run_platform(args: argparse.Namespace) -> int:
     from sim_vehicle.platform.cli_run import PlatformOptions, execute, prepare
 
@@ -188,6 +204,7 @@ def run_platform(args: argparse.Namespace) -> int:
         survey_dwell_s=args.survey_script,
         survey_start_s=args.survey_start,
         seq_scope=args.seq,
+        takeoff_latlon=_latlon(args.takeoff),
     )
     try:
         setup = prepare(options)

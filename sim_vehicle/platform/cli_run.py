@@ -10,11 +10,13 @@ from __future__ import annotations
 import asyncio
 import contextlib
 import dataclasses
+import math
 from dataclasses import dataclass
 from typing import TextIO
 
 from bridge import clock
 from bridge.links import Link, LinkOpenError, LinkUrl, make_link, parse_link_url
+from protocol.geodesy import local_offset
 from sim_vehicle.gps import QUALITIES
 from sim_vehicle.platform.config import PlatformConfig
 from sim_vehicle.platform.controller import ControllerConfig, Role
@@ -45,6 +47,7 @@ class PlatformOptions:
     survey_dwell_s: float | None = None
     survey_start_s: float = 0.0
     seq_scope: str = "link"
+    takeoff_latlon: tuple[float, float] | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -67,17 +70,31 @@ def prepare(options: PlatformOptions) -> Setup:
     if o.seq_scope not in ("link", "sender"):
         raise ValueError(f"sequence scope must be link or sender, got {o.seq_scope!r}")
     controller = ControllerConfig(seq_scope="link" if o.seq_scope == "link" else "sender")
+    course = build_course(o.course)
     config = PlatformConfig(
         controller=controller,
         speed_m_s=o.speed_m_s,
         gps=o.gps,
         gps_latency_s=o.gps_latency_s,
         seed=o.seed,
+        takeoff_ne_m=_takeoff(o.takeoff_latlon, course),
     )
-    course = build_course(o.course)
     if o.survey_dwell_s is not None and o.survey_dwell_s <= 0:
         raise ValueError(f"survey dwell must be positive, got {o.survey_dwell_s:g}")
     return Setup(o, tuple(urls), config, course, radio)
+
+
+def _takeoff(latlon: tuple[float, float] | None, course: Course) -> tuple[float, float] | None:
+    """The take-off point in the course's local frame; it must be near the course."""
+    if latlon is None:
+        return None
+    lat, lon = latlon
+    if not (-90.0 <= lat <= 90.0 and -180.0 <= lon <= 180.0):
+        raise ValueError(f"take-off point {lat:g},{lon:g} is not a latitude,longitude")
+    north, east = local_offset(course.origin_lat_deg, course.origin_lon_deg, lat, lon)
+    if math.hypot(north, east) > 1000.0:
+        raise ValueError(f"take-off point is {math.hypot(north, east):.0f} m from the course")
+    return north, east
 
 
 def _radio_for(url: LinkUrl, radio: RadioConfig) -> RadioConfig:

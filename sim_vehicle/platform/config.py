@@ -24,6 +24,8 @@ class PlatformConfig:
     speed_m_s: float = 2.0
     gps: str = "rtk"
     gps_latency_s: float = 0.05
+    #: RTK float instead of fixed for this long after a dropout.
+    gps_reconverge_s: float = 10.0
     ins_bias_deg: float = 0.15
     ins_noise_deg: float = 0.05
     physics_rate_hz: int = 200

@@ -45,7 +45,11 @@ class PlatformSim:
         self.driver = Driver(self.car)
         self.follower = Follower(self.course.path)
         self.gps = GpsModel(
-            QUALITIES[cfg.gps], self.rng, rate_hz=cfg.gps_rate_hz, latency_s=cfg.gps_latency_s
+            QUALITIES[cfg.gps],
+            self.rng,
+            rate_hz=cfg.gps_rate_hz,
+            latency_s=cfg.gps_latency_s,
+            reconverge_s=cfg.gps_reconverge_s,
         )
         self.ins = InsHeading(self.rng, bias_deg=cfg.ins_bias_deg, noise_deg=cfg.ins_noise_deg)
         self._points_body = geo.points_body()
@@ -143,6 +147,12 @@ class PlatformSim:
     @property
     def standing_still(self) -> bool:
         return self.car.speed_m_s == 0.0
+
+    def set_gps_quality(self, name: str) -> None:
+        """Switch the receiver to another fix quality: rtk, float, dgps or gps."""
+        if name not in QUALITIES:
+            raise ValueError(f"gps quality must be one of {', '.join(QUALITIES)}, got {name!r}")
+        self.gps.set_quality(QUALITIES[name])
 
     def add_dropout(self, start_s: float, duration_s: float) -> None:
         """No GPS fix (and so no TARGETS) from ``start_s`` for ``duration_s`` of sim time."""

@@ -76,6 +76,8 @@ def test_udp_links_carry_targets_and_status_to_the_right_places(
             "max",
             "--duration",
             "5",
+            "--takeoff",
+            "32.0357,118.8144",
         ],
         stderr=subprocess.PIPE,
     )
@@ -91,6 +93,8 @@ def test_udp_links_carry_targets_and_status_to_the_right_places(
     to_gs = decode_cli(got[fg])
     assert _counts(to_heli) == {"TARGETS": 100, "STATUS": 0, "SURVEY": 0, "ACK": 0}
     assert _counts(to_gs) == {"TARGETS": 100, "STATUS": 25, "SURVEY": 0, "ACK": 0}
+    takeoffs = {tuple(m["takeoff"]) for m in to_gs if m.get("msg") == "STATUS"}
+    assert takeoffs == {(32.0357, 118.8144)}
     for decoded in (to_heli, to_gs):
         targets = [m for m in decoded if m.get("msg") == "TARGETS"]
         assert max(shape_errors(targets, PlatformGeometry())) < 0.02
@@ -186,6 +190,8 @@ def test_survey_script_shows_in_status(decode_cli: Callable[[bytes], Decoded]) -
         (["--out", "udpout:127.0.0.1:9", "--ber", "0.7"], "bit error rate"),
         (["--out", "udpout:127.0.0.1:9", "--speed", "0"], "speed must be in"),
         (["--out", "udpout:127.0.0.1:9", "--gps", "glonass"], "invalid choice"),
+        (["--out", "udpout:127.0.0.1:9", "--takeoff", "north"], "--takeoff must be LAT,LON"),
+        (["--out", "udpout:127.0.0.1:9", "--takeoff", "0,0"], "m from the course"),
     ],
 )
 def test_misuse_is_a_one_line_error_with_status_2(args: list[str], why: str) -> None:

@@ -102,14 +102,28 @@ def test_fix_describes_the_antenna_latency_ago() -> None:
 def test_dropout_stops_targets_and_status_shows_no_fix() -> None:
     sim = PlatformSim()
     sim.add_dropout(2.0, 1.0)
-    msgs = _run(sim, 5.0)
+    msgs = _run(sim, 16.0)
     targets = [t for t, m in msgs if isinstance(m, Targets)]
     # Fixes valid in [2, 3) are missing; a fix is output 50 ms after it is valid.
     assert not [t for t in targets if 2.05 <= t < 3.05 - 1e-9]
-    assert len(targets) == 100 - 20
+    assert len(targets) == 16 * 20 - 20
     statuses = [(t, m) for t, m in msgs if isinstance(m, Status)]
+    assert all(m.fix_type == 6 for t, m in statuses if t < 2.0)
     assert all(m.fix_type == 1 and m.hdop is None for t, m in statuses if 2.1 <= t < 3.0)
-    assert all(m.fix_type == 6 for t, m in statuses if t >= 3.1)
+    # RTK fixed comes back as RTK float first, for the 10 s the ambiguities take.
+    assert all(m.fix_type == 5 for t, m in statuses if 3.1 <= t < 12.9)
+    assert all(m.fix_type == 6 for t, m in statuses if t >= 13.1)
+
+
+def test_quality_can_change_during_a_run() -> None:
+    sim = PlatformSim()
+    _run(sim, 1.0)
+    sim.set_gps_quality("dgps")
+    assert sim.last_fix is not None and sim.last_fix.fix_type == 6
+    sim.step(sim.time_s + sim.dt_s)  # the next step is a fix
+    assert sim.last_fix is not None and sim.last_fix.fix_type == 4
+    with pytest.raises(ValueError, match="gps quality must be one of"):
+        sim.set_gps_quality("glonass")
 
 
 def test_ins_heading_has_its_bias_and_noise() -> None:
