@@ -60,7 +60,7 @@ def build_parser() -> Parser:
         module = importlib.import_module(f"gcs.commands.{mod}")
         p = sub.add_parser(name, help=module.HELP, description=module.HELP)
         module.add_arguments(p)
-        p.set_defaults(_run=module.run)
+        p.set_defaults(_run=module.run, _prog=p.prog)
     return parser
 
 
@@ -74,11 +74,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         return int(args._run(args) or 0)
     except UsageError as exc:
-        print(f"deckhand {args.command}: error: {exc}", file=sys.stderr)
+        print(f"{args._prog}: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         return 130
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    # Run as ``python -m gcs.cli``: use the module's canonical copy, so that commands'
+    # ``gcs.cli.UsageError`` is the class caught here.
+    from gcs.cli import main as _main
+
+    sys.exit(_main())

@@ -138,7 +138,7 @@ def _add_platform(sub: Any) -> None:
         choices=("link", "sender"),
         help="sequence numbers per link (default; the spec) or one counter for all",
     )
-    p.set_defaults(_sim_run=run_platform)
+    p.set_defaults(_sim_run=run_platform, _prog=p.prog)
 
 
 def _speedup(text: str) -> float | None:
@@ -221,7 +221,7 @@ def _add_heli(sub: Any) -> None:
 
     p = sub.add_parser("heli", help=cli_run.HELP, description=cli_run.HELP)
     cli_run.add_arguments(p)
-    p.set_defaults(_sim_run=run_heli)
+    p.set_defaults(_sim_run=run_heli, _prog=p.prog)
 
 
 def run_heli(args: argparse.Namespace) -> int:
