@@ -275,6 +275,13 @@ class Pilot:
 
     # --- the survey on the platform -------------------------------------------------------
 
+    def set_survey(self, survey: Survey) -> None:
+        """Fly with these offsets from now on (and upload them unless the platform has them)."""
+        now = self.station.now()
+        self.survey = survey
+        self._emit(Record(now, "info", "survey", f"survey id {survey.survey_id} in use"))
+        self._apply([SurveyIn(survey)], now)
+
     def survey_on_platform(self) -> bool:
         """Whether the platform's STATUS reports the survey the pilot holds."""
         s, v = self._status, self.survey

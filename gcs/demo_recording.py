@@ -13,14 +13,16 @@ import contextlib
 from collections.abc import Sequence
 from typing import Any
 
-from sqlalchemy import Engine
+from sqlalchemy import Engine, select
 
 from bridge.mission import Record
 from bridge.pilot import Pilot
 from bridge.station import Station
 from gcs.recorder import Recorder
 from gcs.storage.live import Recording, record
+from gcs.storage.models_vehicle import SurveyPointRow, SurveyRow
 from gcs.storage.sessions import LinkSpec
+from protocol import Survey
 
 
 def mission_event_detail(rec: Record) -> dict[str, Any]:
@@ -93,3 +95,17 @@ class MissionRecording:
                 await self._task
             self._task = None
         await self.recorder.close()
+
+
+def latest_survey(engine: Engine) -> Survey | None:
+    """The newest saved survey (highest version) as a SURVEY message, or None."""
+    with engine.connect() as conn:
+        row = conn.execute(select(SurveyRow).order_by(SurveyRow.version.desc()).limit(1)).first()
+        if row is None:
+            return None
+        points = conn.execute(
+            select(SurveyPointRow.forward_m, SurveyPointRow.right_m)
+            .where(SurveyPointRow.survey_row_id == row.id)
+            .order_by(SurveyPointRow.point)
+        ).all()
+    return Survey(int(row.survey_id), tuple((float(f), float(r)) for f, r in points))

@@ -126,6 +126,7 @@ def demo_report(system: DemoSystem, db_url: str, ended: str) -> dict[str, Any]:
             "seq_gaps": stats.lost,
         },
         "db": db_url,
+        "tracking_error_by_phase_m": system.tracker.phase_figures(),
         "flavor": system.options.flavor,
         "phase": snap.phase,
         "ended": ended,

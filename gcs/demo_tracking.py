@@ -2,9 +2,12 @@
 
 ``TruthTracker`` samples, at 20 Hz of loop time, the horizontal distance between the simulated
 helicopter's hook and the simulator's true bucket point of the mission's current leg, while
-the mission is aligned, descending, grabbing or releasing. ``tracking_figures`` turns the
-samples into the report's rms, p95 and max. The hook's frame is the simulator's local frame
-(north/east of home); the point is brought into it the same way the cargo model does.
+the mission is aligned (in its align phase and within the align tolerance of the predicted
+point, as the mission itself judges it), descending, grabbing or releasing; ``all_phases``
+keeps every sample of those phases (the align phase's approach included) per phase, so a
+report can show both. ``tracking_figures`` turns samples into rms, p95 and max. The hook's
+frame is the simulator's local frame (north/east of home); the point is brought into it the
+same way the cargo model does.
 """
 
 from __future__ import annotations
@@ -15,6 +18,7 @@ from collections.abc import Sequence
 from bridge.clock import every
 from bridge.mission import Phase
 from bridge.pilot import Pilot
+from bridge.pilot_state import tracking_estimate_m
 from protocol.geodesy import flat_earth_offset
 from sim_vehicle.heli.vehicle import SimVehicle
 from sim_vehicle.platform.world import PlatformSim
@@ -55,15 +59,27 @@ class TruthTracker:
         hook = self.vehicle.hook()
         return math.hypot(hook.north_m - pn, hook.east_m - pe)
 
+    def aligned(self, now: float) -> bool:
+        """In a low phase, or in the align phase within its tolerance (the mission's view)."""
+        mission = self.pilot.mission
+        if mission.phase is not Phase.ALIGN:
+            return True
+        est = tracking_estimate_m(mission, now)
+        return est is not None and est <= mission.cfg.align_tolerance_m
+
     def sample(self, now: float) -> None:
         err = self.error_m()
         if err is None:
             return
-        self.errors_m.append(err)
         self.by_phase.setdefault(self.pilot.mission.phase.value, []).append(err)
+        if self.aligned(now):
+            self.errors_m.append(err)
 
     async def run(self) -> None:
         await every(1.0 / SAMPLE_HZ, self.sample)
 
     def figures(self) -> dict[str, float | None]:
         return tracking_figures(self.errors_m)
+
+    def phase_figures(self) -> dict[str, dict[str, float | None]]:
+        return {phase: tracking_figures(errs) for phase, errs in self.by_phase.items()}

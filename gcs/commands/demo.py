@@ -1,0 +1,122 @@
+"""``deckhand demo``: the whole system on one machine, in one process, on one event loop.
+
+    deckhand demo [--headless] [--speedup N] [--duration S] [--report FILE] [--db URL]
+                  [--flavor ardupilot|px4] [--seed N]
+
+The simulated platform drives its default course and the simulated helicopter (home at the
+platform's take-off point) flies the cargo mission, each on a loopback UDP link to one
+station; the pilot runs the mission (started at once), the recorder writes the session into
+an SQLite file (``./deckhand-demo.sqlite`` unless ``--db``), and the console shows it all
+unless ``--headless`` (or when there is no terminal). ``--speedup N`` runs N times faster than
+real time; ``--speedup 0`` runs on the virtual clock, as fast as the machine allows. The JSON
+report goes to stdout (and ``--report FILE``); the exit status is 0 only when all four buckets
+were delivered.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+from typing import Any
+
+HELP = "the whole system on one machine: simulators, mission, recorder and console"
+DEFAULT_DB = "deckhand-demo.sqlite"
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--headless", action="store_true", help="no console: print the report only")
+    p.add_argument(
+        "--speedup",
+        type=float,
+        default=None,
+        metavar="N",
+        help="N times faster than real time; 0: virtual clock, as fast as possible "
+        "(default 1 with the console, 0 headless)",
+    )
+    p.add_argument(
+        "--duration", type=float, metavar="S", help="end after S simulated seconds at the most"
+    )
+    p.add_argument("--report", metavar="FILE", help="also write the JSON report to FILE")
+    p.add_argument("--db", metavar="URL", help=f"database URL (default sqlite:///{DEFAULT_DB})")
+    p.add_argument("--flavor", choices=("ardupilot", "px4"), default="ardupilot")
+    p.add_argument("--seed", type=int, default=0, help="random seed of both simulators (0)")
+
+
+def _check(args: argparse.Namespace) -> None:
+    from gcs.cli import UsageError
+
+    if args.speedup is not None and args.speedup < 0:
+        raise UsageError(f"--speedup must be 0 (virtual clock) or positive, got {args.speedup:g}")
+    if args.duration is not None and not args.duration > 0:
+        raise UsageError(f"--duration must be positive, got {args.duration:g}")
+
+
+def _db_url(args: argparse.Namespace) -> str:
+    if args.db:
+        return str(args.db)
+    return f"sqlite:///{Path(DEFAULT_DB).resolve()}"
+
+
+def _headless(args: argparse.Namespace) -> bool:
+    return bool(args.headless) or not (sys.stdin.isatty() and sys.stdout.isatty())
+
+
+def _write_report(report: dict[str, Any], path: str | None) -> str | None:
+    text = json.dumps(report, indent=2)
+    print(text)
+    if path is None:
+        return None
+    try:
+        Path(path).write_text(text + "\n", encoding="utf-8")
+    except OSError as exc:
+        return f"cannot write the report to {path}: {exc.strerror}"
+    return None
+
+
+def run(args: argparse.Namespace) -> int:
+    from sqlalchemy import exc
+
+    from bridge import clock
+    from gcs.demo_run import DemoRun, run_demo
+    from gcs.demo_system import DemoOptions
+    from gcs.storage.cmdutil import error
+    from gcs.storage.db import StorageError, describe_error, open_database
+
+    _check(args)
+    headless = _headless(args)
+    if not args.headless and headless:
+        print("deckhand demo: no terminal: running headless", file=sys.stderr)
+    speedup = args.speedup if args.speedup is not None else (0.0 if headless else 1.0)
+    db_url = _db_url(args)
+    try:
+        engine = open_database(db_url)
+    except StorageError as e:
+        return error("demo", str(e))
+    print(f"deckhand demo: recording into {db_url}", file=sys.stderr, flush=True)
+    console = None
+    if not headless:
+        from gcs.demo_console import run_console
+
+        console = run_console
+    run_opts = DemoRun(duration_s=args.duration, engine=engine, db_url=db_url, console=console)
+    options = DemoOptions(
+        flavor=args.flavor, seed=args.seed, silence_s=None if speedup == 0 else 2.0
+    )
+    try:
+        report = clock.run(run_demo(options, run_opts), speedup=speedup or None)
+    except KeyboardInterrupt:
+        return 130
+    except StorageError as e:
+        return error("demo", str(e))
+    except exc.SQLAlchemyError as e:
+        return error("demo", f"database: {describe_error(e)}")
+    except OSError as e:
+        return error("demo", str(e))
+    finally:
+        engine.dispose()
+    problem = _write_report(report, args.report)
+    if problem is not None:
+        return error("demo", problem)
+    return 0 if report["buckets_delivered"] == 4 else 1
