@@ -41,13 +41,16 @@ class LinkTiming:
 
     ``platform_baud``: the platform link (None for a network link: no transmission time);
     ``fix_latency_s``: the platform's own delay from fix to first byte; ``vehicle_baud``: the
-    helicopter link, for the set-point's own transmission; ``lead_s``: the autopilot's lag.
+    helicopter link, for the set-point's own transmission; ``lead_s``: how long the autopilot
+    takes to act on a set-point. With the velocity feed-forward a position loop follows a
+    steadily moving set-point without lag, so the default is 0; raise it for an autopilot
+    that filters or queues its set-points.
     """
 
     platform_baud: int | None = 57_600
     fix_latency_s: float = 0.0
     vehicle_baud: int | None = None
-    lead_s: float = 0.1
+    lead_s: float = 0.0
 
     def fix_time_s(self, arrival_s: float, n_bytes: int = TARGETS_WIRE_BYTES) -> float:
         """When the fix in a message that arrived at ``arrival_s`` was taken."""

@@ -35,6 +35,9 @@ class GuidanceConfig:
     compensate: bool = True
     hook_length_m: float = 2.0
     turn_window_s: float = 0.3
+    #: How far ahead of the position the velocity feed-forward is taken: an autopilot's
+    #: velocity loop lags its command, so a turning point's velocity is sent that much early.
+    velocity_lead_s: float = 0.0
     max_platform_speed_m_s: float = 5.0
     jump_margin_m: float = 0.5
 
@@ -107,8 +110,11 @@ class Guidance:
         forward, right = self._offsets[point_no - 1]
         return body_to_ned(forward, right, heading_deg)
 
-    def predict(self, point_no: int, at_s: float) -> PointState:
-        """Bucket point ``point_no`` (1..8) as it will be at ``at_s``."""
+    def predict(self, point_no: int, at_s: float, velocity_lead_s: float = 0.0) -> PointState:
+        """Bucket point ``point_no`` (1..8) as it will be at ``at_s``.
+
+        The velocity is the point's at ``at_s + velocity_lead_s``.
+        """
         if self.fix is None:
             raise LookupError("no platform targets yet")
         if not 1 <= point_no <= N_POINTS:
@@ -121,7 +127,7 @@ class Guidance:
         h = at_s - fix.fix_time_s
         arm = self.arm_ne(point_no, m.heading_deg)
         dn, de = displacement_ne(m, arm, h)
-        vn, ve = velocity_ne(m, arm, h)
+        vn, ve = velocity_ne(m, arm, h + velocity_lead_s)
         plat, plon = local_point(lat, lon, dn, de)
         return PointState(at_s, plat, plon, vn, ve, predicted_heading_deg(m, h))
 
@@ -135,7 +141,7 @@ class Guidance:
     ) -> SetPoint:
         """The reference point over ``point_no`` with the hook ``hook_height_m`` above the deck."""
         at = self.config.timing.effect_time_s(now)
-        p = self.predict(point_no, at)
+        p = self.predict(point_no, at, self.config.velocity_lead_s)
         alt = deck_alt_m + hook_height_m + self.config.hook_length_m
         return SetPoint(
             at, p.lat_deg, p.lon_deg, alt, p.v_north_m_s, p.v_east_m_s, v_down_m_s, p.heading_deg

@@ -36,6 +36,9 @@ class MissionConfig:
     align_speed_tolerance_m_s: float = 0.2
     align_dwell_s: float = 1.0
     descent_abort_m: float = 0.4
+    #: No descent while the platform turns faster than this (None: no limit): in a turn the
+    #: points accelerate and a grab there asks the most of the helicopter's tracking.
+    max_descent_turn_deg_s: float | None = 5.0
     # --- gripper
     grab_retries: int = 2
     gripper_timeout_s: float = 4.0

@@ -34,10 +34,15 @@ class Flight(Sequencer):
         self._climb_point: int | None = None
 
     def descent_allowed(self, now: float) -> bool:
-        """Targets fresh, platform GPS good enough, and the helicopter heard."""
+        """Targets fresh, platform GPS good enough, not turning hard, and the helicopter heard."""
         fresh = self.guidance.age_s(now) <= self.cfg.target_stale_s
         gps = st.platform_gps_ok(self.cfg, self.world)
-        return fresh and gps and not self.vehicle_lost
+        return fresh and gps and not self.turning() and not self.vehicle_lost
+
+    def turning(self) -> bool:
+        """The platform turns faster than a descent allows."""
+        limit, fix = self.cfg.max_descent_turn_deg_s, self.guidance.fix
+        return limit is not None and fix is not None and abs(fix.motion.turn_rate_deg_s) > limit
 
     # --- heights --------------------------------------------------------------------------
 
@@ -190,7 +195,7 @@ class Flight(Sequencer):
         pos, leg = self.world.position, self.leg
         if pos is None or leg is None or self.guidance.fix is None:
             return None
-        return st.alignment(self.guidance, leg.point, pos, self.now)
+        return st.alignment(self.guidance, leg.point, pos, self.world.position_s)
 
     def _transit(self) -> None:
         a = self._alignment()

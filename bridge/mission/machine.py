@@ -50,6 +50,7 @@ class Mission(Flight):
         self._stale_alarmed = False
         self._missing_handled = False
         self._gps_alarmed = False
+        self._turn_noted = False
         self._fence_alarmed = False
         self._last_sp_s = -1e9
 
@@ -97,7 +98,7 @@ class Mission(Flight):
             case VehicleHeartbeat():
                 w.heartbeat_s, w.armed, w.mode = now, event.armed, event.mode
             case VehiclePosition():
-                w.position = event
+                w.position, w.position_s = event, now
             case VehicleGps():
                 w.vehicle_fix = event.fix_type
             case VehicleEkf():
@@ -175,6 +176,7 @@ class Mission(Flight):
         if self.phase not in LEG_PHASES:
             return
         self._watch_gps()
+        self._watch_turn()
         age = self.guidance.age_s(now)
         if age > self.cfg.target_missing_s:
             if not self._missing_handled:
@@ -193,6 +195,15 @@ class Mission(Flight):
         if self._stale_alarmed:
             self.note("targets fresh again", f"{age:.2f} s old")
         self._stale_alarmed = self._missing_handled = False
+
+    def _watch_turn(self) -> None:
+        turning = self.turning()
+        if turning and not self._turn_noted:
+            rate = self.guidance.fix.motion.turn_rate_deg_s if self.guidance.fix else 0.0
+            self.note("platform turning", f"{rate:+.1f} deg/s: no descent until it straightens")
+        self._turn_noted = turning
+        if turning and self.phase in LOW_PHASES:
+            self.go(Phase.ALIGN, "platform turning")
 
     def _watch_gps(self) -> None:
         good = st.platform_gps_ok(self.cfg, self.world)

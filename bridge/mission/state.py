@@ -26,6 +26,7 @@ class World:
     armed: bool = False
     mode: str = ""
     position: VehiclePosition | None = None
+    position_s: float = 0.0  # when the position was heard
     vehicle_fix: int = 0
     ekf_ready: bool = False
 
@@ -85,10 +86,14 @@ def horizontal_m(lat0: float, lon0: float, lat1: float, lon1: float) -> float:
 
 
 def alignment(
-    guidance: Guidance, point: int, pos: VehiclePosition, now: float
+    guidance: Guidance, point: int, pos: VehiclePosition, at_s: float
 ) -> tuple[float, float]:
-    """(horizontal distance, relative speed) of the helicopter to the predicted point now."""
-    p = guidance.predict(point, now)
+    """(horizontal distance, relative speed) of the helicopter to the point, both at ``at_s``.
+
+    ``at_s`` is when the position was heard: the point is predicted to that moment, so a
+    position report that is a few tens of milliseconds old is not mistaken for a drift.
+    """
+    p = guidance.predict(point, at_s)
     dist = horizontal_m(p.lat_deg, p.lon_deg, pos.lat_deg, pos.lon_deg)
     rel = math.hypot(pos.v_north_m_s - p.v_north_m_s, pos.v_east_m_s - p.v_east_m_s)
     return dist, rel
