@@ -10,6 +10,7 @@ clock: a whole cargo run takes seconds.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -89,9 +90,11 @@ class SimRun:
         self._measure()
         self._k += 1
 
-    def run_until(self, phase: Phase, max_s: float) -> None:
+    def run_until(self, until: Phase | Callable[[SimRun], bool], max_s: float) -> None:
+        """Step until the mission is in phase ``until`` (or ``until(self)``), or ``max_s``."""
+        done = until if callable(until) else (lambda r: r.mission.phase is until)
         end = self.now + max_s
-        while self.mission.phase is not phase and self.now < end:
+        while not done(self) and self.now < end:
             self.step()
 
     def _platform_event(self, link: int, msg: Any) -> list[Event]:
