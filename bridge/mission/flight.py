@@ -11,7 +11,7 @@ from __future__ import annotations
 from bridge.guidance.setpoint import SetPoint
 from bridge.guidance.targeting import Guidance
 from bridge.mission import state as st
-from bridge.mission.commands import Gripper, Land
+from bridge.mission.commands import Gripper, Land, MotorInterlock
 from bridge.mission.config import MissionConfig
 from bridge.mission.events import CommandAck, GripperAction, GripperOutcome
 from bridge.mission.phases import LEG_PHASES, Phase
@@ -100,6 +100,8 @@ class Flight(Sequencer):
             self._climb_first = pos is not None and pos.alt_m < self._return_alt() - 1.0
         elif phase is Phase.DONE:
             self.report.finished_s = self.now
+            if self.ardupilot:
+                self.out.append(MotorInterlock(False))
 
     def _send_gripper(self, grab: bool) -> None:
         leg = self.leg

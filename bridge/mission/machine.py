@@ -93,8 +93,7 @@ class Mission(Flight):
             case StatusIn():
                 w.status = event.status
             case SurveyIn():
-                w.survey = event.survey
-                self.guidance.set_offsets(event.survey.offsets)
+                self._on_survey(event)
             case VehicleHeartbeat():
                 w.heartbeat_s, w.armed, w.mode = now, event.armed, event.mode
             case VehiclePosition():
@@ -119,6 +118,14 @@ class Mission(Flight):
             return
         if self.phase in LEG_PHASES and not self.vehicle_lost:
             self._emit_setpoint(now)
+
+    def _on_survey(self, event: SurveyIn) -> None:
+        try:
+            self.guidance.set_offsets(event.survey.offsets)
+        except ValueError as exc:
+            self.alarm("survey refused", str(exc))
+            return
+        self.world.survey = event.survey
 
     def _on_text(self, event: VehicleText, now: float) -> None:
         if self.phase is Phase.RUNUP and runup_complete(event.text):

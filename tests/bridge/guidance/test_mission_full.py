@@ -7,7 +7,7 @@ from typing import Any
 
 import pytest
 
-from bridge.mission import Phase
+from bridge.mission import MotorInterlock, Phase
 
 Factory = Callable[..., Any]
 
@@ -46,3 +46,5 @@ def test_four_buckets_delivered(world_factory: Factory, flavor: str, turn: float
             "transit",
         ]
     assert states[-3:] == ["returning", "landing", "done"]
+    if flavor == "ardupilot":  # the interlock goes low again once the heli is down
+        assert w.commands[-1] == MotorInterlock(False)

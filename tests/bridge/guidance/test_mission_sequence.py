@@ -12,6 +12,7 @@ from bridge.mission import (
     MotorInterlock,
     OperatorAction,
     Phase,
+    Record,
     RequestStreams,
     SendSetPoint,
     SetMode,
@@ -162,3 +163,10 @@ def test_pure_mission_without_world() -> None:
         assert "bucket 5" in str(e)
     else:
         raise AssertionError("bucket 5 accepted")
+
+
+def test_a_survey_of_the_wrong_size_is_refused() -> None:
+    m = Mission(MissionConfig())
+    out = m.handle(SurveyIn(Survey(3, ((0.0, 1.0),) * 3)), 0.0)
+    assert [r.name for r in out if isinstance(r, Record)] == ["survey refused"]
+    assert m.world.survey is None
