@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import asyncio
 from collections.abc import Callable, Coroutine
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 from bridge.station import LinkSpec as StationLinkSpec
@@ -45,7 +45,7 @@ class DemoRun:
     console: ConsoleFn | None = None
     script: ScriptFn | None = None
     autostart: bool = True
-    extra: dict[str, Any] = field(default_factory=dict)
+    until: Callable[[DemoContext], bool] | None = None  # end early when this holds
 
 
 def _link_specs(specs: tuple[StationLinkSpec, ...]) -> list[LinkSpec]:
@@ -64,6 +64,8 @@ async def _wait_for_end(ctx: DemoContext, run: DemoRun, console: asyncio.Task[No
             return "finished"
         if end is not None and loop.time() >= end:
             return "duration"
+        if run.until is not None and run.until(ctx):
+            return "until"
         if console is not None and console.done():
             return "console"
         failure = ctx.system.failed_task()
@@ -87,15 +89,15 @@ async def run_demo(options: DemoOptions, run: DemoRun) -> dict[str, Any]:
             await recording.start()
             recording.attach(system.pilot)
         ctx = DemoContext(system, recording, run.db_url)
-        if run.autostart:
-            system.pilot.start()
         console: asyncio.Task[None] | None = None
         if run.console is not None:
             console = asyncio.create_task(run.console(ctx))
-        if console is not None:
             tasks.append(console)
         if run.script is not None:
             tasks.append(asyncio.create_task(run.script(ctx)))
+        await asyncio.sleep(0)  # let the script and the console attach their listeners first
+        if run.autostart:
+            system.pilot.start()
         ended = await _wait_for_end(ctx, run, console)
     finally:
         for task in tasks:

@@ -1,0 +1,53 @@
+"""Helpers for whole-system runs: the demo on the virtual clock, with a script beside it."""
+
+from __future__ import annotations
+
+import asyncio
+from collections.abc import Callable, Coroutine
+from typing import Any
+
+from bridge import clock
+from bridge.mission import Record
+from gcs.demo_run import DemoContext, DemoRun, run_demo
+from gcs.demo_system import DemoOptions
+
+Script = Callable[[DemoContext], Coroutine[Any, Any, None]]
+
+
+def run_virtual(
+    options: DemoOptions, run: DemoRun, records: list[Record] | None = None
+) -> dict[str, Any]:
+    """The demo on the virtual clock (silence watch off: loop time jumps); returns the report."""
+    if records is not None:
+        inner = run.script
+
+        async def script(ctx: DemoContext) -> None:
+            ctx.system.pilot.add_listener(records.append)
+            if inner is not None:
+                await inner(ctx)
+
+        run.script = script
+    options = DemoOptions(**{**_fields(options), "silence_s": None})
+    return clock.run(run_demo(options, run), speedup=None)
+
+
+def _fields(options: DemoOptions) -> dict[str, Any]:
+    return {name: getattr(options, name) for name in options.__dataclass_fields__}
+
+
+async def wait_for(ctx: DemoContext, cond: Callable[[], bool], max_s: float = 400.0) -> None:
+    """Await a condition on the run's clock (fails the run after ``max_s`` of loop time)."""
+    loop = asyncio.get_running_loop()
+    end = loop.time() + max_s
+    while not cond():
+        if loop.time() > end:
+            raise AssertionError(f"condition not met within {max_s} s of loop time")
+        await asyncio.sleep(0.05)
+
+
+def phase_is(ctx: DemoContext, *phases: str) -> Callable[[], bool]:
+    return lambda: ctx.system.pilot.mission.phase.value in phases
+
+
+def names(records: list[Record], kind: str | None = None) -> list[str]:
+    return [r.name for r in records if kind is None or r.kind == kind]

@@ -1,0 +1,104 @@
+"""The whole demo, headless, on the virtual clock: four buckets in both flavours, recorded."""
+
+from __future__ import annotations
+
+import json
+import sqlite3
+import subprocess
+from pathlib import Path
+
+import pytest
+from demo_helpers import run_virtual
+
+from bridge.mission import Record
+from gcs.demo_run import DemoRun
+from gcs.demo_system import DemoOptions
+from gcs.storage.db import open_database
+
+REPORT_KEYS = {"buckets_delivered", "grab_attempts", "mission_time_s", "tracking_error_m",
+               "platform_link", "db"}  # fmt: skip
+
+
+@pytest.mark.timeout(120)
+@pytest.mark.parametrize("flavor", ["ardupilot", "px4"])
+def test_full_demo_delivers_four_buckets_and_records_them(flavor: str, tmp_path: Path) -> None:
+    url = f"sqlite:///{tmp_path / 'demo.sqlite'}"
+    engine = open_database(url)
+    records: list[Record] = []
+    try:
+        report = run_virtual(
+            DemoOptions(flavor=flavor), DemoRun(duration_s=600, engine=engine, db_url=url), records
+        )
+    finally:
+        engine.dispose()
+    assert REPORT_KEYS <= set(report)
+    assert report["buckets_delivered"] == 4, report
+    assert report["phase"] == "done" and report["ended"] == "finished"
+    assert report["grab_attempts"] >= 4
+    assert report["simulator_cargo"]["delivered_to"] == {1: 5, 2: 6, 3: 7, 4: 8}
+    assert 100 < report["mission_time_s"] < 600
+    err = report["tracking_error_m"]
+    assert 0 < err["rms"] <= err["p95"] <= err["max"] < 0.4
+    link = report["platform_link"]
+    assert link["sent"] > 20 * report["mission_time_s"] * 0.9
+    assert link["sent"] - 5 <= link["received"] <= link["sent"]
+    assert link["crc_errors"] == 0
+    assert report["db"] == url
+    with sqlite3.connect(tmp_path / "demo.sqlite") as db:
+        states = [json.loads(d)["name"] for (d,) in db.execute(
+            "select detail from events where kind = 'mission.state' order by t_s")]  # fmt: skip
+        assert states[0] == "preflight" and states[-1] == "done"
+        assert states.count("grab") >= 4 and states.count("release") == 4
+        (operator,) = db.execute("select count(*) from events where kind = 'mission.operator'")
+        assert operator[0] == 1
+        (targets,) = db.execute("select count(*) from targets")
+        (statuses,) = db.execute("select count(*) from statuses")
+        # every platform message the station decoded is in the database (the ACK is an event)
+        assert targets[0] + statuses[0] + 1 == link["received"]
+    assert [r.name for r in records if r.kind == "state"] == states
+
+
+@pytest.mark.timeout(120)
+def test_demo_command_duration_ends_early_with_a_report(tmp_path: Path, python_exe: str) -> None:
+    out = tmp_path / "report.json"
+    db = tmp_path / "d.sqlite"
+    proc = subprocess.run(
+        [
+            python_exe,
+            "-m",
+            "gcs.cli",
+            "demo",
+            "--headless",
+            "--speedup",
+            "0",
+            "--duration",
+            "60",
+            "--report",
+            str(out),
+            "--db",
+            f"sqlite:///{db}",
+            "--seed",
+            "3",
+        ],  # fmt: skip
+        capture_output=True,
+        text=True,
+        timeout=110,
+    )
+    assert proc.returncode == 1, proc.stderr
+    report = json.loads(out.read_text())
+    assert json.loads(proc.stdout) == report
+    assert report["ended"] == "duration" and report["buckets_delivered"] < 4
+    assert report["phase"] not in ("idle", "preflight")  # it got past the preflight by 60 s
+    assert 55 <= report["mission_time_s"] <= 61
+    assert str(db) in proc.stderr
+
+
+def test_demo_command_misuse_is_one_line(python_exe: str) -> None:
+    proc = subprocess.run(
+        [python_exe, "-m", "gcs.cli", "demo", "--headless", "--speedup", "-2"],
+        capture_output=True,
+        text=True,
+        timeout=30,
+    )
+    assert proc.returncode == 2
+    assert proc.stderr.strip().count("\n") == 0 and "--speedup" in proc.stderr
