@@ -31,7 +31,7 @@ def test_full_demo_delivers_four_buckets_and_records_them(flavor: str, tmp_path:
         )
     finally:
         engine.dispose()
-    assert REPORT_KEYS <= set(report)
+    assert set(report) >= REPORT_KEYS
     assert report["buckets_delivered"] == 4, report
     assert report["phase"] == "done" and report["ended"] == "finished"
     assert report["grab_attempts"] >= 4
@@ -79,7 +79,7 @@ def test_demo_command_duration_ends_early_with_a_report(tmp_path: Path, python_e
             f"sqlite:///{db}",
             "--seed",
             "3",
-        ],  # fmt: skip
+        ],
         capture_output=True,
         text=True,
         timeout=110,
