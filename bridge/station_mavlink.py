@@ -5,6 +5,11 @@ junk instead of raising. On top of it this parser resynchronises the way the pla
 does: after a bad CRC, a bad length or an unknown message id, the search resumes one byte
 after the rejected magic (pymavlink alone would skip the whole claimed length and could lose a
 good message inside it). Boot text and other non-MAVLink bytes are counted as discarded.
+
+``require_signing(key)`` turns MAVLink 2 signing on (``bridge.signing``): from then on unsigned
+and wrongly signed frames are counted and dropped whole, and so are MAVLink 1 frames (they
+cannot carry a signature: a downgrade is refused). ``signing_counts()`` feeds a
+``bridge.signing.SigningWatch``.
 """
 
 from __future__ import annotations
@@ -13,6 +18,10 @@ from dataclasses import dataclass
 from typing import Any
 
 from pymavlink.dialects.v20 import ardupilotmega as mavlink2
+
+from bridge.signing import SigningCounts, sign_outgoing
+
+SIGNED_FLAG = 0x01  # MAVLINK_IFLAG_SIGNED
 
 
 @dataclass(slots=True)
@@ -24,6 +33,11 @@ class MavlinkStats:
     truncated: int = 0
     bytes_discarded: int = 0
     bytes_in: int = 0
+    signed: int = 0
+    unsigned_rejected: int = 0
+    badsig_rejected: int = 0
+    mavlink1_rejected: int = 0
+    acks: int = 0
 
 
 class MavlinkParser:
@@ -33,6 +47,18 @@ class MavlinkParser:
         self.mav = mavlink2.MAVLink(None)
         self.mav.robust_parsing = True
         self.stats = MavlinkStats()
+        self.signing = False
+
+    def require_signing(self, key: bytes, timestamp: int | None = None) -> None:
+        """Accept only frames signed with ``key`` (``timestamp``: the oldest new stream's)."""
+        sign_outgoing(self.mav, key, timestamp=timestamp)
+        self.mav.signing.sign_outgoing = False  # the parser only checks; senders sign
+        self.signing = True
+
+    def signing_counts(self) -> SigningCounts:
+        s = self.stats
+        return SigningCounts(s.signed, self.mav.signing.goodsig_count, s.unsigned_rejected,
+                             s.badsig_rejected, s.mavlink1_rejected, s.acks)  # fmt: skip
 
     def feed(self, data: bytes) -> list[Any]:
         self.stats.bytes_in += len(data)
@@ -42,7 +68,7 @@ class MavlinkParser:
             if isinstance(m, mavlink2.MAVLink_bad_data | mavlink2.MAVLink_unknown):
                 self._reject(m)
             else:
-                self.stats.messages += 1
+                self._accept(m)
                 out.append(m)
             m = self.mav.parse_char(b"")
         return out
@@ -58,11 +84,22 @@ class MavlinkParser:
         mav.buf_index = 0
         mav.expected_length = mavlink2.HEADER_LEN_V1 + 2
 
+    def _accept(self, m: Any) -> None:
+        stats = self.stats
+        stats.messages += 1
+        if m.get_header().incompat_flags & SIGNED_FLAG:
+            stats.signed += 1
+        if m.get_msgId() == mavlink2.MAVLINK_MSG_ID_COMMAND_ACK:
+            stats.acks += 1
+
     def _reject(self, m: Any) -> None:
         data = bytes(m.data)
         stats = self.stats
         if isinstance(m, mavlink2.MAVLink_bad_data) and m.reason == "Bad prefix":
             stats.bytes_discarded += len(data)
+            return
+        if isinstance(m, mavlink2.MAVLink_bad_data) and m.reason == "Invalid signature":
+            self._refuse(data)  # a whole frame with a good CRC: nothing inside to search
             return
         if isinstance(m, mavlink2.MAVLink_unknown):
             stats.unknown += 1
@@ -75,3 +112,14 @@ class MavlinkParser:
         mav.buf = bytearray(data[1:]) + mav.buf[mav.buf_index :]
         mav.buf_index = 0
         mav.expected_length = mavlink2.HEADER_LEN_V1 + 2
+
+    def _refuse(self, frame: bytes) -> None:
+        stats = self.stats
+        stats.bytes_discarded += len(frame)
+        if frame[0] == mavlink2.PROTOCOL_MARKER_V1:
+            stats.mavlink1_rejected += 1
+        elif frame[2] & SIGNED_FLAG:
+            stats.signed += 1
+            stats.badsig_rejected += 1
+        else:
+            stats.unsigned_rejected += 1
