@@ -59,6 +59,11 @@ class MissionConfig:
     runup_s: float = 12.0  # ArduPilot H_RSC_RUNUP_TIME is 10 s by default
     home_capture_m: float = 1.0
 
+    def __post_init__(self) -> None:
+        problems = config_problems(self)
+        if problems:
+            raise ValueError(f"mission config: {problems[0]}")
+
     @property
     def ekf_required(self) -> bool:
         return self.flavor == "ardupilot" if self.require_ekf is None else self.require_ekf
@@ -66,3 +71,30 @@ class MissionConfig:
     @property
     def grab_attempts(self) -> int:
         return 1 + max(self.grab_retries, 0)
+
+
+_POSITIVE = (
+    "descend_speed_m_s", "climb_speed_m_s", "alt_tolerance_m", "transit_capture_m",
+    "align_tolerance_m", "align_speed_tolerance_m_s", "descent_abort_m", "gripper_timeout_s",
+    "target_stale_s", "target_missing_s", "heartbeat_timeout_s", "fence_radius_m",
+    "fence_height_m", "setpoint_period_s", "command_retry_s", "home_capture_m",
+)  # fmt: skip
+
+
+def config_problems(cfg: MissionConfig) -> list[str]:
+    """What is wrong with a configuration (empty when nothing is)."""
+    problems: list[str] = []
+    if cfg.flavor not in ("ardupilot", "px4"):
+        problems.append(f"flavor must be ardupilot or px4, got {cfg.flavor!r}")
+    if cfg.missing_action not in ("hold", "return", "land"):
+        problems.append(f"missing_action must be hold, return or land, got {cfg.missing_action!r}")
+    if not cfg.buckets or any(b not in (1, 2, 3, 4) for b in cfg.buckets):
+        problems.append(f"buckets must be some of 1..4, got {cfg.buckets}")
+    problems += [f"{name} must be positive" for name in _POSITIVE if not getattr(cfg, name) > 0]
+    if cfg.grab_retries < 0 or cfg.command_attempts < 1:
+        problems.append("grab_retries must be >= 0 and command_attempts >= 1")
+    if cfg.target_missing_s < cfg.target_stale_s:
+        problems.append("target_missing_s must not be shorter than target_stale_s")
+    if cfg.setpoint_period_s >= 0.5:
+        problems.append("setpoint_period_s must be under 0.5 s (PX4 needs more than 2 Hz)")
+    return problems

@@ -5,6 +5,8 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any
 
+import pytest
+
 from bridge.mission import (
     Arm,
     Mission,
@@ -157,12 +159,22 @@ def test_pure_mission_without_world() -> None:
     out = m.step(0.0, [OperatorAction("start")])
     assert m.phase is Phase.PREFLIGHT
     assert any(isinstance(c, RequestStreams) for c in out)
-    try:
-        Mission(MissionConfig(buckets=(5,)))
-    except ValueError as e:
-        assert "bucket 5" in str(e)
-    else:
-        raise AssertionError("bucket 5 accepted")
+
+
+@pytest.mark.parametrize(
+    ("kw", "message"),
+    [
+        ({"buckets": (5,)}, "buckets must be some of 1..4"),
+        ({"flavor": "inav"}, "flavor must be ardupilot or px4"),
+        ({"missing_action": "panic"}, "missing_action must be"),
+        ({"target_stale_s": 0.0}, "target_stale_s must be positive"),
+        ({"setpoint_period_s": 0.6}, "PX4 needs more than 2 Hz"),
+        ({"target_missing_s": 0.2}, "target_missing_s must not be shorter"),
+    ],
+)
+def test_bad_config_is_one_clear_error(kw: dict[str, Any], message: str) -> None:
+    with pytest.raises(ValueError, match=message):
+        MissionConfig(**kw)
 
 
 def test_a_survey_of_the_wrong_size_is_refused() -> None:
