@@ -26,7 +26,6 @@ from bridge.pilot import Pilot
 from bridge.station import LinkSpec, Station
 from gcs.demo_tracking import TruthTracker
 from protocol import Survey, Targets, encode
-from sim_vehicle.gps import QUALITIES
 from sim_vehicle.heli.runner import HeliRunner
 from sim_vehicle.heli.vehicle import SimVehicle
 from sim_vehicle.platform.config import PlatformConfig
@@ -181,7 +180,7 @@ class DemoSystem:
 
     def set_platform_gps(self, quality: str) -> None:
         """Change the platform's GPS fix quality (rtk, float, dgps, gps) from now on."""
-        self.platform.sim.gps.quality = QUALITIES[quality]
+        self.platform.sim.set_gps_quality(quality)
 
     @property
     def platform_frames_sent(self) -> int:
