@@ -250,6 +250,10 @@ class Flight(Sequencer):
             self.go(Phase.TRANSIT, "at transit height")
 
     def _returning(self) -> None:
+        if self.autopilot_return:
+            if not self.world.armed:
+                self.go(Phase.DONE, "landed by the autopilot's return")
+            return
         pos, home = self.world.position, self.home
         if pos is None or home is None:
             return
@@ -345,7 +349,7 @@ class Flight(Sequencer):
             return self._anchored(self._return_alt())
         if phase is Phase.HOLD or phase in LEG_PHASES:
             return self._anchored(max(self._return_alt(), self.alt_for(self.hook_cmd_m)))
-        if phase is Phase.RETURNING and self.home is not None:
+        if phase is Phase.RETURNING and self.home is not None and not self.autopilot_return:
             if self._climb_first:
                 return self._anchored(self._return_alt())
             home = self.home

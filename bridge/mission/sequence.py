@@ -15,6 +15,7 @@ from bridge.mission.commands import (
     Disarm,
     MotorInterlock,
     RequestStreams,
+    ReturnHome,
     SetMode,
     Takeoff,
 )
@@ -32,6 +33,7 @@ class Sequencer(Core):
     def __init__(self, cfg: MissionConfig, guidance: Guidance) -> None:
         super().__init__(cfg, guidance)
         self.runup_done = False
+        self.autopilot_return = False  # RETURNING flown by the autopilot's RTL, not set-points
         self._preflight_seen: tuple[str, ...] = ()
         self._streams_at: float | None = None
 
@@ -131,8 +133,10 @@ class Sequencer(Core):
         if self.in_guided_mode():
             self.go(Phase.TRANSIT, f"mode {self.world.mode}")
         elif not self.retry(SetMode("guided")):
-            self.alarm("OFFBOARD refused", "returning home")
-            self.start_return("OFFBOARD refused")
+            self.alarm("OFFBOARD refused", "the autopilot's own return to launch")
+            self.autopilot_return = True
+            self.out.append(ReturnHome())
+            self.go(Phase.RETURNING, "OFFBOARD refused")
 
     def _disarmed_early(self) -> bool:
         if self.world.armed:

@@ -28,6 +28,7 @@ from bridge.mission import (
     MotorInterlock,
     OperatorAction,
     Record,
+    ReturnHome,
     SendSetPoint,
     SetMode,
     StatusIn,
@@ -213,6 +214,8 @@ class World:
         match cmd:
             case Record():
                 self.records.append(cmd)
+            case SetMode() if "mode" in h.refuse:
+                self.pending.append(CommandAck("mode", False, "MAV_RESULT 2"))
             case SetMode(mode="guided"):
                 h.mode = "GUIDED" if h.flavor == "ardupilot" else "OFFBOARD"
             case SetMode():
@@ -248,6 +251,10 @@ class World:
                 h.landing = True
                 h.mode = "LAND"
                 self.pending.append(CommandAck("land", True))
+            case ReturnHome():
+                h.target = (0.0, 0.0, h.alt_m, 0.0, 0.0, 0.0)
+                h.landing = True  # the stand-in RTL: straight down where it is
+                self.pending.append(CommandAck("return", True))
             case _:
                 pass
 

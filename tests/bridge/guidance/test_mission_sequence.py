@@ -16,6 +16,7 @@ from bridge.mission import (
     Phase,
     Record,
     RequestStreams,
+    ReturnHome,
     SendSetPoint,
     SetMode,
     SurveyIn,
@@ -154,7 +155,7 @@ def test_px4_streams_setpoints_before_and_in_offboard(world_factory: Factory) ->
 
 
 def test_pure_mission_without_world() -> None:
-    """The machine itself: an unknown bucket is refused, a start with nothing heard waits."""
+    """The machine itself: a start with nothing heard waits in preflight, asking for streams."""
     m = Mission(MissionConfig())
     out = m.step(0.0, [OperatorAction("start")])
     assert m.phase is Phase.PREFLIGHT
@@ -182,3 +183,23 @@ def test_a_survey_of_the_wrong_size_is_refused() -> None:
     out = m.handle(SurveyIn(Survey(3, ((0.0, 1.0),) * 3)), 0.0)
     assert [r.name for r in out if isinstance(r, Record)] == ["survey refused"]
     assert m.world.survey is None
+
+
+def test_guided_refused_fails_on_the_ground(world_factory: Factory) -> None:
+    w = world_factory(command_attempts=2)
+    w.heli.refuse.add("mode")
+    w.operator("start")
+    w.run(_until(Phase.FAILED), max_s=30)
+    assert "mode refused" in w.names("info") and not w.heli.armed
+    assert sum(isinstance(c, SetMode) for c in w.commands) == 2
+
+
+def test_offboard_refused_returns_home(world_factory: Factory) -> None:
+    w = world_factory(flavor="px4", command_attempts=2)
+    w.heli.refuse.add("mode")
+    w.operator("start")
+    w.run(_until(Phase.DONE), max_s=120)
+    assert "OFFBOARD refused" in w.names("alarm")
+    states = w.states()
+    assert states[states.index("offboard") :] == ["offboard", "returning", "done"]
+    assert any(isinstance(c, ReturnHome) for c in w.commands)
