@@ -1,0 +1,134 @@
+"""Drive an unmodified autopilot's own follow mode: FOLLOW_TARGET (and a beacon) from set-points.
+
+PX4's Follow Me (AUTO.FOLLOW_TARGET) and ArduPilot's FOLLOW fly towards a target that another
+system reports. Here the target is the guidance's own set-point, the place the helicopter's
+reference point must be for the hook to sit over the task's point at the phase's height, so
+the follow offset is zero and the platform's turning (which swings the bucket points round its
+antenna) never has to be expressed in the autopilot's offset frame:
+
+- ArduPilot: FOLL_OFS_X/Y/Z = 0 (NED), FOLL_OFS_TYPE = 0, FOLL_SYSID = our system id; the
+  target's altitude is the set-point's, so the phase's height follows with it. ArduPilot uses
+  each message's timestamp and velocity to extrapolate (AP_Follow), so the stamp is the moment
+  the set-point refers to. ``beacon=True`` sends GLOBAL_POSITION_INT as well, which ArduPilot
+  follows from FOLL_SYSID.
+- PX4: FLW_TGT_DST = ``px4_distance_m`` (0 by default; a real PX4 clamps it to at least 1 m,
+  and then the target is sent that far ahead of the point along its course, where PX4 puts the
+  vehicle behind it with FLW_TGT_FA = 180) and FLW_TGT_HT = the set-point's height above home,
+  re-sent whenever the phase's height changes. PX4 uses a new target position at most every
+  500 ms, which is why its error is larger than ArduPilot's.
+
+Pure: ``FollowEncoder.messages(setpoint)`` returns pymavlink messages to pack and send;
+``setup(target_system)`` the PARAM_SETs to send once before entering the mode.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any, Literal
+
+from bridge.guidance.setpoint import SetPoint
+from protocol.geodesy import flat_earth_point
+
+Flavor = Literal["ardupilot", "px4"]
+CAP_POS, CAP_VEL, CAP_ACCEL, CAP_ATT_RATES = 1, 2, 4, 8
+FOLLOW_CAPS = CAP_POS | CAP_VEL
+PX4_MOVING_M_S = 0.3  # below this PX4 keeps its own heading as the target's course
+HEIGHT_RESEND_M = 0.1
+REAL32 = 9  # MAV_PARAM_TYPE_REAL32
+IDENTITY_Q = (1.0, 0.0, 0.0, 0.0)
+
+
+@dataclass(frozen=True, slots=True)
+class FollowConfig:
+    """How the follow target is sent: flavour, home altitude (PX4's height), options."""
+
+    flavor: Flavor
+    home_alt_m: float
+    beacon: bool = False  # also GLOBAL_POSITION_INT (ArduPilot FOLL_SYSID)
+    px4_distance_m: float = 0.0
+    target_component: int = 1
+
+
+def _param(mav: Any, system: int, component: int, name: str, value: float) -> Any:
+    return mav.param_set_encode(system, component, name.encode("ascii"), value, REAL32)
+
+
+class FollowEncoder:
+    """Turns set-points into the follow mode's target messages, on one MAVLink object."""
+
+    def __init__(self, mav: Any, config: FollowConfig, boot_time_s: float = 0.0) -> None:
+        self.mav = mav
+        self.cfg = config
+        self.boot_time_s = boot_time_s
+        self.target_system = 1
+        self._height_sent_m: float | None = None
+
+    def setup(self, target_system: int) -> list[Any]:
+        """The PARAM_SETs that make the follow offset zero (the target is the set-point)."""
+        self.target_system = target_system
+        c, mav, sysid = self.cfg, self.mav, self.mav.srcSystem
+        comp = c.target_component
+        if c.flavor == "ardupilot":
+            values = {"FOLL_ENABLE": 1.0, "FOLL_SYSID": float(sysid), "FOLL_OFS_TYPE": 0.0,
+                      "FOLL_OFS_X": 0.0, "FOLL_OFS_Y": 0.0, "FOLL_OFS_Z": 0.0}  # fmt: skip
+        else:
+            values = {"FLW_TGT_DST": c.px4_distance_m, "FLW_TGT_FA": 180.0}
+        return [_param(mav, target_system, comp, n, v) for n, v in values.items()]
+
+    def messages(self, sp: SetPoint) -> list[Any]:
+        """FOLLOW_TARGET for ``sp`` (plus the beacon, plus PX4's height when it changed)."""
+        out: list[Any] = []
+        if self.cfg.flavor == "px4":
+            out.extend(self._px4_height(sp))
+            sp = self._px4_shifted(sp)
+        stamp_ms = self._stamp_ms(sp.time_s)
+        out.append(self.follow_target(sp, stamp_ms))
+        if self.cfg.beacon:
+            out.append(self.beacon(sp, stamp_ms))
+        return out
+
+    def follow_target(self, sp: SetPoint, stamp_ms: int) -> Any:
+        vel = [sp.v_north_m_s, sp.v_east_m_s, sp.v_down_m_s]
+        yaw = math.radians(sp.yaw_deg) / 2.0
+        q = [math.cos(yaw), 0.0, 0.0, math.sin(yaw)]  # heading only: rotation about down
+        return self.mav.follow_target_encode(
+            stamp_ms, FOLLOW_CAPS, round(sp.lat_deg * 1e7), round(sp.lon_deg * 1e7),
+            float(sp.alt_m), vel, [0.0, 0.0, 0.0], q, [0.0, 0.0, 0.0],
+            [0.0, 0.0, 0.0], 0,
+        )  # fmt: skip
+
+    def beacon(self, sp: SetPoint, stamp_ms: int) -> Any:
+        hdg = round((sp.yaw_deg % 360.0) * 100) % 36000
+        return self.mav.global_position_int_encode(
+            stamp_ms & 0xFFFFFFFF, round(sp.lat_deg * 1e7), round(sp.lon_deg * 1e7),
+            round(sp.alt_m * 1000), round((sp.alt_m - self.cfg.home_alt_m) * 1000),
+            _cm_s(sp.v_north_m_s), _cm_s(sp.v_east_m_s), _cm_s(sp.v_down_m_s), hdg,
+        )  # fmt: skip
+
+    def _stamp_ms(self, time_s: float) -> int:
+        return max(0, round((time_s - self.boot_time_s) * 1000))
+
+    def _px4_height(self, sp: SetPoint) -> list[Any]:
+        height = sp.alt_m - self.cfg.home_alt_m
+        last = self._height_sent_m
+        if last is not None and abs(height - last) < HEIGHT_RESEND_M:
+            return []
+        self._height_sent_m = height
+        return [_param(self.mav, self.target_system, self.cfg.target_component,
+                       "FLW_TGT_HT", height)]  # fmt: skip
+
+    def _px4_shifted(self, sp: SetPoint) -> SetPoint:
+        dist = self.cfg.px4_distance_m
+        speed = math.hypot(sp.v_north_m_s, sp.v_east_m_s)
+        if dist <= 0.0 or speed < PX4_MOVING_M_S:
+            return sp
+        lat, lon = flat_earth_point(
+            sp.lat_deg, sp.lon_deg, dist * sp.v_north_m_s / speed, dist * sp.v_east_m_s / speed
+        )
+        return SetPoint(sp.time_s, lat, lon, sp.alt_m, sp.v_north_m_s, sp.v_east_m_s,
+                        sp.v_down_m_s, sp.yaw_deg)  # fmt: skip
+
+
+def _cm_s(v_m_s: float) -> int:
+    return max(-32768, min(32767, round(v_m_s * 100)))
