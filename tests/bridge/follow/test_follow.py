@@ -103,7 +103,7 @@ def follow(flavor: str, seconds: float = 50.0, beacon: bool = False) -> tuple[fl
     g.send(*enc.setup(1))
     if flavor == "ardupilot":
         assert g.v.params["FOLL_SYSID"] == 255.0
-        mode = (1, 23)
+        mode: tuple[int, ...] = (1, 23)
     else:
         assert g.v.params["FLW_TGT_DST"] == 0.0
         mode = (1, 4, 8)
