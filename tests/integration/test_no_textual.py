@@ -1,0 +1,34 @@
+"""The daemon, the bridge, the pilot and the simulators never load Textual (only the console)."""
+
+from __future__ import annotations
+
+import subprocess
+
+MODULES = (
+    "gcs.commands.log", "gcs.commands.bridge", "gcs.commands.demo", "gcs.commands.sim",
+    "bridge.pilot", "bridge.pilot_state", "gcs.demo_run", "gcs.demo_system",
+    "gcs.demo_recording", "gcs.demo_tracking", "gcs.recorder", "sim_vehicle.heli.runner",
+    "sim_vehicle.platform.runner", "sim_vehicle.heli.cli_run", "sim_vehicle.platform.cli_run",
+)  # fmt: skip
+
+
+def test_headless_modules_do_not_import_textual(python_exe: str) -> None:
+    code = (
+        "import importlib, sys\n"
+        f"for m in {MODULES!r}: importlib.import_module(m)\n"
+        "import gcs.cli\n"
+        "gcs.cli.build_parser()\n"
+        "bad = sorted(m for m in sys.modules if m == 'textual' or m.startswith('textual.'))\n"
+        "print(len(bad), bad[:5])\n"
+    )
+    out = subprocess.run(
+        [python_exe, "-c", code], capture_output=True, text=True, timeout=60, check=True
+    ).stdout
+    assert out.startswith("0 "), out
+
+
+def test_the_check_can_fail(python_exe: str) -> None:
+    """The console does load Textual, so the test above would see it."""
+    code = "import sys, gcs.console.app; print('textual' in sys.modules)"
+    out = subprocess.run([python_exe, "-c", code], capture_output=True, text=True, timeout=60)
+    assert out.stdout.strip() == "True", out.stderr
