@@ -110,7 +110,7 @@ def run(args: argparse.Namespace) -> int:
     from bridge.config import ConfigError, config_from_args
     from gcs.cli import UsageError
     from gcs.storage.cmdutil import error
-    from gcs.storage.db import StorageError, describe_error, open_database
+    from gcs.storage.db import StorageError, describe_error, open_database, safe_url
     from gcs.storage.logsetup import setup_logging
 
     _positive(args)
@@ -131,7 +131,7 @@ def run(args: argparse.Namespace) -> int:
     except StorageError as e:
         return error("log", str(e))
     except exc.SQLAlchemyError as e:
-        return error("log", f"database: {describe_error(e)}")
+        return error("log", f"cannot record into {safe_url(engine)}: {describe_error(e)}")
     finally:
         engine.dispose()
         sys.stderr.flush()
