@@ -4,7 +4,7 @@ Nothing in this package opens a socket, reads a clock or starts a thread.
 """
 
 from protocol.codec import encode
-from protocol.decoder import Decoder, DecoderStats
+from protocol.decoder import Decoder
 from protocol.errors import EncodeError, ProtocolError
 from protocol.messages import (
     MSG_ACK,
@@ -17,6 +17,7 @@ from protocol.messages import (
     Survey,
     Targets,
 )
+from protocol.stats import DecoderStats
 
 __all__ = [
     "MSG_ACK",

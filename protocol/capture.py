@@ -17,6 +17,7 @@ message and count for count, on any input, many times faster (for replay and imp
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Final
 
 import numpy as np
@@ -25,8 +26,8 @@ import numpy.typing as npt
 from protocol.capture_build import build_messages
 from protocol.codec import OVERHEAD
 from protocol.crc_numpy import INIT, crc16_rows, crc_after_byte
-from protocol.decoder import DecoderStats
 from protocol.messages import NAMES, PAYLOAD_LEN, Message
+from protocol.stats import DecoderStats
 
 Int = npt.NDArray[np.int64]
 Bytes = npt.NDArray[np.uint8]
@@ -114,11 +115,33 @@ def covered(points: Int, starts: Int, ends: Int) -> npt.NDArray[np.bool_]:
     return inside
 
 
-def decode_capture(data: bytes | bytearray | memoryview) -> tuple[list[Message], DecoderStats]:
-    """All the messages of a finite capture, in order, and the receiver's counts."""
-    arr: Bytes = np.frombuffer(data, dtype=np.uint8)
-    stats = DecoderStats()
-    stats.bytes_in = arr.size
+@dataclass(frozen=True, slots=True)
+class Scan:
+    """What one pass over a buffer found: the messages and counts up to ``consumed``."""
+
+    messages: list[Message]
+    by_id: Int  # messages per msg_id, 256 entries
+    bad_headers: int
+    crc_errors: int
+    truncated: int
+    bytes_discarded: int
+    consumed: int  # bytes settled; a streaming receiver keeps the rest for the next feed
+    first_seq: int | None
+    last_seq: int | None
+    inner_gaps: int  # sequence gaps between the messages of this pass
+
+
+def scan(arr: Bytes, final: bool, build: bool = True) -> Scan:
+    """Decode a buffer at once. ``final``: the input ends here (the truncated rule).
+
+    ``build=False`` checks and counts everything but builds no message values (the messages
+    list is empty; ``by_id`` still counts them).
+
+    Not final, the pass stops, as the streaming receiver waits, at the first candidate that
+    needs bytes not yet seen (counted as truncated only when final), or before a last 0xEB
+    that may be the first half of a magic; what lies from there on is not settled.
+    """
+    n = arr.size
     cand = find_magics(arr)
     verdict, size = classify(arr, cand)
     valid = verdict == VALID
@@ -126,17 +149,70 @@ def decode_capture(data: bytes | bytearray | memoryview) -> tuple[list[Message],
     ends = starts + size[valid]
     keep = resolve(starts, ends)
     starts, ends = starts[keep], ends[keep]
-    rejected = cand[~valid]
-    counted = verdict[~valid][~covered(rejected, starts, ends)]
-    stats.bad_headers = int(np.count_nonzero(counted == BAD_HEADER))
-    stats.crc_errors = int(np.count_nonzero(counted == CRC_ERROR))
-    stats.truncated = int(np.count_nonzero(counted == TRUNCATED))
-    stats.bytes_discarded = int(arr.size - (ends - starts).sum())
-    mids = arr[starts + 2]
+    rejected_at = cand[~valid]
+    counted_at = ~covered(rejected_at, starts, ends)
+    rejected_at, counted = rejected_at[counted_at], verdict[~valid][counted_at]
+    stop = n
+    if not final:
+        waiting = np.flatnonzero(counted == TRUNCATED)
+        if waiting.size:
+            stop = int(rejected_at[waiting[0]])
+        elif n and arr[n - 1] == 0xEB and not (ends.size and ends[-1] == n):
+            stop = n - 1
+        counted = counted[rejected_at < stop]
+        mine = starts < stop
+        starts, ends = starts[mine], ends[mine]
     seqs = arr[starts + 3].astype(np.int64)
-    if seqs.size > 1:
-        stats.seq_gaps = int(((seqs[1:] - seqs[:-1] - 1) & 0xFF).sum())
-    by_id = np.bincount(mids, minlength=256)
+    mids = arr[starts + 2]
+    return Scan(
+        messages=build_messages(arr, starts, mids) if build else [],
+        by_id=np.bincount(mids, minlength=256),
+        bad_headers=int(np.count_nonzero(counted == BAD_HEADER)),
+        crc_errors=int(np.count_nonzero(counted == CRC_ERROR)),
+        truncated=int(np.count_nonzero(counted == TRUNCATED)),
+        bytes_discarded=int(stop - (ends - starts).sum()),
+        consumed=stop,
+        first_seq=int(seqs[0]) if seqs.size else None,
+        last_seq=int(seqs[-1]) if seqs.size else None,
+        inner_gaps=int(((seqs[1:] - seqs[:-1] - 1) & 0xFF).sum()),
+    )
+
+
+def scan_buffer(buf: bytearray, offset: int, final: bool) -> Scan:
+    """:func:`scan` over ``buf[offset:]``, without a copy; holds no view of ``buf`` after."""
+    return scan(np.frombuffer(buf, dtype=np.uint8, offset=offset), final)
+
+
+def add_scan(stats: DecoderStats, result: Scan, last_seq: int | None) -> int | None:
+    """Fold a pass into a link's counts, after a message whose seq was ``last_seq``."""
     for msg_id, name in NAMES.items():
-        stats.messages[name] = int(by_id[msg_id])
-    return build_messages(arr, starts, mids), stats
+        stats.messages[name] += int(result.by_id[msg_id])
+    stats.bad_headers += result.bad_headers
+    stats.crc_errors += result.crc_errors
+    stats.truncated += result.truncated
+    stats.bytes_discarded += result.bytes_discarded
+    stats.seq_gaps += result.inner_gaps
+    if result.first_seq is None:
+        return last_seq
+    if last_seq is not None:
+        stats.seq_gaps += (result.first_seq - last_seq - 1) & 0xFF
+    return result.last_seq
+
+
+def decode_capture(data: bytes | bytearray | memoryview) -> tuple[list[Message], DecoderStats]:
+    """All the messages of a finite capture, in order, and the receiver's counts."""
+    arr: Bytes = np.frombuffer(data, dtype=np.uint8)
+    stats = DecoderStats()
+    stats.bytes_in = arr.size
+    result = scan(arr, final=True)
+    add_scan(stats, result, None)
+    return result.messages, stats
+
+
+def count_capture(data: bytes | bytearray | memoryview) -> DecoderStats:
+    """The counts :func:`decode_capture` gives, without building the messages (much faster)."""
+    arr: Bytes = np.frombuffer(data, dtype=np.uint8)
+    stats = DecoderStats()
+    stats.bytes_in = arr.size
+    add_scan(stats, scan(arr, final=True, build=False), None)
+    return stats

@@ -31,6 +31,7 @@ from protocol.messages import (
 )
 
 Int = npt.NDArray[np.int64]
+BLOCK: Final = 2048
 Bytes = npt.NDArray[np.uint8]
 Rows = npt.NDArray[np.void]
 
@@ -129,9 +130,14 @@ _BUILDERS: Final[
 def _group(arr: Bytes, starts: Int, msg_id: int) -> list[Message]:
     plen = PAYLOAD_LEN[msg_id]
     windows = np.lib.stride_tricks.sliding_window_view(arr, plen)
-    rec = np.ascontiguousarray(windows[starts + 5]).view(_DTYPES[msg_id]).reshape(-1)
-    seqs: list[int] = arr[starts + 3].tolist()
-    return list(_BUILDERS[msg_id](rec, seqs))
+    build = _BUILDERS[msg_id]
+    out: list[Message] = []
+    # In blocks, so the temporary lists stay in cache while the values are built.
+    for at in range(0, starts.size, BLOCK):
+        block = starts[at : at + BLOCK]
+        rec = np.ascontiguousarray(windows[block + 5]).view(_DTYPES[msg_id]).reshape(-1)
+        out += build(rec, arr[block + 3].tolist())
+    return out
 
 
 def build_messages(arr: Bytes, starts: Int, mids: Bytes) -> list[Message]:

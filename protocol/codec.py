@@ -7,12 +7,12 @@ turns a checked payload into a message and is what both decoders use.
 
 from __future__ import annotations
 
-import binascii
 import math
 import struct
 from collections.abc import Callable
 from typing import Final
 
+from protocol.crc import CRC16
 from protocol.errors import EncodeError, ProtocolError
 from protocol.fastnew import new_ack, new_status, new_survey, targets_setters
 from protocol.messages import (
@@ -197,7 +197,7 @@ def encode(message: Message, seq: int) -> bytes:
     """One whole envelope: magic, msg_id, seq, len, payload, CRC (little-endian)."""
     payload = encode_payload(message)
     body = bytes((message.msg_id, _integer("seq", seq, UINT8), len(payload))) + payload
-    return MAGIC + body + CRC.pack(binascii.crc_hqx(body, 0xFFFF))
+    return MAGIC + body + CRC.pack(CRC16(body))
 
 
 # --- decoding -----------------------------------------------------------------------------
@@ -221,18 +221,23 @@ def decode_heading(raw: int) -> float:
 
 # int16 wire value (read as uint16, so it indexes directly) -> its float, precomputed with the
 # same single division the numpy decoder does: table lookups cost less than int/float division.
-_DELTA_DEG = [(u - 65536 if u >= 32768 else u) / 1e7 for u in range(65536)]
-_CENTI = [(u - 65536 if u >= 32768 else u) / 100.0 for u in range(65536)]
-_unpack_targets_u = struct.Struct("<dd17H").unpack_from
+DELTA_DEG_BY_U16 = [(u - 65536 if u >= 32768 else u) / 1e7 for u in range(65536)]
+CENTI_BY_U16 = [(u - 65536 if u >= 32768 else u) / 100.0 for u in range(65536)]
+unpack_targets_u16 = struct.Struct("<dd17H").unpack_from
 _targets_setters = targets_setters()
 
 
+def heading_from_u16(raw_u16: int) -> float:
+    """A heading off the scale (uint16 18000..47535 as read), wrapped into [-180, 180)."""
+    return normalize_heading_deg(CENTI_BY_U16[raw_u16])
+
+
 def _targets(buf: Buffer, off: int, seq: int) -> Targets:
-    (a, o, d2, e2, d3, e3, d4, e4, d5, e5, d6, e6, d7, e7, d8, e8, vn, ve, hd) = _unpack_targets_u(
+    (a, o, d2, e2, d3, e3, d4, e4, d5, e5, d6, e6, d7, e7, d8, e8, vn, ve, hd) = unpack_targets_u16(
         buf, off
     )
-    t = _DELTA_DEG
-    c = _CENTI
+    t = DELTA_DEG_BY_U16
+    c = CENTI_BY_U16
     s_points, s_vn, s_ve, s_hd, s_seq = _targets_setters
     m: Targets = _new(Targets)
     s_points(
@@ -251,7 +256,7 @@ def _targets(buf: Buffer, off: int, seq: int) -> Targets:
     s_vn(m, c[vn])
     s_ve(m, c[ve])
     # 0.01 deg headings: -18000..17999 is uint16 0..17999 and 47536..65535.
-    s_hd(m, c[hd] if hd < 18000 or hd >= 47536 else normalize_heading_deg(c[hd]))
+    s_hd(m, c[hd] if hd < 18000 or hd >= 47536 else heading_from_u16(hd))
     s_seq(m, seq)
     return m
 

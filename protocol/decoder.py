@@ -9,11 +9,21 @@ incomplete is counted as truncated and the bytes after its magic are searched to
 
 from __future__ import annotations
 
-import binascii
-from dataclasses import dataclass, field
+from protocol.codec import (
+    CENTI_BY_U16,
+    DELTA_DEG_BY_U16,
+    MAGIC,
+    OVERHEAD,
+    PAYLOAD_DECODERS,
+    heading_from_u16,
+    unpack_targets_u16,
+)
+from protocol.crc import CRC16
+from protocol.fastnew import targets_setters
+from protocol.messages import NAMES, PAYLOAD_LEN, Message, Targets
+from protocol.stats import DecoderStats
 
-from protocol.codec import MAGIC, OVERHEAD, PAYLOAD_DECODERS
-from protocol.messages import NAMES, PAYLOAD_LEN, Message
+__all__ = ["Decoder", "DecoderStats"]
 
 # Whole-message size by msg_id (0: not a message id), and by msg_id | len << 8 (0: a header
 # whose len is not the one its msg_id requires), so a full header is checked with one lookup.
@@ -22,34 +32,10 @@ _HEADER_SIZE = bytearray(1 << 16)
 for _mid, _plen in PAYLOAD_LEN.items():
     _HEADER_SIZE[_mid | _plen << 8] = _plen + OVERHEAD
 _COMPACT_AT = 1 << 16
-
-
-@dataclass(slots=True)
-class DecoderStats:
-    """What a receiver has seen on one link; every byte is a message's or discarded."""
-
-    messages: dict[str, int] = field(default_factory=lambda: dict.fromkeys(NAMES.values(), 0))
-    crc_errors: int = 0
-    bad_headers: int = 0
-    truncated: int = 0
-    bytes_discarded: int = 0
-    seq_gaps: int = 0
-    bytes_in: int = 0
-
-    @property
-    def total_messages(self) -> int:
-        return sum(self.messages.values())
-
-    def as_dict(self) -> dict[str, object]:
-        """The summary the ``decode`` command prints."""
-        return {
-            "messages": dict(self.messages),
-            "crc_errors": self.crc_errors,
-            "bad_headers": self.bad_headers,
-            "truncated": self.truncated,
-            "bytes_discarded": self.bytes_discarded,
-            "seq_gaps": self.seq_gaps,
-        }
+_new = object.__new__
+#: From this many pending bytes on, a feed is decoded column-wise with numpy (the same rules,
+#: the same results; fewer bytes do not pay for numpy's per-call cost).
+BULK_AT = 32768
 
 
 class Decoder:
@@ -73,7 +59,10 @@ class Decoder:
         self.stats.bytes_in += len(data)
         self._buf += data
         out: list[Message] = []
-        self._scan(out, final=False)
+        if len(self._buf) - self._pos >= BULK_AT:
+            self._scan_bulk(out)
+        else:
+            self._scan(out, final=False)
         return out
 
     def finish(self) -> list[Message]:
@@ -82,6 +71,22 @@ class Decoder:
         self._scan(out, final=True)
         return out
 
+    def _scan_bulk(self, out: list[Message]) -> None:
+        # Many bytes at once: the whole-capture decoder's column-wise pass over them, which
+        # stops where this loop would wait (protocol.capture.scan, final=False).
+        from protocol.capture import add_scan, scan_buffer  # numpy loads on first use only
+
+        result = scan_buffer(self._buf, self._pos, final=False)
+        out += result.messages
+        self._last_seq = add_scan(self.stats, result, self._last_seq)
+        self._compact(self._pos + result.consumed)
+
+    def _compact(self, pos: int) -> None:
+        if pos >= _COMPACT_AT or pos == len(self._buf):
+            del self._buf[:pos]
+            pos = 0
+        self._pos = pos
+
     def _scan(self, out: list[Message], final: bool) -> None:
         # One pass over the buffer with everything in locals: this loop is the receiver's whole
         # cost per message, so counts are kept in locals and folded into stats once at the end.
@@ -89,11 +94,15 @@ class Decoder:
         n = len(buf)
         pos = self._pos
         find = buf.find
-        crc_hqx = binascii.crc_hqx
+        crc = CRC16
         size_of = _SIZE
         header_size = _HEADER_SIZE
         decoders = PAYLOAD_DECODERS
         append = out.append
+        unpack_targets, heading = unpack_targets_u16, heading_from_u16
+        deg, centi = DELTA_DEG_BY_U16, CENTI_BY_U16
+        new = _new
+        set_points, set_vn, set_ve, set_hd, set_seq = targets_setters()
         counts = [0] * 256
         last = self._last_seq
         gaps = discarded = bad = crc_errors = truncated = 0
@@ -120,11 +129,53 @@ class Decoder:
                         if not final:
                             break
                         truncated += 1
-                    elif crc_hqx(view[i + 2 : end - 2], 0xFFFF) != buf[end - 2] | buf[end - 1] << 8:
+                    elif crc(view[i + 2 : end - 2]) != buf[end - 2] | buf[end - 1] << 8:
                         crc_errors += 1
                     else:
                         seq = buf[i + 3]
-                        append(decoders[mid](buf, i + 5, seq))
+                        if mid == 1:  # TARGETS, 20 Hz: codec's _targets, inlined (5% faster)
+                            (
+                                a,
+                                o,
+                                d2,
+                                e2,
+                                d3,
+                                e3,
+                                d4,
+                                e4,
+                                d5,
+                                e5,
+                                d6,
+                                e6,
+                                d7,
+                                e7,
+                                d8,
+                                e8,
+                                vn,
+                                ve,
+                                hd,
+                            ) = unpack_targets(buf, i + 5)
+                            m = new(Targets)
+                            set_points(
+                                m,
+                                (
+                                    (a, o),
+                                    (a + deg[d2], o + deg[e2]),
+                                    (a + deg[d3], o + deg[e3]),
+                                    (a + deg[d4], o + deg[e4]),
+                                    (a + deg[d5], o + deg[e5]),
+                                    (a + deg[d6], o + deg[e6]),
+                                    (a + deg[d7], o + deg[e7]),
+                                    (a + deg[d8], o + deg[e8]),
+                                ),
+                            )
+                            set_vn(m, centi[vn])
+                            set_ve(m, centi[ve])
+                            set_hd(m, centi[hd] if hd < 18000 or hd >= 47536 else heading(hd))
+                            set_seq(m, seq)
+                            append(m)
+                        else:
+                            append(decoders[mid](buf, i + 5, seq))
                         counts[mid] += 1
                         if last is not None:
                             gaps += (seq - last - 1) & 0xFF
@@ -149,7 +200,4 @@ class Decoder:
         stats.bad_headers += bad
         stats.crc_errors += crc_errors
         stats.truncated += truncated
-        if pos >= _COMPACT_AT or pos == n:
-            del buf[:pos]
-            pos = 0
-        self._pos = pos
+        self._compact(pos)

@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import binascii
 import itertools
 import random
 
+import numpy as np
 from hypothesis import given
 from hypothesis import strategies as st
 from protocol_strategies import (
@@ -21,9 +23,11 @@ from protocol_strategies import (
     total_wire,
 )
 
+import protocol.decoder as decoder_module
 from protocol import Ack, Decoder, Message, Survey, encode
 from protocol.codec import CRC, wire_size
-from protocol.crc import crc16_ccitt_false
+from protocol.crc import CRC16, crc16_ccitt_false
+from protocol.crc_numpy import crc16_rows, crc_after_byte
 
 
 def test_crc_check_value() -> None:
@@ -168,3 +172,43 @@ def test_counts_by_type_and_large_random_cuts() -> None:
     assert d.stats.total_messages == 500
     assert d.stats.as_dict()["messages"] == {"TARGETS": 0, "STATUS": 0, "SURVEY": 0, "ACK": 500}
     assert d.stats.bytes_discarded == len(data) - 500 * wire_size(4)
+
+
+@given(hostile_streams, st.data())
+def test_bulk_path_equals_the_byte_loop(data: bytes, draw: st.DataObject) -> None:
+    """Feeds of BULK_AT bytes or more go through the column-wise pass: the same results."""
+    cuts = draw.draw(cuts_for(data))
+    plain, d_plain = decode_all(data, cuts)
+    saved = decoder_module.BULK_AT
+    decoder_module.BULK_AT = 0  # every feed in bulk
+    try:
+        bulk, d_bulk = decode_all(data, cuts)
+    finally:
+        decoder_module.BULK_AT = saved
+    assert repr(bulk) == repr(plain)
+    assert d_bulk.stats == d_plain.stats
+
+
+def test_bulk_and_byte_loop_alternate_on_one_link() -> None:
+    rnd = random.Random(3)
+    frames = [encode(Ack(1, k % 256, 0), k % 256) + bytes(rnd.randrange(4)) for k in range(9000)]
+    data = b"".join(frames) + MAGIC + b"\x01"
+    sizes = [40_000, 7, 1_000, 33_000, 1, 64, 35_000]  # above and below BULK_AT, in turn
+    cuts = list(itertools.accumulate(sizes))
+    assert cuts[-1] < len(data) and min(sizes) < decoder_module.BULK_AT < max(sizes)
+    out, d = decode_all(data, cuts)
+    assert len(out) == 9000 and d.stats.truncated == 1
+    assert d.stats.bytes_discarded == len(data) - 9000 * wire_size(4)
+    assert repr(out) == repr(decode_all(data, list(range(0, len(data), 500)))[0])
+
+
+@given(st.binary(max_size=300))
+def test_crc_implementations_agree(data: bytes) -> None:
+    assert CRC16(data) == binascii.crc_hqx(data, 0xFFFF) == crc16_ccitt_false(data)
+
+
+@given(st.integers(1, 40), st.integers(0, 60), st.integers(0, 255), st.randoms())
+def test_column_wise_crc(half: int, rows: int, first: int, rnd: random.Random) -> None:
+    table = np.frombuffer(rnd.randbytes(rows * 2 * half), np.uint8).reshape(rows, 2 * half)
+    got = crc16_rows(table, crc_after_byte(0xFFFF, first)).tolist()
+    assert got == [binascii.crc_hqx(bytes([first]) + row.tobytes(), 0xFFFF) for row in table]
