@@ -19,7 +19,12 @@ class Deck(Protocol):
         ...
 
     def velocity_ne(self) -> tuple[float, float]:
-        """True platform velocity (north_m_s, east_m_s)."""
+        """True platform velocity (north_m_s, east_m_s) of the car's centre."""
+        ...
+
+    def point_velocities(self) -> Sequence[tuple[float, float]]:
+        """True (north_m_s, east_m_s) of bucket points 1..8: in a turn each point moves at its
+        own speed, not the centre's."""
         ...
 
     @property
@@ -40,6 +45,9 @@ class StaticDeck:
 
     def velocity_ne(self) -> tuple[float, float]:
         return (0.0, 0.0)
+
+    def point_velocities(self) -> Sequence[tuple[float, float]]:
+        return ((0.0, 0.0),) * len(self._points)
 
     @property
     def deck_alt_m(self) -> float:

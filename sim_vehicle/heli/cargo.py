@@ -96,7 +96,7 @@ class Cargo:
         dz = hook.up_m - handle_up
         if abs(dz) > self.handle_tol_m:
             return False, self._say(f"Gripper: grab failed, hook {dz:+.2f} m from the handle")
-        vn, ve = self.deck.velocity_ne()
+        vn, ve = self.deck.point_velocities()[b - 1]
         rel = math.hypot(hook.v_north_m_s - vn, hook.v_east_m_s - ve)
         if rel >= MAX_REL_SPEED_M_S:
             return False, self._say(f"Gripper: grab failed, {rel:.2f} m/s against the deck")

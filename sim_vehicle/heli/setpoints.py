@@ -105,9 +105,9 @@ def from_global_int(msg: Any, now: float, home: tuple[float, float, float]) -> S
     )
     pos = None
     if mask & IGNORE_POS != IGNORE_POS:
-        scale = 1e-7 if frame in (FRAME_GLOBAL_INT, FRAME_GLOBAL_REL_INT,
-                                  FRAME_GLOBAL_TERRAIN_INT) else 1.0  # fmt: skip
-        lat, lon = m.lat_int * scale, m.lon_int * scale
+        # lat_int and lon_int are degE7 whatever the frame (ArduPilot takes the non-_INT
+        # frame numbers in this message too, with the same scaling).
+        lat, lon = m.lat_int * 1e-7, m.lon_int * 1e-7
         alt = float(m.alt)
         if frame in (FRAME_GLOBAL, FRAME_GLOBAL_INT):
             up = alt - home[2]

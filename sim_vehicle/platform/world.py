@@ -109,6 +109,10 @@ class PlatformSim:
         """True velocity of the car's centre."""
         return self.car.body_velocity(0.0, 0.0)
 
+    def point_velocities(self) -> tuple[tuple[float, float], ...]:
+        """True velocity of each bucket point (the turn included)."""
+        return tuple(self.car.body_velocity(f, r) for f, r in self._points_body)
+
     @property
     def deck_alt_m(self) -> float:
         return self.geometry.deck_alt_m

@@ -200,6 +200,9 @@ class Deck(StaticDeck):
     def velocity_ne(self) -> tuple[float, float]:
         return self.moving
 
+    def point_velocities(self) -> tuple[tuple[float, float], ...]:
+        return (self.moving,) * 8
+
 
 def deck_under(north_m: float, east_m: float, deck_alt_m: float) -> Deck:
     """A still deck with grab point 1 at (north, east) and place point 5 ten metres east."""
