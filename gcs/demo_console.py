@@ -81,6 +81,7 @@ def demo_backend(ctx: DemoContext) -> StationBackend:
         session_id=session,
         place_antenna=system.platform.sim.set_antenna_on,
         on_uploaded=pilot.set_survey,
+        set_motion=system.platform.sim.set_motion,
     )
     return backend
 

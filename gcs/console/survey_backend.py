@@ -43,6 +43,7 @@ class StationSurvey:
         platform_link: str = "platform",
         place_antenna: PlaceAntenna | None = None,
         on_uploaded: Callable[[Survey], None] | None = None,
+        set_motion: Callable[[bool], None] | None = None,
         duration_s: float = 10.0,
     ) -> None:
         self.station = station
@@ -50,6 +51,8 @@ class StationSurvey:
         self.session_id = session_id
         self.platform_link = platform_link
         self.on_uploaded = on_uploaded
+        self.set_motion = set_motion
+        self._holding = False
         self.workflow = SurveyWorkflow(survey_id, duration_s, place_antenna=place_antenna)
         self.saved_version: int | None = None
         self.sent = 0
@@ -71,10 +74,24 @@ class StationSurvey:
         self._check_uploaded()
 
     def pump(self) -> None:
-        """Send the SURVEY frames that are due on the platform link."""
+        """Send the SURVEY frames that are due on the platform link.
+
+        With ``set_motion`` (a simulated platform), the platform is stopped while the survey
+        screen works and let go again once the platform uses the new survey.
+        """
+        self._hold_platform(self.workflow.step != "done")
         for frame in self.workflow.outgoing(self.now()):
             if self.station.send(self.platform_link, frame):
                 self.sent += 1
+
+    def _hold_platform(self, hold: bool) -> None:
+        if self.set_motion is not None and hold != self._holding:
+            self._holding = hold
+            self.set_motion(not hold)
+
+    def release_platform(self) -> None:
+        """Let a held platform drive again (the operator left the survey)."""
+        self._hold_platform(False)
 
     def _check_uploaded(self) -> None:
         wf = self.workflow
