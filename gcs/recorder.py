@@ -23,6 +23,7 @@ from typing import Any
 
 from sqlalchemy import Connection, Engine, Table, exc, insert
 
+from gcs.storage.bulk import bulk_insert
 from gcs.storage.convert import Row, event_row, platform_rows
 from gcs.storage.convert_mavlink import MavMessage, vehicle_rows
 from gcs.storage.db import describe_error
@@ -206,8 +207,7 @@ class Recorder:
         try:
             with conn.begin():
                 for table, rows in batch.items():
-                    if rows:
-                        conn.execute(insert(self._tables[table]), rows)
+                    bulk_insert(conn, self._tables[table], rows)
         except (exc.IntegrityError, exc.DataError) as e:
             log.error("batch refused error=%r: writing row by row", describe_error(e))
             return self._salvage(conn, batch)

@@ -19,15 +19,43 @@ LON_COLS = tuple(f"lon{k}_deg" for k in range(1, 9))
 _POINT_COLS = tuple(c for pair in zip(LAT_COLS, LON_COLS, strict=True) for c in pair)
 
 
+_TARGETS_KEYS = (
+    "session_id",
+    "link",
+    "t_s",
+    "seq",
+    *_POINT_COLS,
+    "v_north_m_s",
+    "v_east_m_s",
+    "heading_deg",
+)
+
+
 def targets_row(session_id: int, link: str, t_s: float, m: Targets) -> Row:
-    row: Row = {"session_id": session_id, "link": link, "t_s": t_s, "seq": m.seq}
-    for (lat, lon), lat_col, lon_col in zip(m.points, LAT_COLS, LON_COLS, strict=True):
-        row[lat_col] = lat
-        row[lon_col] = lon
-    row["v_north_m_s"] = m.v_north_m_s
-    row["v_east_m_s"] = m.v_east_m_s
-    row["heading_deg"] = m.heading_deg
-    return row
+    p = m.points
+    return dict(
+        zip(
+            _TARGETS_KEYS,
+            (
+                session_id,
+                link,
+                t_s,
+                m.seq,
+                *p[0],
+                *p[1],
+                *p[2],
+                *p[3],
+                *p[4],
+                *p[5],
+                *p[6],
+                *p[7],
+                m.v_north_m_s,
+                m.v_east_m_s,
+                m.heading_deg,
+            ),
+            strict=True,
+        )
+    )
 
 
 def targets_from_row(row: Mapping[str, Any]) -> Targets:

@@ -2,7 +2,7 @@
 
 A capture file holds bytes but no arrival times, so the import gives it a byte clock: the
 bytes are taken to have arrived at ``byte_rate`` bytes per second from the session's start
-(default 1,140 B/s, TARGETS at the nominal 20 Hz), cut into raw chunks of about 0.1 s each,
+(default 1,140 B/s, TARGETS at the nominal 20 Hz), cut into raw chunks of 0.25 s each,
 and the decoded messages are spread evenly over the same span. Replaying an imported session
 therefore re-emits it at the nominal link rate. Everything goes in one transaction: a failed
 import leaves no half session behind. The decoder's counts are kept as an ``import.stats``
@@ -18,13 +18,14 @@ from typing import Any
 
 from sqlalchemy import Connection, Engine, insert
 
+from gcs.storage.bulk import bulk_insert
 from gcs.storage.convert import Row, event_row, other_platform_event, status_row, targets_row
 from gcs.storage.models import Base
 from gcs.storage.sessions import LinkSpec, create_session, end_session
 from protocol import Ack, Decoder, DecoderStats, Message, Status, Survey, Targets
 
 NOMINAL_BYTE_RATE = 57 * 20  # TARGETS at 20 Hz
-CHUNK_S = 0.1
+CHUNK_S = 0.25
 BATCH_ROWS = 20_000
 
 
@@ -91,9 +92,9 @@ def _insert_batched(
 ) -> int:
     it = iter(rows)
     total = 0
-    stmt = insert(Base.metadata.tables[table])
+    target = Base.metadata.tables[table]
     while batch := list(islice(it, BATCH_ROWS)):
-        conn.execute(stmt, batch)
+        bulk_insert(conn, target, batch)
         total += len(batch)
         progress(len(batch))
     return total
