@@ -66,14 +66,15 @@ def carried_bucket(mission: Mission) -> int | None:
     return leg.bucket
 
 
-def tracking_estimate_m(mission: Mission, now: float) -> float | None:
-    """The helicopter's distance to the predicted point of its leg (None when not over one)."""
+def tracking_estimate_m(mission: Mission) -> float | None:
+    """The helicopter's distance to its leg's point, predicted to when its position was heard
+    (None when not over a leg): the tracking error as the pilot can know it."""
     leg, pos = mission.leg, mission.world.position
     if mission.phase not in LEG_PHASES or leg is None or pos is None:
         return None
     if mission.guidance.fix is None:
         return None
-    return alignment(mission.guidance, leg.point, pos, now)[0]
+    return alignment(mission.guidance, leg.point, pos, mission.world.position_s)[0]
 
 
 def mission_snapshot(
@@ -98,6 +99,6 @@ def mission_snapshot(
         alarms=tuple(alarms),
         buckets=bucket_states(mission, carrying),
         setpoint=setpoint,
-        tracking_error_m=tracking_estimate_m(mission, now),
+        tracking_error_m=tracking_estimate_m(mission),
         finished=finished,
     )

@@ -2,8 +2,8 @@
 
 ``TruthTracker`` samples, at 20 Hz of loop time, the horizontal distance between the simulated
 helicopter's hook and the simulator's true bucket point of the mission's current leg, while
-the mission is aligned (in its align phase and within the align tolerance of the predicted
-point, as the mission itself judges it), descending, grabbing or releasing; ``all_phases``
+the mission is aligned (in its align phase, within the align tolerances of the predicted point
+and at height, as the mission itself judges it), descending, grabbing or releasing; ``all_phases``
 keeps every sample of those phases (the align phase's approach included) per phase, so a
 report can show both. ``tracking_figures`` turns samples into rms, p95 and max. The hook's
 frame is the simulator's local frame (north/east of home); the point is brought into it the
@@ -17,8 +17,8 @@ from collections.abc import Sequence
 
 from bridge.clock import every
 from bridge.mission import Phase
+from bridge.mission.state import alignment
 from bridge.pilot import Pilot
-from bridge.pilot_state import tracking_estimate_m
 from protocol.geodesy import flat_earth_offset
 from sim_vehicle.heli.vehicle import SimVehicle
 from sim_vehicle.platform.world import PlatformSim
@@ -60,12 +60,23 @@ class TruthTracker:
         return math.hypot(hook.north_m - pn, hook.east_m - pe)
 
     def aligned(self, now: float) -> bool:
-        """In a low phase, or in the align phase within its tolerance (the mission's view)."""
+        """In a low phase, or aligned as the mission judges it before it descends: a descent
+        allowed (fresh targets, good GPS, platform not turning hard), within the align
+        tolerance of the predicted point, at the align speed tolerance, at height."""
         mission = self.pilot.mission
         if mission.phase is not Phase.ALIGN:
             return True
-        est = tracking_estimate_m(mission, now)
-        return est is not None and est <= mission.cfg.align_tolerance_m
+        leg, pos = mission.leg, mission.world.position
+        if leg is None or pos is None or mission.guidance.fix is None:
+            return False
+        dist, rel = alignment(mission.guidance, leg.point, pos, mission.world.position_s)
+        cfg = mission.cfg
+        return (
+            mission.descent_allowed(now)
+            and dist <= cfg.align_tolerance_m
+            and rel <= cfg.align_speed_tolerance_m_s
+            and mission.at_height()
+        )
 
     def sample(self, now: float) -> None:
         err = self.error_m()
