@@ -16,7 +16,8 @@ from protocol.capture import decode_capture, find_magics
 
 
 def same(data: bytes) -> tuple[list[Message], DecoderStats]:
-    want, decoder = decode_all(data)
+    # Feeds under BULK_AT, so that the reference is the streaming decoder's byte loop.
+    want, decoder = decode_all(data, list(range(1000, len(data), 1000)))
     got, stats = decode_capture(data)
     assert repr(got) == repr(want)  # repr: exact floats, and NaN equal to NaN
     assert [type(m) for m in got] == [type(m) for m in want]

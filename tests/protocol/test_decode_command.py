@@ -11,7 +11,7 @@ from typing import Any
 
 import pytest
 
-from protocol import Ack, Status, Survey, Targets, encode
+from protocol import Ack, Message, Status, Survey, Targets, encode
 
 PTS = tuple((32.0355 + k * 1e-5, 118.8145 - k * 2e-5) for k in range(8))
 TARGETS = Targets(PTS, 1.5, -0.25, 90.0)
@@ -203,3 +203,31 @@ def test_peak_memory_stays_flat(tmp_path: Path) -> None:
     rss_small, rss_large = peak_rss_kib(small), peak_rss_kib(large)
     # Loading the file whole (or keeping the messages) would add ~72 MiB or more.
     assert rss_large - rss_small < 12 * 1024, (rss_small, rss_large)
+
+
+def test_a_large_hostile_capture_matches_decode_capture(tmp_path: Path) -> None:
+    """Reads of 64 KiB take the Decoder's bulk path: the lines still match decode_capture."""
+    import random
+
+    from gcs.commands.decode import message_line
+    from protocol.capture import decode_capture
+
+    rnd = random.Random(8)
+    pool: list[Message] = [TARGETS, STATUS, SURVEY, ACK]
+    parts = []
+    for k in range(6000):
+        f = bytearray(encode(rnd.choice(pool), k & 0xFF))
+        if rnd.random() < 0.1:
+            f[rnd.randrange(len(f))] ^= 1 << rnd.randrange(8)
+        elif rnd.random() < 0.05:
+            f = f[: rnd.randrange(len(f))]
+        parts.append(bytes(f) + rnd.randbytes(rnd.randrange(3)))
+    data = b"".join(parts)
+    path = tmp_path / "hostile.bin"
+    path.write_bytes(data)
+    run = deckhand("decode", str(path))
+    assert run.returncode == 0, run.stderr
+    messages, stats = decode_capture(data)
+    want = [message_line(m) for m in messages]
+    want.append(json.dumps({"summary": stats.as_dict()}))
+    assert run.stdout.splitlines() == want
