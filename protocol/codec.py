@@ -2,7 +2,8 @@
 
 One ``struct.Struct`` per layout, each size asserted against the spec. ``encode`` refuses a
 value that does not fit its field with an ``EncodeError`` naming the field; ``decode_payload``
-turns a checked payload into a message and is what both decoders use.
+turns a checked payload into a message, with the per-type decoders the streaming receiver uses
+(protocol.capture_build mirrors them with numpy).
 """
 
 from __future__ import annotations
@@ -210,13 +211,6 @@ _new = object.__new__
 _unpack_status = STATUS_LAYOUT.unpack_from
 _unpack_survey = SURVEY_LAYOUT.unpack_from
 _unpack_ack = ACK_LAYOUT.unpack_from
-
-
-def decode_heading(raw: int) -> float:
-    """Degrees from the wire's 0.01 deg; a value outside -18000..17999 is wrapped into range."""
-    if -18000 <= raw <= 17999:
-        return raw / 100.0
-    return normalize_heading_deg(raw / 100.0)
 
 
 # int16 wire value (read as uint16, so it indexes directly) -> its float, precomputed with the
