@@ -99,6 +99,7 @@ async def run_demo(options: DemoOptions, run: DemoRun) -> dict[str, Any]:
         if run.autostart:
             system.pilot.start()
         ended = await _wait_for_end(ctx, run, console)
+        report = demo_report(system, run.db_url, ended)  # before the teardown takes time
     finally:
         for task in tasks:
             task.cancel()
@@ -106,7 +107,7 @@ async def run_demo(options: DemoOptions, run: DemoRun) -> dict[str, Any]:
         await system.stop()
         if recording is not None:
             await recording.close()
-    return demo_report(system, run.db_url, ended)
+    return report
 
 
 def demo_report(system: DemoSystem, db_url: str, ended: str) -> dict[str, Any]:
