@@ -11,7 +11,7 @@ import pytest
 from demo_helpers import run_virtual
 
 from bridge.mission import Record
-from gcs.demo_run import DemoRun
+from gcs.demo_run import DemoContext, DemoRun
 from gcs.demo_system import DemoOptions
 from gcs.storage.db import open_database
 
@@ -102,3 +102,27 @@ def test_demo_command_misuse_is_one_line(python_exe: str) -> None:
     )
     assert proc.returncode == 2
     assert proc.stderr.strip().count("\n") == 0 and "--speedup" in proc.stderr
+
+
+@pytest.mark.timeout(60)
+def test_demo_on_the_scaled_clock_gets_airborne_over_real_sockets() -> None:
+    """The same system on ScaledTimeLoop (real waits, 8x): the path the console demo takes."""
+    from bridge import clock
+    from gcs.demo_run import run_demo
+
+    records: list[Record] = []
+
+    async def script(ctx: DemoContext) -> None:
+        ctx.system.pilot.add_listener(records.append)
+
+    run = DemoRun(
+        duration_s=120,
+        script=script,
+        until=lambda c: c.system.pilot.mission.phase.value in ("align", "descend"),
+    )
+    report = clock.run(run_demo(DemoOptions(), run), speedup=8.0)
+    assert report["ended"] == "until", report
+    states = [r.name for r in records if r.kind == "state"]
+    assert {"runup", "takeoff", "climb_out", "transit"} <= set(states)
+    link = report["platform_link"]
+    assert link["received"] > 0.9 * link["sent"] > 500
