@@ -17,6 +17,7 @@ from bridge.backends.base import (
     ModeEvent,
     OffboardLost,
     PositionEvent,
+    TextEvent,
     VehicleBackend,
 )
 
@@ -31,5 +32,6 @@ __all__ = [
     "ModeEvent",
     "OffboardLost",
     "PositionEvent",
+    "TextEvent",
     "VehicleBackend",
 ]

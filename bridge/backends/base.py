@@ -70,6 +70,15 @@ class HomeEvent:
 
 
 @dataclass(frozen=True, slots=True)
+class TextEvent:
+    """A STATUSTEXT from the vehicle (the gripper's outcome comes this way); severity 0-7."""
+
+    time_s: float
+    text: str
+    severity: int = 6
+
+
+@dataclass(frozen=True, slots=True)
 class OffboardLost:
     """Offboard control ended without our asking: the mode left OFFBOARD, or set-points stopped."""
 
@@ -98,6 +107,7 @@ BackendEvent = (
     | ModeEvent
     | HealthEvent
     | HomeEvent
+    | TextEvent
     | OffboardLost
     | CommandFailed
     | CommandDone

@@ -57,6 +57,10 @@ from bridge.mission.commands import (
 from protocol.geodesy import flat_earth_offset
 
 OFFBOARD = "OFFBOARD"
+NO_SIGNING = (
+    "MAVSDK's Python binding offers no MAVLink signing: use the pymavlink backend with "
+    "--signing-key, or let MAVProxy sign the radio link (docs/backends.md)"
+)
 WATCH_PERIOD_S = 0.05
 
 
@@ -74,7 +78,14 @@ class MavsdkBackend:
 
     name = "mavsdk"
 
-    def __init__(self, setpoint_timeout_s: float = 0.5, queue_size: int = 4096) -> None:
+    def __init__(
+        self,
+        setpoint_timeout_s: float = 0.5,
+        queue_size: int = 4096,
+        signing_key: bytes | None = None,
+    ) -> None:
+        if signing_key is not None:
+            raise BackendError(NO_SIGNING)
         self.setpoint_timeout_s = setpoint_timeout_s
         self.queue: asyncio.Queue[BackendEvent] = asyncio.Queue(queue_size)
         self.dropped = 0

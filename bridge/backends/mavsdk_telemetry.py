@@ -19,6 +19,7 @@ from bridge.backends.base import (
     HomeEvent,
     ModeEvent,
     PositionEvent,
+    TextEvent,
 )
 
 Emit = Callable[[BackendEvent], None]
@@ -45,7 +46,8 @@ class TelemetryPump:
 
     def streams(self, t: Any) -> list[Coroutine[Any, Any, None]]:
         return [self._rates(t), self._positions(t), self._velocities(t), self._headings(t),
-                self._armed(t), self._modes(t), self._health(t), self._homes(t)]  # fmt: skip
+                self._armed(t), self._modes(t), self._health(t), self._homes(t),
+                self._texts(t)]  # fmt: skip
 
     async def _rates(self, t: Any) -> None:
         try:
@@ -103,3 +105,12 @@ class TelemetryPump:
             ):  # fmt: skip
                 self.home = home
                 self.emit(home)
+
+    async def _texts(self, t: Any) -> None:
+        async for s in t.subscribe_status_text():
+            self.emit(TextEvent(_now(), str(s.text), SEVERITY.get(str(s.type.name), 6)))
+
+
+#: MAVSDK's StatusTextType names to MAVLink severities
+SEVERITY = {"EMERGENCY": 0, "ALERT": 1, "CRITICAL": 2, "ERROR": 3, "WARNING": 4, "NOTICE": 5,
+            "INFO": 6, "DEBUG": 7}  # fmt: skip

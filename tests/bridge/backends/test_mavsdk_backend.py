@@ -9,11 +9,16 @@ from __future__ import annotations
 
 import asyncio
 import math
+import socket
 from collections.abc import Callable
 from typing import Any
 
+import pytest
+from pymavlink.dialects.v20 import ardupilotmega as mavlink
+
 from bridge.backends import (
     ArmedEvent,
+    BackendError,
     BackendEvent,
     CommandDone,
     CommandFailed,
@@ -141,3 +146,61 @@ async def test_mavsdk_backend_flies_px4(sim_heli: Any, udp_port: int) -> None:
     finally:
         log.task.cancel()
         await backend.close()
+
+
+async def test_mode_changed_by_another_station_is_offboard_loss(
+    sim_heli: Any, udp_port: int
+) -> None:
+    """A second ground station switches the vehicle to hold while offboard: loss, said once."""
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as probe:
+        probe.bind(("127.0.0.1", 0))
+        other_port = probe.getsockname()[1]
+    sim_heli(
+        "--flavor", "px4", "--mavlink", f"udpout:127.0.0.1:{udp_port}",
+        "--mavlink", f"udp:127.0.0.1:{other_port}", "--speedup", "2",
+        "--home", ",".join(map(str, HOME)), "--param", "SIM_GPS_DELAY=2",
+        "--param", "COM_SPOOLUP_TIME=2",
+    )  # fmt: skip
+    backend = MavsdkBackend()
+    await backend.connect(f"udpin://127.0.0.1:{udp_port}", timeout_s=20)
+    log = Log(backend)
+    loop = asyncio.get_running_loop()
+    feeder: asyncio.Task[None] | None = None
+    try:
+        await log.wait(lambda e: isinstance(e, HomeEvent), 20)
+        await log.wait(lambda e: isinstance(e, HealthEvent) and e.global_position_ok, 20)
+        await arm(backend, log)
+        await backend.execute(Takeoff(alt_m=6.0, alt_amsl_m=HOME[2] + 6.0))
+        await log.wait(lambda e: isinstance(e, PositionEvent) and e.rel_alt_m > 5.5, 40)
+        hover = SetPoint(loop.time(), HOME[0], HOME[1], HOME[2] + 6.0)
+        await backend.execute(SendSetPoint(hover))
+        await backend.execute(SetMode("guided"))
+        await log.wait(lambda e: isinstance(e, ModeEvent) and e.mode == "OFFBOARD", 10)
+
+        async def feed() -> None:
+            while True:
+                await backend.execute(SendSetPoint(hover))
+                await asyncio.sleep(0.05)
+
+        feeder = loop.create_task(feed())
+        mark = len(log.events)
+        gcs = mavlink.MAVLink(None, 254, 190)
+        msg = gcs.command_long_encode(1, 1, mavlink.MAV_CMD_DO_SET_MODE, 0, 1, 4, 3, 0, 0, 0, 0)
+        with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+            s.sendto(msg.pack(gcs), ("127.0.0.1", other_port))
+        lost = await log.wait(lambda e: isinstance(e, OffboardLost), 10, mark)
+        assert lost.reason == "flight mode changed to HOLD"
+        feeder.cancel()
+        await asyncio.sleep(1.0)  # the set-points stop too: no second loss for an ended mode
+        assert len([e for e in log.events if isinstance(e, OffboardLost)]) == 1
+        await backend.execute(Land())
+    finally:
+        if feeder is not None:
+            feeder.cancel()
+        log.task.cancel()
+        await backend.close()
+
+
+def test_signing_key_refused_in_one_line() -> None:
+    with pytest.raises(BackendError, match="no MAVLink signing"):
+        MavsdkBackend(signing_key=bytes(32))
