@@ -6,8 +6,9 @@ reference point must be for the hook to sit over the task's point at the phase's
 the follow offset is zero and the platform's turning (which swings the bucket points round its
 antenna) never has to be expressed in the autopilot's offset frame:
 
-- ArduPilot: FOLL_OFS_X/Y/Z = 0 (NED), FOLL_OFS_TYPE = 0, FOLL_SYSID = our system id; the
-  target's altitude is the set-point's, so the phase's height follows with it. ArduPilot uses
+- ArduPilot: FOLL_OFS_X/Y/Z = 0 (NED), FOLL_OFS_TYPE = 0, FOLL_SYSID = our system id,
+  FOLL_ALT_TYPE = 0 (the altitude sent is above mean sea level); the target's altitude is the
+  set-point's, so the phase's height follows with it. ArduPilot uses
   each message's timestamp and velocity to extrapolate (AP_Follow), so the stamp is the moment
   the set-point refers to. ``beacon=True`` sends GLOBAL_POSITION_INT as well, which ArduPilot
   follows from FOLL_SYSID.
@@ -71,7 +72,8 @@ class FollowEncoder:
         comp = c.target_component
         if c.flavor == "ardupilot":
             values = {"FOLL_ENABLE": 1.0, "FOLL_SYSID": float(sysid), "FOLL_OFS_TYPE": 0.0,
-                      "FOLL_OFS_X": 0.0, "FOLL_OFS_Y": 0.0, "FOLL_OFS_Z": 0.0}  # fmt: skip
+                      "FOLL_OFS_X": 0.0, "FOLL_OFS_Y": 0.0, "FOLL_OFS_Z": 0.0,
+                      "FOLL_ALT_TYPE": 0.0}  # fmt: skip
         else:
             values = {"FLW_TGT_DST": c.px4_distance_m, "FLW_TGT_FA": 180.0}
         return [_param(mav, target_system, comp, n, v) for n, v in values.items()]
