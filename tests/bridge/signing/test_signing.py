@@ -65,6 +65,16 @@ def test_key_formats(tmp_path: Path) -> None:
     assert sim_signing.load_key is load_key  # one format for the sim and the bridge
 
 
+def test_passphrase_key_is_mavproxys(tmp_path: Path) -> None:
+    """A one-word passphrase file gives the key MAVProxy's ``signing setup WORD`` gives."""
+    from MAVProxy.modules.mavproxy_signing import SigningModule
+
+    word = "kq3Vd8_P0wLsXz1-aBcDeFgHiJkLmNoPqRsTuVwXyZ0"
+    f = tmp_path / "heli.key"
+    f.write_text(word + "\n")
+    assert load_key(str(f)) == SigningModule.passphrase_to_key(None, word)
+
+
 def test_sign_outgoing_rules() -> None:
     with pytest.raises(KeyError_, match="32 bytes"):
         sign_outgoing(mavlink.MAVLink(None), b"short")
