@@ -47,7 +47,9 @@ def _actions(ctx: DemoContext) -> Callable[[str], str]:
 
     def act(name: str) -> str:
         if name == "recording.toggle":
-            return "the demo records the whole run (recording stays on)"
+            if ctx.recording is None:
+                return "no database: nothing is recorded"
+            return "recording on" if ctx.recording.toggle() else "recording off"
         return pilot.act(name)
 
     return act
@@ -59,7 +61,7 @@ def demo_backend(ctx: DemoContext) -> StationBackend:
     backend = StationBackend(
         system.station,
         db_url=ctx.db_url,
-        recording=lambda: ctx.recording is not None,
+        recording=lambda: ctx.recording is not None and ctx.recording.enabled,
         mission=lambda: mission_view(pilot.snapshot()),
         actions=_actions(ctx),
         setpoint=lambda: _setpoint(pilot),

@@ -29,8 +29,34 @@ def mission_event_detail(rec: Record) -> dict[str, Any]:
     return {"name": rec.name, "detail": rec.detail, "mission_time_s": rec.time_s}
 
 
+class _Gate:
+    """A subscription that lets events go (without recording them) while recording is off."""
+
+    def __init__(self, sub: Any) -> None:
+        self.sub = sub
+        self.enabled = True
+        self.skipped = 0
+
+    async def get(self) -> Any:
+        while True:
+            event = await self.sub.get()
+            if self.enabled:
+                return event
+            self.skipped += 1
+
+    def drain(self) -> list[Any]:
+        events: list[Any] = self.sub.drain()
+        if self.enabled:
+            return events
+        self.skipped += len(events)
+        return []
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self.sub, name)  # closed, dropped, close, qsize...
+
+
 class MissionRecording:
-    """One recorded session of a station and its pilot."""
+    """One recorded session of a station and its pilot; recording can be paused (``toggle``)."""
 
     def __init__(
         self,
@@ -58,7 +84,7 @@ class MissionRecording:
         self._queue_size = queue_size
         self._silence_s = silence_s
         self._status_s = status_interval_s
-        self._sub = station.subscribe("recorder", maxsize=queue_size)
+        self._sub = _Gate(station.subscribe("recorder", maxsize=queue_size))
         self._stop = asyncio.Event()
         self._task: asyncio.Task[Recording] | None = None
 
@@ -66,7 +92,23 @@ class MissionRecording:
         """Store the pilot's records as events."""
         pilot.add_listener(self.on_record)
 
+    @property
+    def enabled(self) -> bool:
+        return self._sub.enabled
+
+    def toggle(self) -> bool:
+        """Recording off or on again (stored as an event either way); the new state."""
+        now = self.station.wall_time(self.station.now())
+        if self.enabled:
+            self.recorder.event(now, "recording.off", "operator", None)
+        self._sub.enabled = not self._sub.enabled
+        if self.enabled:
+            self.recorder.event(now, "recording.on", "operator", {"skipped": self._sub.skipped})
+        return self.enabled
+
     def on_record(self, rec: Record) -> None:
+        if not self.enabled:
+            return
         t = self.station.wall_time(rec.time_s)
         self.recorder.event(t, f"mission.{rec.kind}", "mission", mission_event_detail(rec))
 

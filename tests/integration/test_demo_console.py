@@ -128,3 +128,50 @@ def test_mission_view_carries_the_snapshot() -> None:
     assert (v.phase, v.bucket, v.carrying, v.delivered, v.attempts) == ("descend", 2, True, 1, 3)
     assert v.buckets == ("delivered", "carried", "waiting", "skipped")
     assert v.tracking_error_m == 0.05 and v.alarms == ("a",)
+
+
+def test_recording_toggled_from_the_console_stops_and_restarts_rows(tmp_path: Path) -> None:
+    from gcs.console.app import make_app
+
+    db = tmp_path / "rec.sqlite"
+    url = f"sqlite:///{db}"
+    engine = open_database(url)
+    counts: list[int] = []
+
+    def targets() -> int:
+        with sqlite3.connect(db) as conn:
+            return int(conn.execute("select count(*) from targets").fetchone()[0])
+
+    async def console(ctx: DemoContext) -> None:
+        backend = demo_backend(ctx)
+        backend.start()
+        app = make_app(backend)
+        assert ctx.recording is not None
+        flush = ctx.recording.recorder.flush
+        async with app.run_test(size=(80, 24)) as keys:
+            await wait_for(ctx, lambda: targets() > 0)
+            await keys.press("ctrl+r")
+            assert not backend.view().recording
+            await asyncio.sleep(0.5)  # what was queued before the toggle is written
+            await flush()
+            counts.append(targets())
+            await asyncio.sleep(5.0)
+            await flush()
+            counts.append(targets())
+            await keys.press("ctrl+r")
+            assert backend.view().recording
+            await asyncio.sleep(3.0)
+            await flush()
+            counts.append(targets())
+        await backend.stop()
+
+    try:
+        run_virtual(DemoOptions(), DemoRun(console=console, engine=engine, db_url=url))
+    finally:
+        engine.dispose()
+    off, still_off, on_again = counts
+    assert off > 0 and still_off == off
+    assert on_again > still_off + 40  # 20 Hz TARGETS recorded again
+    with sqlite3.connect(db) as conn:
+        kinds = [k for (k,) in conn.execute("select kind from events where source = 'operator'")]
+    assert kinds == ["recording.off", "recording.on"]
