@@ -26,7 +26,7 @@ from protocol import Survey
 
 
 def mission_event_detail(rec: Record) -> dict[str, Any]:
-    return {"name": rec.name, "detail": rec.detail, "mission_time_s": rec.time_s}
+    return {"name": rec.name, "detail": rec.detail, "loop_time_s": rec.time_s}
 
 
 class _Gate:
