@@ -12,7 +12,6 @@ next attempt and is counted; nothing is dropped silently.
 from __future__ import annotations
 
 import asyncio
-import contextlib
 import logging
 import time
 from collections import defaultdict
@@ -67,7 +66,8 @@ class Recorder:
         self._pool = ThreadPoolExecutor(1, thread_name_prefix="deckhand-recorder")
         self._conn: Connection | None = None
         self._task: asyncio.Task[None] | None = None
-        self._closing = asyncio.Event()
+        self._closing = False
+        self._wake: asyncio.Future[None] | None = None
         self._tables: dict[str, Table] = dict(Base.metadata.tables)
 
     # --- life cycle -------------------------------------------------------------------------
@@ -88,7 +88,9 @@ class Recorder:
 
     async def close(self) -> None:
         """Flush what is buffered, mark the session ended, release the connection."""
-        self._closing.set()
+        self._closing = True
+        if self._wake is not None:
+            _resolve(self._wake)
         if self._task is not None:
             await self._task  # its last round flushes; a write in flight is never cut off
             self._task = None
@@ -231,11 +233,18 @@ class Recorder:
     async def _commit_loop(self) -> None:
         loop = asyncio.get_running_loop()
         due = loop.time()
-        while not self._closing.is_set():
+        while not self._closing:
             due = max(due + self.commit_interval_s, loop.time())  # a period, not a pause
-            with contextlib.suppress(TimeoutError):
-                await asyncio.wait_for(self._closing.wait(), due - loop.time())
+            self._wake = wake = loop.create_future()
+            timer = loop.call_at(due, _resolve, wake)
+            await wake  # the timer, or close()
+            timer.cancel()
             await self.flush()
 
     async def _in_worker(self, fn: Callable[..., Any], *args: Any) -> Any:
         return await asyncio.get_running_loop().run_in_executor(self._pool, fn, *args)
+
+
+def _resolve(future: asyncio.Future[None]) -> None:
+    if not future.done():
+        future.set_result(None)

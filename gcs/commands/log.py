@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import asyncio
+import gc
 import signal
 import sys
 from typing import Any
@@ -78,6 +79,10 @@ async def _daemon(args: argparse.Namespace, config: Any, engine: Any) -> int:
     except Exception:
         await station.stop()
         raise
+    # Everything imported so far lives as long as the daemon: keep the collector off it, or
+    # each full collection walks SQLAlchemy's and pymavlink's hundreds of thousands of objects.
+    gc.collect()
+    gc.freeze()
     status_s = args.status_interval or config.station.status_interval_s
     log.info("started session=%d links=%s", recorder.session_id, _links_text(config))
     task = asyncio.create_task(

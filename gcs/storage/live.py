@@ -81,16 +81,19 @@ def _note(rec: Recording, event: Any, to_epoch: Callable[[float], float]) -> Non
         log.log(level, "link event link=%s kind=%s detail=%r", event.link, event.kind, event.detail)
 
 
-async def _consume(rec: Recording, events: Any, to_epoch: Callable[[float], float]) -> None:
+async def _consume(
+    rec: Recording, events: Any, to_epoch: Callable[[float], float], poll_s: float
+) -> None:
+    """Take the queued events every ``poll_s`` (a wake-up per poll, not per datagram)."""
     recorder = rec.recorder
     while True:
-        try:
-            first = await events.get()
-        except StopAsyncIteration:
-            return
-        for event in (first, *events.drain()):
+        closed = events.closed
+        for event in events.drain():
             _note(rec, event, to_epoch)
             recorder.add(event, to_epoch)
+        if closed:
+            return
+        await asyncio.sleep(poll_s)
 
 
 async def _watch(rec: Recording, station: Any, status_s: float, period_s: float) -> None:
@@ -127,7 +130,8 @@ async def record(
     """
     sub = subscription or station.subscribe("recorder", maxsize=queue_size, kinds=kinds)
     rec = Recording(recorder, SilenceWatch(silence_s), sub, station.now())
-    consumer = asyncio.create_task(_consume(rec, sub, station.wall_time), name="recorder-feed")
+    poll = min(0.1, recorder.commit_interval_s / 2)
+    consumer = asyncio.create_task(_consume(rec, sub, station.wall_time, poll), name="feed")
     period = min(0.5, silence_s / 4, status_interval_s)
     watcher = asyncio.create_task(_watch(rec, station, status_interval_s, period), name="watch")
     try:
