@@ -41,9 +41,11 @@ BULK_AT = 32768
 class Decoder:
     """Feed link bytes in any chunks; get the messages they complete."""
 
-    __slots__ = ("_buf", "_last_seq", "_pos", "stats")
+    __slots__ = ("_buf", "_bulk_at", "_last_seq", "_pos", "stats")
 
-    def __init__(self) -> None:
+    def __init__(self, bulk_at: int = BULK_AT) -> None:
+        """``bulk_at``: feeds leaving this many bytes pending or more take the numpy pass."""
+        self._bulk_at = bulk_at
         self._buf = bytearray()
         self._pos = 0
         self._last_seq: int | None = None
@@ -59,7 +61,7 @@ class Decoder:
         self.stats.bytes_in += len(data)
         self._buf += data
         out: list[Message] = []
-        if len(self._buf) - self._pos >= BULK_AT:
+        if len(self._buf) - self._pos >= self._bulk_at:
             self._scan_bulk(out)
         else:
             self._scan(out, final=False)

@@ -7,10 +7,11 @@
 Each input is cut points and a stream: the first byte says how many cuts (0-7), each cut is
 the next two bytes (little-endian, taken modulo the stream's length), and the rest is the
 stream. ``check_one_input`` feeds the stream to a Decoder in those chunks, to another all at
-once, and to ``decode_capture``, and asserts that:
+once, to a third in those chunks that takes every feed through its numpy pass, and to
+``decode_capture``, and asserts that:
 
 - nothing raises;
-- all three give the same messages and the same counts, and every byte is counted (in a
+- all four give the same messages and the same counts, and every byte is counted (in a
   yielded message or discarded);
 - every yielded message came from the input: re-encoded, its bytes are in the stream. The one
   exception is a CRC-valid payload the encoder would never write (a NaN, a latitude past 90, a
@@ -31,7 +32,11 @@ import sys
 if __name__ == "__main__":
     import atheris
 
-    with atheris.instrument_imports(include=["protocol"]):
+    # The numpy modules run on every input but are not instrumented: atheris's comparison
+    # tracing keeps memory for every comparison of numpy arrays (about 5 KB per input here,
+    # 2 GB, libFuzzer's limit, in a few minutes), and their branches are few.
+    numpy_modules = ["protocol.capture", "protocol.capture_build", "protocol.crc_numpy"]
+    with atheris.instrument_imports(include=["protocol"], exclude=numpy_modules):
         from protocol import Decoder, EncodeError, Message, encode
         from protocol.capture import decode_capture
         from protocol.codec import decode_payload, wire_size
@@ -55,8 +60,10 @@ def split_input(data: bytes) -> tuple[bytes, list[int]]:
     return stream, sorted(c % (len(stream) + 1) for c in cuts)
 
 
-def _stream(stream: bytes, cuts: list[int]) -> tuple[list[Message], Decoder]:
-    decoder = Decoder()
+def _stream(
+    stream: bytes, cuts: list[int], bulk_at: int | None = None
+) -> tuple[list[Message], Decoder]:
+    decoder = Decoder() if bulk_at is None else Decoder(bulk_at=bulk_at)
     out: list[Message] = []
     prev = 0
     for cut in [*cuts, len(stream)]:
@@ -96,9 +103,10 @@ def check_one_input(data: bytes) -> None:
     stream, cuts = split_input(data)
     chunked, d1 = _stream(stream, cuts)
     whole, d2 = _stream(stream, [])
+    bulk, d3 = _stream(stream, cuts, bulk_at=0)  # every feed through the numpy pass
     captured, stats = decode_capture(stream)
-    assert repr(chunked) == repr(whole) == repr(captured)
-    assert d1.stats == d2.stats == stats, (d1.stats, d2.stats, stats)
+    assert repr(chunked) == repr(whole) == repr(bulk) == repr(captured)
+    assert d1.stats == d2.stats == d3.stats == stats, (d1.stats, d2.stats, d3.stats, stats)
     assert stats.bytes_discarded + sum(wire_size(m.msg_id) for m in whole) == len(stream)
     assert stats.total_messages == len(whole)
     _came_from(stream, whole)

@@ -54,9 +54,11 @@ acks = st.builds(Ack, st.integers(0, 255), st.integers(0, 255), st.integers(0, 2
 messages = st.one_of(targets(), statuses(), surveys(), acks)
 
 
-def decode_all(data: bytes, cuts: list[int] | None = None) -> tuple[list[Message], Decoder]:
-    """Stream ``data`` through a fresh Decoder cut at ``cuts`` (sorted offsets), then finish."""
-    decoder = Decoder()
+def decode_all(
+    data: bytes, cuts: list[int] | None = None, decoder: Decoder | None = None
+) -> tuple[list[Message], Decoder]:
+    """Stream ``data`` through a (fresh) Decoder cut at ``cuts`` (sorted offsets), then finish."""
+    decoder = decoder or Decoder()
     out: list[Message] = []
     prev = 0
     for cut in [*(cuts or []), len(data)]:

@@ -179,12 +179,7 @@ def test_bulk_path_equals_the_byte_loop(data: bytes, draw: st.DataObject) -> Non
     """Feeds of BULK_AT bytes or more go through the column-wise pass: the same results."""
     cuts = draw.draw(cuts_for(data))
     plain, d_plain = decode_all(data, cuts)
-    saved = decoder_module.BULK_AT
-    decoder_module.BULK_AT = 0  # every feed in bulk
-    try:
-        bulk, d_bulk = decode_all(data, cuts)
-    finally:
-        decoder_module.BULK_AT = saved
+    bulk, d_bulk = decode_all(data, cuts, Decoder(bulk_at=0))  # every feed in bulk
     assert repr(bulk) == repr(plain)
     assert d_bulk.stats == d_plain.stats
 
