@@ -11,7 +11,7 @@ def add_db_argument(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--db",
         metavar="URL",
-        help="SQLAlchemy URL or SQLite file path (default: $DECKHAND_DB or ./deckhand.sqlite)",
+        help="SQLAlchemy URL or SQLite file path (default: $DECKHAND_DB or ./deckhand.db)",
     )
 
 

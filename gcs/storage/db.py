@@ -1,10 +1,11 @@
 """Opening a database: a URL or a path in, a checked, migrated engine out.
 
 ``--db`` takes any SQLAlchemy URL (``postgresql+psycopg://user:pw@host/db``) or a file path,
-which means SQLite; the default is ``./deckhand.sqlite`` (or ``$DECKHAND_DB``). SQLite runs in
-WAL mode with ``synchronous=NORMAL`` (a commit survives the process being killed; only a power
-cut can take the last one), foreign keys on, and real transactions (DDL included) through
-SQLAlchemy's pysqlite recipe. Every failure is a ``StorageError`` with a one-line message.
+which means SQLite; the default is ``$DECKHAND_DB``, else ``./deckhand.db`` (the
+configuration's default too). SQLite runs in WAL mode with ``synchronous=NORMAL`` (a commit
+survives the process being killed; only a power cut can take the last one), foreign keys on,
+and real transactions (DDL included) through SQLAlchemy's pysqlite recipe. Every failure is a
+``StorageError`` with a one-line message.
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ from typing import Any
 from sqlalchemy import Engine, create_engine, event, exc, make_url
 from sqlalchemy.engine import URL
 
-DEFAULT_DB = "deckhand.sqlite"
+DEFAULT_DB = "deckhand.db"
 ENV_DB = "DECKHAND_DB"
 
 
