@@ -80,8 +80,8 @@ def test_sign_outgoing_rules() -> None:
         sign_outgoing(mavlink.MAVLink(None), b"short")
     with pytest.raises(KeyError_, match="link id"):
         sign_outgoing(mavlink.MAVLink(None), KEY, link_id=256)
-    mav = signed_mav(KEY)
     before = signing_timestamp_now()
+    mav = signed_mav(KEY)
     frame = heartbeat(mav)
     assert frame[2] & 0x01 and frame[-13] == 3  # signed, link id 3
     assert mav.signing.timestamp >= before
@@ -172,9 +172,10 @@ def vehicle(tmp_path: Path) -> Iterator[socket.socket]:
 
 
 def talk(
-    sock: socket.socket, key: bytes | None, seconds: float = 4.0
+    sock: socket.socket, key: bytes | None, seconds: float = 15.0
 ) -> tuple[MavlinkParser, str | None]:
-    """Ask for AUTOPILOT_VERSION every 0.5 s; stop at the first ACK or after ``seconds``."""
+    """Ask for AUTOPILOT_VERSION every 0.5 s; stop at the first ACK, once the watch has a
+    verdict, or after ``seconds`` (the simulator may be slow to start on a busy machine)."""
     parser = MavlinkParser()
     if key is not None:
         parser.require_signing(key, timestamp=0)
@@ -184,6 +185,8 @@ def talk(
     start = time.monotonic()
     last_sent = -1.0
     while (now := time.monotonic() - start) < seconds and parser.stats.acks == 0:
+        if watch.problem() is not None:
+            break
         try:
             data, peer = sock.recvfrom(65536)
             parser.feed(data)

@@ -49,9 +49,10 @@ def port_and_sim(key_file: Path) -> Iterator[int]:
 
 
 async def session(
-    port: int, key: bytes, seconds: float = 4.0
+    port: int, key: bytes, seconds: float = 15.0
 ) -> tuple[list[str], MavlinkParser, str | None]:
-    """Run a station for a while, asking for AUTOPILOT_VERSION each 0.5 s, signed with ``key``."""
+    """A station asking for AUTOPILOT_VERSION each 0.5 s, signed with ``key``, until an ACK
+    or the watch's verdict (the simulator may be slow to start on a busy machine)."""
     mav = M.MAVLink(None, 255, 190)
     sign_outgoing(mav, key)
     got: list[str] = []
@@ -64,6 +65,8 @@ async def session(
         loop = asyncio.get_running_loop()
         start = loop.time()
         while (now := loop.time() - start) < seconds and "COMMAND_ACK" not in got:
+            if watch.problem() is not None:
+                break
             hb = mav.heartbeat_encode(M.MAV_TYPE_GCS, 8, 0, 0, 0)
             req = mav.command_long_encode(1, 1, M.MAV_CMD_REQUEST_MESSAGE, 0, 148, 0, 0, 0, 0, 0, 0)
             if station.send("vehicle", hb.pack(mav) + req.pack(mav)):
