@@ -47,7 +47,7 @@ def run(args: argparse.Namespace) -> int:
         open_mark = "" if s.ended_at_s is not None else " (not closed)"
         print(
             f"{s.id:>4}  {_when(s.started_at_s)}  {s.duration_s:>8.1f}s  {s.source:7}  "
-            f"{counts}{open_mark}\n{'':>45}links: {links}"
+            f"{counts}{open_mark}\n{'':>45}host: {s.host or '-'}  links: {links}"
         )
     return 0
 
@@ -63,6 +63,7 @@ def _as_json(s: object) -> dict[str, object]:
         "duration_s": s.duration_s,
         "source": s.source,
         "software_version": s.software_version,
+        "host": s.host,
         "links": [{"name": ln.name, "role": ln.role, "url": ln.url} for ln in s.links],
         "counts": s.counts,
     }

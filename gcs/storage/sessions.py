@@ -43,6 +43,7 @@ class SessionSummary:
     last_t_s: float | None
     source: str
     software_version: str
+    host: str | None
     links: tuple[LinkSpec, ...]
     counts: dict[str, int]
 
@@ -120,6 +121,7 @@ def summary(conn: Connection, session_id: int) -> SessionSummary:
         last,
         row.source,
         row.software_version,
+        row.host,
         session_links(conn, session_id),
         _counts(conn, session_id),
     )
