@@ -217,10 +217,10 @@ def run_platform(args: argparse.Namespace) -> int:
 
 
 def _add_heli(sub: Any) -> None:
-    from sim_vehicle.heli import cli_run
+    from sim_vehicle.heli import cli_args
 
-    p = sub.add_parser("heli", help=cli_run.HELP, description=cli_run.HELP)
-    cli_run.add_arguments(p)
+    p = sub.add_parser("heli", help=cli_args.HELP, description=cli_args.HELP)
+    cli_args.add_arguments(p)
     p.set_defaults(_sim_run=run_heli, _prog=p.prog)
 
 

@@ -5,43 +5,17 @@ from __future__ import annotations
 import argparse
 import asyncio
 import sys
-from typing import Any
 
 from bridge.clock import run as run_on_clock
 from bridge.links import LinkOpenError, LinkUrlError, parse_link_url
 from sim_vehicle.heli.params import ParamError, Params, parse_assignment
 from sim_vehicle.heli.runner import HeliRunner
 from sim_vehicle.heli.signing import KeyError_, load_key, signing_timestamp_now
-from sim_vehicle.heli.vehicle import DEFAULT_HOME, SimVehicle
-
-HELP = "simulate the helicopter: dynamics, autopilot and a MAVLink vehicle on links"
+from sim_vehicle.heli.vehicle import SimVehicle
 
 
 class HeliUsageError(ValueError):
     """A command line that cannot be run (the caller turns it into a UsageError)."""
-
-
-def add_arguments(p: Any) -> None:
-    p.add_argument("--mavlink", action="append", default=[], metavar="URL",
-                   help="MAVLink link (repeatable): udpout:127.0.0.1:14540 sends there, "
-                        "udp:HOST:PORT listens, tcp:/tcpin:/serial: as everywhere")  # fmt: skip
-    p.add_argument("--flavor", choices=("ardupilot", "px4"), default="ardupilot",
-                   help="whose rules to follow (default ardupilot)")  # fmt: skip
-    home = ",".join(str(x) for x in DEFAULT_HOME)
-    p.add_argument("--home", default=home, metavar="LAT,LON,ALT",
-                   help=f"take-off point, degrees and metres AMSL (default {home})")  # fmt: skip
-    p.add_argument("--speedup", default="1", metavar="N|max",
-                   help="run N times faster than real time, or max (default 1)")  # fmt: skip
-    p.add_argument(
-        "--signing-key",
-        metavar="FILE",
-        help="sign MAVLink 2 and refuse unsigned messages (32 bytes, hex or passphrase)",
-    )
-    p.add_argument("--seed", type=int, default=None, help="random seed of the gusts")
-    p.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
-                   help="set a parameter at start (repeatable), e.g. SIM_GPS_DELAY=2")  # fmt: skip
-    p.add_argument("--duration", type=float, default=None, metavar="S",
-                   help="stop after S seconds of simulated time")  # fmt: skip
 
 
 def parse_home(text: str) -> tuple[float, float, float]:

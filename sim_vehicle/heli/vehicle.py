@@ -17,6 +17,7 @@ from sim_vehicle.deck import Deck
 from sim_vehicle.heli import mavlink_commands, mavlink_services, mavlink_setpoints, modes
 from sim_vehicle.heli.airframe import Airframe
 from sim_vehicle.heli.cargo import Cargo, Hook
+from sim_vehicle.heli.cli_args import DEFAULT_HOME
 from sim_vehicle.heli.dynamics import HeliDynamics, Wind
 from sim_vehicle.heli.failsafes import Failsafes
 from sim_vehicle.heli.flight import Flight
@@ -26,7 +27,6 @@ from sim_vehicle.heli.modes import ModeTable
 from sim_vehicle.heli.params import Params
 
 M = mavlink
-DEFAULT_HOME = (32.0356, 118.8146, 10.0)
 BATTERY_MAH = 16000.0
 HOVER_AMPS = 40.0
 

@@ -95,9 +95,5 @@ def test_help_does_not_load_textual_or_sqlalchemy() -> None:
     assert loaded_by_help(("textual", "sqlalchemy")) == []
 
 
-@pytest.mark.xfail(
-    reason="gcs/commands/sim.py's add_arguments imports sim_vehicle.heli.cli_run, which "
-    "loads pymavlink and numpy (about 0.1 s on every deckhand --help)"
-)
 def test_help_does_not_load_pymavlink_or_numpy() -> None:
     assert loaded_by_help(("pymavlink", "numpy")) == []
