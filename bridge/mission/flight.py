@@ -24,6 +24,7 @@ class Flight(Heights):
         self._align_since: float | None = None
         self._resume_to = Phase.TRANSIT
         self._attempts: dict[int, int] = {}
+        self._land_acked = False
 
     def descent_allowed(self, now: float) -> bool:
         """Targets fresh, platform GPS good enough, not turning hard, and the helicopter heard."""
@@ -52,6 +53,8 @@ class Flight(Heights):
             self.freeze_anchor()
             pos = self.world.position
             self._climb_first = pos is not None and pos.alt_m < self._return_alt() - 1.0
+        elif phase is Phase.LANDING:
+            self._land_acked = False
         elif phase is Phase.DONE:
             self.report.finished_s = self.now
             if self.ardupilot:
@@ -209,6 +212,8 @@ class Flight(Heights):
     def _landing(self) -> None:
         if not self.world.armed and self.since() > 0.0:
             self.go(Phase.DONE, "landed and disarmed")
+        elif self._land_acked:
+            return  # accepted: the autopilot is landing; wait for the disarm
         elif not self.retry(Land()):
             self.alarm("landing not acknowledged", "sending LAND again")
             self._tries = 0
@@ -216,6 +221,8 @@ class Flight(Heights):
     # --- outcomes -------------------------------------------------------------------------
 
     def on_ack(self, ack: CommandAck, now: float) -> None:
+        if ack.command == "land" and ack.accepted and self.phase is Phase.LANDING:
+            self._land_acked = True
         if ack.command != "gripper":
             self.ground_ack(ack)
         elif self.phase in (Phase.GRAB, Phase.RELEASE):

@@ -46,5 +46,8 @@ def test_four_buckets_delivered(world_factory: Factory, flavor: str, turn: float
             "transit",
         ]
     assert states[-3:] == ["returning", "landing", "done"]
+    # An accepted LAND is not sent again, nor alarmed as unacknowledged, while it descends.
+    assert sum(type(c).__name__ == "Land" for c in w.commands) == 1
+    assert "landing not acknowledged" not in w.names("alarm")
     if flavor == "ardupilot":  # the interlock goes low again once the heli is down
         assert w.commands[-1] == MotorInterlock(False)
