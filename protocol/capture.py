@@ -24,7 +24,9 @@ import numpy as np
 import numpy.typing as npt
 
 from protocol.capture_build import build_messages
+from protocol.capture_columns import CaptureColumns
 from protocol.codec import OVERHEAD
+from protocol.columns import decode_tables
 from protocol.crc_numpy import INIT, crc16_rows, crc_after_byte
 from protocol.messages import NAMES, PAYLOAD_LEN, Message
 from protocol.stats import DecoderStats
@@ -120,6 +122,8 @@ class Scan:
     """What one pass over a buffer found: the messages and counts up to ``consumed``."""
 
     messages: list[Message]
+    starts: Int  # the yielded messages' offsets, ascending
+    mids: Bytes  # and their msg_ids
     by_id: Int  # messages per msg_id, 256 entries
     bad_headers: int
     crc_errors: int
@@ -165,7 +169,9 @@ def scan(arr: Bytes, final: bool, build: bool = True) -> Scan:
     seqs = arr[starts + 3].astype(np.int64)
     mids = arr[starts + 2]
     return Scan(
-        messages=build_messages(arr, starts, mids) if build else [],
+        messages=build_messages(decode_tables(arr, starts, mids), 0, starts.size) if build else [],
+        starts=starts,
+        mids=mids,
         by_id=np.bincount(mids, minlength=256),
         bad_headers=int(np.count_nonzero(counted == BAD_HEADER)),
         crc_errors=int(np.count_nonzero(counted == CRC_ERROR)),
@@ -199,14 +205,24 @@ def add_scan(stats: DecoderStats, result: Scan, last_seq: int | None) -> int | N
     return result.last_seq
 
 
-def decode_capture(data: bytes | bytearray | memoryview) -> tuple[list[Message], DecoderStats]:
-    """All the messages of a finite capture, in order, and the receiver's counts."""
+def decode_capture_columns(data: bytes | bytearray | memoryview) -> CaptureColumns:
+    """A finite capture decoded into column tables (protocol.columns), and its counts.
+
+    Every field of every message is decoded with whole-column numpy operations; no message
+    object is made until the result is indexed, iterated or asked for ``messages()``.
+    """
     arr: Bytes = np.frombuffer(data, dtype=np.uint8)
     stats = DecoderStats()
     stats.bytes_in = arr.size
-    result = scan(arr, final=True)
+    result = scan(arr, final=True, build=False)
     add_scan(stats, result, None)
-    return result.messages, stats
+    return CaptureColumns.from_tables(decode_tables(arr, result.starts, result.mids), stats)
+
+
+def decode_capture(data: bytes | bytearray | memoryview) -> tuple[list[Message], DecoderStats]:
+    """All the messages of a finite capture, in order, and the receiver's counts."""
+    columns = decode_capture_columns(data)
+    return columns.messages(), columns.stats
 
 
 def count_capture(data: bytes | bytearray | memoryview) -> DecoderStats:

@@ -1,20 +1,21 @@
-"""Message values in bulk from the payloads of checked messages (for protocol.capture).
+"""Message objects from the column tables of protocol.columns, in stream order.
 
-Fields are read through structured dtypes that mirror the struct layouts in protocol.codec,
-and every float is the same single IEEE operation the streaming decoder does (lat1 + d / 1e7,
-raw / 100.0, raw / 1000.0), so both decoders give identical values, bit for bit.
+The values are the tables' floats and integers as they are (``tolist``), so they are the
+streaming decoder's, bit for bit; ``hdop`` NaN becomes None. The objects are built in bulk,
+a field at a time for all of them, without the dataclass ``__init__`` (protocol.fastnew).
 """
 
 from __future__ import annotations
 
 import gc
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
+from dataclasses import fields
 from typing import Final
 
 import numpy as np
 import numpy.typing as npt
 
-from protocol.codec import HDOP_UNKNOWN, normalize_heading_deg
+from protocol.columns import Rows, float_block
 from protocol.fastnew import build_many
 from protocol.messages import (
     MSG_ACK,
@@ -22,7 +23,6 @@ from protocol.messages import (
     MSG_SURVEY,
     MSG_TARGETS,
     N_POINTS,
-    PAYLOAD_LEN,
     Ack,
     Message,
     Status,
@@ -30,42 +30,7 @@ from protocol.messages import (
     Targets,
 )
 
-Int = npt.NDArray[np.int64]
-BLOCK: Final = 2048
-Bytes = npt.NDArray[np.uint8]
-Rows = npt.NDArray[np.void]
-
-TARGETS_DTYPE: Final = np.dtype(
-    [
-        ("lat", "<f8"),
-        ("lon", "<f8"),
-        ("d", "<i2", (14,)),
-        ("vn", "<i2"),
-        ("ve", "<i2"),
-        ("hd", "<i2"),
-    ]
-)
-STATUS_DTYPE: Final = np.dtype(
-    [
-        ("alat", "<f8"),
-        ("alon", "<f8"),
-        ("alt", "<f4"),
-        ("tlat", "<f8"),
-        ("tlon", "<f8"),
-        ("tow", "<u4"),
-        ("fix", "u1"),
-        ("sats", "u1"),
-        ("hdop", "<u2"),
-        ("flags", "u1"),
-        ("sid", "u1"),
-    ]
-)
-SURVEY_DTYPE: Final = np.dtype([("sid", "<u4"), ("off", "<i4", (16,))])
-ACK_DTYPE: Final = np.dtype([("mid", "u1"), ("aseq", "u1"), ("result", "u1"), ("res", "u1")])
-_DTYPES: Final = {MSG_TARGETS: TARGETS_DTYPE, MSG_STATUS: STATUS_DTYPE}
-_DTYPES.update({MSG_SURVEY: SURVEY_DTYPE, MSG_ACK: ACK_DTYPE})
-for _mid, _dt in _DTYPES.items():
-    assert _dt.itemsize == PAYLOAD_LEN[_mid]
+_STATUS_FIELDS: Final = [f.name for f in fields(Status)]
 
 
 def _pairs_of_eight(values: npt.NDArray[np.float64]) -> list[tuple[tuple[float, float], ...]]:
@@ -75,87 +40,82 @@ def _pairs_of_eight(values: npt.NDArray[np.float64]) -> list[tuple[tuple[float, 
     return list(zip(*[pairs] * N_POINTS, strict=False))
 
 
-def _targets(rec: Rows, seqs: list[int]) -> list[Targets]:
-    lat, lon, d = rec["lat"], rec["lon"], rec["d"]
-    pts = np.empty((lat.size, 16), dtype=np.float64)
-    pts[:, 0] = lat
-    pts[:, 1] = lon
-    pts[:, 2::2] = lat[:, None] + d[:, 0::2] / 1e7
-    pts[:, 3::2] = lon[:, None] + d[:, 1::2] / 1e7
-    raw_hd = rec["hd"]
-    heading = (raw_hd / 100.0).tolist()
-    for k in np.flatnonzero((raw_hd < -18000) | (raw_hd > 17999)).tolist():
-        heading[k] = normalize_heading_deg(heading[k])
+def _targets(rows: Rows) -> list[Targets]:
     columns = [
-        _pairs_of_eight(pts),
-        (rec["vn"] / 100.0).tolist(),
-        (rec["ve"] / 100.0).tolist(),
-        heading,
-        seqs,
+        _pairs_of_eight(float_block(rows, "lat1_deg", 2 * N_POINTS)),
+        rows["v_north_m_s"].tolist(),
+        rows["v_east_m_s"].tolist(),
+        rows["heading_deg"].tolist(),
+        rows["seq"].tolist(),
     ]
-    return build_many(Targets, columns, len(seqs))
+    return build_many(Targets, columns, rows.size)
 
 
-def _status(rec: Rows, seqs: list[int]) -> list[Status]:
-    raw_hdop = rec["hdop"]
-    hdop: list[float | None] = (raw_hdop / 100.0).tolist()
-    for k in np.flatnonzero(raw_hdop == HDOP_UNKNOWN).tolist():
+def _status(rows: Rows) -> list[Status]:
+    raw_hdop = rows["hdop"]
+    hdop: list[float | None] = raw_hdop.tolist()
+    for k in np.flatnonzero(np.isnan(raw_hdop)).tolist():
         hdop[k] = None
-    names = ("alat", "alon", "alt", "tlat", "tlon", "tow", "fix", "sats")
-    columns: list[list[object]] = [rec[name].tolist() for name in names]
-    columns += [hdop, rec["flags"].tolist(), rec["sid"].tolist(), seqs]  # type: ignore[list-item]
-    return build_many(Status, columns, len(seqs))
+    columns = [hdop if name == "hdop" else rows[name].tolist() for name in _STATUS_FIELDS]
+    return build_many(Status, columns, rows.size)
 
 
-def _survey(rec: Rows, seqs: list[int]) -> list[Survey]:
-    offsets = _pairs_of_eight(rec["off"] / 1000.0)
-    return build_many(Survey, [rec["sid"].tolist(), offsets, seqs], len(seqs))
+def _survey(rows: Rows) -> list[Survey]:
+    offsets = _pairs_of_eight(float_block(rows, "forward1_m", 2 * N_POINTS))
+    return build_many(
+        Survey, [rows["survey_id"].tolist(), offsets, rows["seq"].tolist()], rows.size
+    )
 
 
-def _ack(rec: Rows, seqs: list[int]) -> list[Ack]:
-    columns = [rec["mid"].tolist(), rec["aseq"].tolist(), rec["result"].tolist(), seqs]
-    return build_many(Ack, columns, len(seqs))
+def _ack(rows: Rows) -> list[Ack]:
+    names = ("acked_msg_id", "acked_seq", "result", "seq")
+    return build_many(Ack, [rows[name].tolist() for name in names], rows.size)
 
 
 _BUILDERS: Final[
-    dict[int, Callable[[Rows, list[int]], list[Targets] | list[Status] | list[Survey] | list[Ack]]]
+    dict[int, Callable[[Rows], list[Targets] | list[Status] | list[Survey] | list[Ack]]]
 ] = {
     MSG_TARGETS: _targets,
     MSG_STATUS: _status,
     MSG_SURVEY: _survey,
     MSG_ACK: _ack,
 }
+#: Rows built at a time, so the temporary lists stay in cache while the values are built.
+BLOCK: Final = 2048
 
 
-def _group(arr: Bytes, starts: Int, msg_id: int) -> list[Message]:
-    plen = PAYLOAD_LEN[msg_id]
-    windows = np.lib.stride_tricks.sliding_window_view(arr, plen)
+def _rows_between(rows: Rows, start: int, stop: int) -> Rows:
+    """The rows whose stream index is in [start, stop) (the index column is ascending)."""
+    lo, hi = np.searchsorted(rows["index"], [start, stop]).tolist()
+    part: Rows = rows[lo:hi]
+    return part
+
+
+def _build(msg_id: int, rows: Rows) -> list[Message]:
     build = _BUILDERS[msg_id]
     out: list[Message] = []
-    # In blocks, so the temporary lists stay in cache while the values are built.
-    for at in range(0, starts.size, BLOCK):
-        block = starts[at : at + BLOCK]
-        rec = np.ascontiguousarray(windows[block + 5]).view(_DTYPES[msg_id]).reshape(-1)
-        out += build(rec, arr[block + 3].tolist())
+    for at in range(0, rows.size, BLOCK):
+        out += build(rows[at : at + BLOCK])
     return out
 
 
-def build_messages(arr: Bytes, starts: Int, mids: Bytes) -> list[Message]:
-    """The messages at ``starts`` (sorted, CRC-checked), in order; ``mids`` their msg_ids."""
+def build_messages(tables: Mapping[int, Rows], start: int, stop: int) -> list[Message]:
+    """The messages of stream indices [start, stop), in order, from the column tables."""
     # Many new tuples at once would trigger the cyclic collector over and over for nothing:
     # none of them can be part of a cycle.
     was_enabled = gc.isenabled()
     gc.disable()
     try:
-        present = [m for m in _BUILDERS if np.any(mids == m)]
+        parts = {m: _rows_between(rows, start, stop) for m, rows in tables.items()}
+        present = [m for m, rows in parts.items() if rows.size]
         if len(present) <= 1:
-            return _group(arr, starts, present[0]) if present else []
-        out = np.empty(starts.size, dtype=object)
+            return _build(present[0], parts[present[0]]) if present else []
+        out = np.empty(sum(parts[m].size for m in present), dtype=object)
         for msg_id in present:
-            where = np.flatnonzero(mids == msg_id)
-            group = np.empty(where.size, dtype=object)
-            group[:] = _group(arr, starts[where], msg_id)
-            out[where] = group
+            rows = parts[msg_id]
+            group = np.empty(rows.size, dtype=object)
+            group[:] = _build(msg_id, rows)
+            out[rows["index"] - start] = group
         result: list[Message] = out.tolist()
         return result
     finally:
