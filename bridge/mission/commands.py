@@ -12,7 +12,7 @@ from typing import Literal
 
 from bridge.guidance.setpoint import SetPoint
 
-FlightMode = Literal["guided", "hold", "return", "land"]
+FlightMode = Literal["guided", "follow", "hold", "return", "land"]
 RecordKind = Literal["state", "alarm", "info", "operator"]
 
 #: Streams a traditional ArduPilot helicopter must be asked for (it sends none by default).
@@ -36,7 +36,8 @@ class RequestStreams:
 
 @dataclass(frozen=True, slots=True)
 class SetMode:
-    """Change flight mode. ``guided`` is GUIDED on ArduPilot and OFFBOARD on PX4."""
+    """Change flight mode. ``guided`` is GUIDED on ArduPilot and OFFBOARD on PX4; ``follow``
+    the autopilot's own follow mode (ArduPilot FOLLOW, PX4 AUTO.FOLLOW_TARGET)."""
 
     mode: FlightMode
 

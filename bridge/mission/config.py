@@ -8,6 +8,8 @@ from typing import Literal
 from bridge.guidance.targeting import GuidanceConfig
 
 FailsafeAction = Literal["hold", "return", "land"]
+#: How the helicopter is flown: our set-points (GUIDED/OFFBOARD) or the autopilot's follow mode
+Control = Literal["setpoints", "follow"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -15,6 +17,7 @@ class MissionConfig:
     """Everything the cargo mission can be told. Heights of the hook are above the deck."""
 
     flavor: Literal["ardupilot", "px4"] = "ardupilot"
+    control: Control = "setpoints"
     guidance: GuidanceConfig = field(default_factory=GuidanceConfig)
     buckets: tuple[int, ...] = (1, 2, 3, 4)
     # --- preflight
@@ -86,6 +89,8 @@ def config_problems(cfg: MissionConfig) -> list[str]:
     problems: list[str] = []
     if cfg.flavor not in ("ardupilot", "px4"):
         problems.append(f"flavor must be ardupilot or px4, got {cfg.flavor!r}")
+    if cfg.control not in ("setpoints", "follow"):
+        problems.append(f"control must be setpoints or follow, got {cfg.control!r}")
     if cfg.missing_action not in ("hold", "return", "land"):
         problems.append(f"missing_action must be hold, return or land, got {cfg.missing_action!r}")
     if not cfg.buckets or any(b not in (1, 2, 3, 4) for b in cfg.buckets):

@@ -33,10 +33,13 @@ from bridge.mission.commands import (
 )
 
 #: ArduCopter custom modes (hold is BRAKE: it needs no pilot input, unlike LOITER).
-ARDUPILOT_MODES: Final[dict[str, int]] = {"guided": 4, "hold": 17, "return": 6, "land": 9}
-#: PX4 (main mode, sub mode): OFFBOARD, AUTO.LOITER, AUTO.RTL, AUTO.LAND.
+ARDUPILOT_MODES: Final[dict[str, int]] = {
+    "guided": 4, "follow": 23, "hold": 17, "return": 6, "land": 9,
+}  # fmt: skip
+#: PX4 (main mode, sub mode): OFFBOARD, AUTO.FOLLOW_TARGET, AUTO.LOITER, AUTO.RTL, AUTO.LAND.
 PX4_MODES: Final[dict[str, tuple[int, int]]] = {
     "guided": (6, 0),
+    "follow": (4, 8),
     "hold": (4, 3),
     "return": (4, 5),
     "land": (4, 6),

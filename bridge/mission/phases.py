@@ -16,8 +16,8 @@ class Phase(enum.Enum):
     RUNUP = "runup"  # ArduPilot heli: wait for the rotor run-up
     TAKEOFF = "takeoff"
     CLIMB_OUT = "climb_out"
-    OFFBOARD_PREP = "offboard_prep"  # PX4: stream set-points before the mode switch
-    OFFBOARD = "offboard"  # PX4: switch to OFFBOARD
+    OFFBOARD_PREP = "offboard_prep"  # PX4 or follow: stream set-points before the mode switch
+    OFFBOARD = "offboard"  # PX4: switch to OFFBOARD; follow: to the autopilot's follow mode
     TRANSIT = "transit"
     ALIGN = "align"
     DESCEND = "descend"

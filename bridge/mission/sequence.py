@@ -4,6 +4,9 @@ ArduPilot traditional helicopter: request streams (it sends none by default), wa
 EKF readiness, switch to GUIDED, arm with the motor interlock low, raise the interlock
 (MAV_CMD_DO_AUX_FUNCTION function 32), wait for the rotor run-up, take off.
 PX4: arm, take off, stream set-points for a while (the offboard proof of life), then OFFBOARD.
+With ``control="follow"`` both flavours, once at take-off height, stream the target for a
+while and then switch to the autopilot's follow mode (ArduPilot FOLLOW, PX4
+AUTO.FOLLOW_TARGET) instead; ArduPilot still takes off in GUIDED.
 """
 
 from __future__ import annotations
@@ -25,6 +28,7 @@ from bridge.mission.events import CommandAck
 from bridge.mission.phases import Phase
 
 GUIDED_MODE = {"ardupilot": "GUIDED", "px4": "OFFBOARD"}
+FOLLOW_MODE = {"ardupilot": "FOLLOW", "px4": "AUTO.FOLLOW_TARGET"}
 
 
 class Sequencer(Core):
@@ -41,8 +45,18 @@ class Sequencer(Core):
     def ardupilot(self) -> bool:
         return self.cfg.flavor == "ardupilot"
 
+    @property
+    def follow(self) -> bool:
+        return self.cfg.control == "follow"
+
     def in_guided_mode(self) -> bool:
         return self.world.mode.strip().upper() == GUIDED_MODE[self.cfg.flavor]
+
+    def in_flight_mode(self) -> bool:
+        """In the mode the legs are flown in: GUIDED/OFFBOARD, or the follow mode."""
+        if not self.follow:
+            return self.in_guided_mode()
+        return self.world.mode.strip().upper() == FOLLOW_MODE[self.cfg.flavor]
 
     def takeoff_rel_alt_m(self) -> float:
         """Take off straight to the transit altitude (at least 2 m up)."""
@@ -123,20 +137,22 @@ class Sequencer(Core):
         if pos is None or home is None:
             return
         if pos.alt_m >= home.alt_m + self.takeoff_rel_alt_m() - 0.5:
-            self.go(Phase.TRANSIT if self.ardupilot else Phase.OFFBOARD_PREP, "take-off height")
+            direct = self.ardupilot and not self.follow  # already in GUIDED
+            self.go(Phase.TRANSIT if direct else Phase.OFFBOARD_PREP, "take-off height")
 
     def _offboard_prep(self) -> None:
         if self.since() >= self.cfg.offboard_prestream_s:
             self.go(Phase.OFFBOARD, "set-points streaming")
 
     def _offboard(self) -> None:
-        if self.in_guided_mode():
+        if self.in_flight_mode():
             self.go(Phase.TRANSIT, f"mode {self.world.mode}")
-        elif not self.retry(SetMode("guided")):
-            self.alarm("OFFBOARD refused", "the autopilot's own return to launch")
+        elif not self.retry(SetMode("follow" if self.follow else "guided")):
+            name = FOLLOW_MODE[self.cfg.flavor] if self.follow else "OFFBOARD"
+            self.alarm(f"{name} refused", "the autopilot's own return to launch")
             self.autopilot_return = True
             self.out.append(ReturnHome())
-            self.go(Phase.RETURNING, "OFFBOARD refused")
+            self.go(Phase.RETURNING, f"{name} refused")
 
     def _disarmed_early(self) -> bool:
         if self.world.armed:
