@@ -13,6 +13,7 @@ import contextlib
 from collections import deque
 from collections.abc import Callable
 from dataclasses import replace
+from typing import Any
 
 from bridge.station import LinkEvent, PlatformMessage, Station, VehicleMessage
 from bridge.vehicle_state import VehicleSnapshot
@@ -59,8 +60,13 @@ class StationBackend:
         mission: Callable[[], MissionView] | None = None,
         actions: Callable[[str], str] | None = None,
         setpoint: Callable[[], tuple[float, float, float] | None] | None = None,
+        clock: Callable[[], float] | None = None,
     ) -> None:
         self.station = station
+        #: The time views are taken at: the station's clock unless given (snapshot tests).
+        self.now: Callable[[], float] = clock or station.now
+        #: The survey screen's backend, when the platform link can take a survey.
+        self.survey: Any = None
         self.db_url = db_url
         self._recording = recording or (lambda: False)
         self._mission = mission
@@ -129,7 +135,7 @@ class StationBackend:
     # --- the ConsoleBackend protocol ------------------------------------------------------
 
     def view(self) -> ConsoleView:
-        now = self.station.now()
+        now = self.now()
         links = []
         for name, snap in self.station.stats(now).items():
             links.append(
@@ -193,5 +199,5 @@ class StationBackend:
             result = f"{title}: no mission runs in this console (guidance is not attached)"
         else:
             result = self._actions(action)
-        self.log(self.station.now(), f"operator: {title} -> {result}")
+        self.log(self.now(), f"operator: {title} -> {result}")
         return result

@@ -1,0 +1,88 @@
+"""``deckhand console``: the operator console on real links.
+
+    deckhand console --platform URL --vehicle URL [--db URL] [--config FILE]
+                     [--mode guided|offboard] [--flavor ardupilot|px4] [--refresh-hz N]
+
+The same station runtime as ``deckhand bridge`` (gcs/runtime.py): the links, the recorder
+writing one session, and the pilot flying the cargo mission with the newest saved survey;
+the mission waits for the operator (``m`` starts it, after a confirmation). The survey
+screen (``s``) marks, saves and uploads a new survey over the platform link. Textual is
+imported only when the console runs.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from typing import Any
+
+from gcs.runtime import add_mission_arguments, flavor_of, links_of
+
+HELP = "the operator console on real links: links, map, mission controls, survey, recording"
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    add_mission_arguments(p)
+    p.add_argument("--refresh-hz", type=float, default=10.0, metavar="N",
+                   help="screen refreshes per second (10)")  # fmt: skip
+
+
+async def _run(args: argparse.Namespace, config: Any, engine: Any, db_url: str) -> int:
+    from bridge.links import LinkOpenError
+    from gcs.console.app import make_app
+    from gcs.console.pilot_backend import pilot_backend
+    from gcs.runtime import close_runtime, open_runtime, start_pilot
+    from gcs.storage.cmdutil import error
+
+    try:
+        rt = await open_runtime(args, config, engine, source="console")
+    except LinkOpenError as e:
+        return error("console", str(e))
+    start_pilot(rt)
+    backend = pilot_backend(
+        rt.station, rt.pilot, recording=rt.recording, db_url=db_url, platform_link=rt.platform_link
+    )
+    backend.start()
+    try:
+        await make_app(backend, args.refresh_hz).run_async()
+    finally:
+        await backend.stop()
+        await close_runtime(rt)
+    return 0
+
+
+def run(args: argparse.Namespace) -> int:
+    import asyncio
+
+    from sqlalchemy import exc
+
+    from bridge.config import ConfigError, config_from_args
+    from gcs.cli import UsageError
+    from gcs.storage.cmdutil import error
+    from gcs.storage.db import StorageError, describe_error, open_database, safe_url
+
+    flavor_of(args)
+    if not args.refresh_hz > 0:
+        raise UsageError(f"--refresh-hz must be positive, got {args.refresh_hz:g}")
+    try:
+        config = config_from_args(args)
+    except ConfigError as e:
+        raise UsageError(str(e)) from None
+    links_of(config, "console")
+    if not (sys.stdin.isatty() and sys.stdout.isatty()):
+        return error("console", "needs a terminal (use deckhand bridge to run without one)")
+    db = args.db or (config.database.url if args.config else None)
+    try:
+        engine = open_database(db)
+    except StorageError as e:
+        return error("console", str(e))
+    try:
+        return asyncio.run(_run(args, config, engine, safe_url(engine)))
+    except KeyboardInterrupt:
+        return 130
+    except StorageError as e:
+        return error("console", str(e))
+    except exc.SQLAlchemyError as e:
+        return error("console", f"database: {describe_error(e)}")
+    finally:
+        engine.dispose()

@@ -1,0 +1,142 @@
+"""The station runtime on real links, shared by ``deckhand bridge`` and ``deckhand console``.
+
+``add_mission_arguments`` adds the mission's options (mode, flavour, failsafe, geometry);
+``open_runtime(config, engine, ...)`` opens the configured links on one station, starts the
+recorder (one session, mission events included) and builds the pilot with the newest survey
+saved in the database. The caller runs ``pilot.run()`` and closes with ``close_runtime``. No
+Textual here: the daemon and the bridge import this module.
+"""
+
+from __future__ import annotations
+
+import argparse
+import asyncio
+from dataclasses import dataclass, field
+from typing import Any
+
+from bridge.config import add_config_arguments
+
+MODES = {"guided": "ardupilot", "offboard": "px4"}
+
+
+def add_mission_arguments(p: argparse.ArgumentParser) -> None:
+    """Links, database, and how the mission flies (shared by the bridge and the console)."""
+    add_config_arguments(p)
+    p.add_argument("--mode", choices=tuple(MODES), help="guided (ArduPilot) or offboard (PX4)")
+    p.add_argument("--flavor", choices=("ardupilot", "px4"), help="the autopilot's rules")
+    p.add_argument(
+        "--missing-action",
+        choices=("hold", "return", "land"),
+        default="hold",
+        help="what to do when targets are missing for 5 s (default hold)",
+    )
+    p.add_argument(
+        "--platform-baud",
+        type=int,
+        metavar="N",
+        help="baud of the platform's radio when the link is a network bridge to it "
+        "(serial links use their own; for the latency compensation)",
+    )
+    p.add_argument("--hook-length", type=float, default=2.0, metavar="M",
+                   help="hook below the helicopter's reference point, metres (2)")  # fmt: skip
+    p.add_argument("--antenna-above-deck", type=float, default=1.0, metavar="M",
+                   help="platform GPS antenna above the deck, metres (1)")  # fmt: skip
+
+
+def flavor_of(args: argparse.Namespace) -> str:
+    """The flavour from --flavor and --mode, which must agree."""
+    from gcs.cli import UsageError
+
+    by_mode = MODES.get(args.mode) if args.mode else None
+    if args.flavor and by_mode and args.flavor != by_mode:
+        raise UsageError(f"--mode {args.mode} is not a mode of {args.flavor}")
+    return str(args.flavor or by_mode or "ardupilot")
+
+
+def links_of(config: Any, command: str) -> tuple[Any, Any]:
+    """The first platform link and the vehicle link of ``config`` (both must be there)."""
+    from gcs.cli import UsageError
+
+    platform = [lk for lk in config.links if lk.role == "platform"]
+    vehicle = [lk for lk in config.links if lk.role == "vehicle"]
+    if not platform or not vehicle:
+        raise UsageError(f"the {command} needs both links: give --platform URL and --vehicle URL")
+    return platform[0], vehicle[0]
+
+
+def mission_config(args: argparse.Namespace, flavor: str, platform_baud: int | None) -> Any:
+    """The mission as the command line sets it up."""
+    from bridge.guidance.prediction import LinkTiming
+    from bridge.guidance.targeting import GuidanceConfig
+    from bridge.mission import MissionConfig
+
+    timing = LinkTiming(platform_baud=platform_baud)
+    return MissionConfig(
+        flavor="px4" if flavor == "px4" else "ardupilot",
+        guidance=GuidanceConfig(timing=timing, hook_length_m=args.hook_length),
+        missing_action=args.missing_action,
+        antenna_above_deck_m=args.antenna_above_deck,
+    )
+
+
+@dataclass(slots=True)
+class Runtime:
+    """What runs on real links: the station, its recording and the pilot."""
+
+    station: Any  # bridge.station.Station
+    recording: Any  # gcs.demo_recording.MissionRecording
+    pilot: Any  # bridge.pilot.Pilot
+    platform_link: str
+    vehicle_link: str
+    tasks: list[asyncio.Task[Any]] = field(default_factory=list)
+
+
+async def open_runtime(
+    args: argparse.Namespace,
+    config: Any,
+    engine: Any,
+    *,
+    source: str,
+    status_interval_s: float = 5.0,
+) -> Runtime:
+    """Open the links, start recording, build the pilot; raises ``LinkOpenError``."""
+    from bridge.pilot import Pilot, PilotConfig
+    from gcs.demo_recording import MissionRecording, latest_survey
+    from gcs.storage.sessions import LinkSpec
+
+    platform, vehicle = links_of(config, source)
+    station = config.make_station()
+    specs = [LinkSpec(lk.name, lk.role, lk.url) for lk in config.links]
+    recording = MissionRecording(
+        engine, station, specs, source=source, record_raw=config.recorder.record_raw,
+        commit_interval_s=config.recorder.commit_interval_s,
+        queue_size=config.recorder.queue_size, status_interval_s=status_interval_s,
+    )  # fmt: skip
+    await station.start()
+    baud = args.platform_baud or station.links[platform.name].baud
+    pilot = Pilot(
+        station,
+        mission_config(args, flavor_of(args), baud),
+        latest_survey(engine),
+        PilotConfig(platform_link=platform.name, vehicle_link=vehicle.name),
+    )
+    await recording.start()
+    recording.attach(pilot)
+    return Runtime(station, recording, pilot, platform.name, vehicle.name)
+
+
+def start_pilot(rt: Runtime) -> asyncio.Task[Any]:
+    """Run the pilot on this loop (the mission waits for a start)."""
+    task = asyncio.get_running_loop().create_task(rt.pilot.run(), name="pilot")
+    rt.tasks.append(task)
+    return task
+
+
+async def close_runtime(rt: Runtime) -> None:
+    """Stop the pilot, the station and the recording, in that order."""
+    await rt.pilot.stop()
+    for task in rt.tasks:
+        task.cancel()
+    await asyncio.gather(*rt.tasks, return_exceptions=True)
+    await rt.station.stop()
+    await rt.recording.close()
