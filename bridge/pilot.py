@@ -9,6 +9,12 @@ sends the mission's commands and set-points to the vehicle link through
 GCS failsafes watch for it). Until the platform reports the survey the pilot holds, it uploads
 it (SURVEY, re-sent every second until STATUS shows its id).
 
+The vehicle side is a seam: by default the pymavlink path (``bridge.pilot_mavlink``: commands
+encoded onto the station's vehicle link, set-points as SET_POSITION_TARGET, or as FOLLOW_TARGET
+when the mission's ``control`` is ``"follow"``; optionally signed); with ``backend=`` a
+``VehicleBackend`` such as MAVSDK (``bridge.pilot_backend``: commands executed through the
+library, its events converted for the mission). The same mission runs on either.
+
 Operator actions are methods (``start``, ``pause``, ``resume``, ``skip``, ``abort``, ``arm``,
 ``disarm``; ``act(name)`` takes the console's action names). Every state change, alarm, note
 and operator action is a ``Record`` handed to the listeners (``add_listener``): the recorder
@@ -26,6 +32,7 @@ from typing import Any
 
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
+from bridge.backends.base import OffboardLost, VehicleBackend
 from bridge.clock import every
 from bridge.guidance.prediction import TARGETS_WIRE_BYTES
 from bridge.guidance.setpoint import SetPoint
@@ -38,6 +45,7 @@ from bridge.mission import (
     OperatorAction,
     Record,
     SendSetPoint,
+    SetMode,
     StatusIn,
     SurveyIn,
     TargetsIn,
@@ -45,7 +53,8 @@ from bridge.mission import (
 from bridge.mission.commands import Command
 from bridge.mission.events import OperatorKind
 from bridge.mission.mavlink_in import events_from_mavlink
-from bridge.mission.mavlink_out import CommandEncoder
+from bridge.pilot_backend import BackendDriver
+from bridge.pilot_mavlink import MavlinkSide
 from bridge.pilot_state import PilotSnapshot, mission_snapshot
 from bridge.station import PlatformMessage, Station, VehicleMessage
 from protocol import Status, Survey, Targets, encode
@@ -65,6 +74,8 @@ class PilotConfig:
     survey_retry_s: float = 1.0
     system_id: int = 255
     component_id: int = 190
+    follow_beacon: bool = False  # follow mode: GLOBAL_POSITION_INT as well as FOLLOW_TARGET
+    signing_key: bytes | None = None  # sign the vehicle link (pymavlink path only)
 
 
 class Pilot:
@@ -76,20 +87,29 @@ class Pilot:
         mission_config: MissionConfig | None = None,
         survey: Survey | None = None,
         config: PilotConfig | None = None,
+        backend: VehicleBackend | None = None,
     ) -> None:
         self.station = station
-        self.config = config or PilotConfig()
+        self.config = c = config or PilotConfig()
         self.mission = Mission(mission_config)
         self.flavor = self.mission.cfg.flavor
-        mav = mavlink.MAVLink(None, self.config.system_id, self.config.component_id)
-        self.encoder = CommandEncoder(mav, self.flavor)
+        mav = mavlink.MAVLink(None, c.system_id, c.component_id)
         self.mav = mav
+        self.vehicle = MavlinkSide(
+            station, c.vehicle_link, mav, self.flavor, follow=self.mission.cfg.control == "follow",
+            beacon=c.follow_beacon, signing_key=None if backend else c.signing_key,
+        )  # fmt: skip
+        self.encoder = self.vehicle.encoder
+        self.backend = backend
+        self.driver = (
+            None if backend is None
+            else BackendDriver(backend, self._apply, station.now, self._offboard_lost)
+        )  # fmt: skip
+        self._offboard_was_lost = False
         self.survey = survey
         self.setpoint: SetPoint | None = None
         self.alarms: deque[str] = deque(maxlen=ALARM_LINES)
         self.records: list[Record] = []
-        self.sent: dict[str, int] = {}
-        self.send_failures = 0
         self._listeners: list[Listener] = []
         self._status: Status | None = None
         self._survey_sent_s = float("-inf")
@@ -100,7 +120,7 @@ class Pilot:
             "pilot",
             maxsize=4096,
             kinds=[PlatformMessage, VehicleMessage],
-            links=[self.config.platform_link, self.config.vehicle_link],
+            links=[c.platform_link] if backend else [c.platform_link, c.vehicle_link],
         )
         if survey is not None:
             self._apply([SurveyIn(survey)], self.station.now())
@@ -113,7 +133,7 @@ class Pilot:
 
     async def run(self) -> None:
         """Consume the station's events and keep the timers, until cancelled."""
-        self.encoder.boot_time_s = self.station.now()
+        self.vehicle.start(self.station.now())
         loop = asyncio.get_running_loop()
         self._tasks = [
             loop.create_task(self._consume(), name="pilot-events"),
@@ -123,6 +143,8 @@ class Pilot:
                 name="pilot-heartbeat",
             ),
         ]
+        if self.driver is not None:
+            self._tasks.append(loop.create_task(self.driver.run(), name="pilot-backend"))
         try:
             done, _ = await asyncio.wait(self._tasks, return_when=asyncio.FIRST_COMPLETED)
             for task in done:
@@ -149,6 +171,9 @@ class Pilot:
         self._operator("pause")
 
     def resume(self) -> None:
+        if self._offboard_was_lost and self.driver is not None:
+            self._offboard_was_lost = False  # back into OFFBOARD before the legs go on
+            self._send(SetMode("guided"), self.station.now())
         self._operator("resume")
 
     def skip(self) -> None:
@@ -187,6 +212,14 @@ class Pilot:
         now = self.station.now()
         self._emit(Record(now, "operator", verb, f"in {self.mission.phase.value}"))
         self._send(command, now)
+
+    def _offboard_lost(self, event: OffboardLost) -> None:
+        """The backend lost offboard control: alarm, and hold until the operator resumes."""
+        now = self.station.now()
+        self._offboard_was_lost = True
+        self._emit(Record(now, "alarm", "offboard lost", f"{event.reason}: paused, resume to "
+                          "re-enter OFFBOARD"))  # fmt: skip
+        self._operator("pause")
 
     # --- what the console shows -----------------------------------------------------------
 
@@ -228,8 +261,7 @@ class Pilot:
             return
         if events_from_mavlink(msg, self.flavor):  # an autopilot, not another ground station
             self._vehicle_system = msg.get_srcSystem()
-            self.encoder.target_system = msg.get_srcSystem()
-            self.encoder.target_component = msg.get_srcComponent()
+            self.vehicle.target(msg.get_srcSystem(), msg.get_srcComponent())
 
     # --- stepping -------------------------------------------------------------------------
 
@@ -260,18 +292,28 @@ class Pilot:
             fn(record)
 
     def _send(self, cmd: Command, now: float) -> None:
-        for msg in self.encoder.encode(cmd, now):
-            self._send_mavlink(msg)
+        if self.driver is not None:
+            self.driver.submit(cmd)
+            return
+        home = self.mission.home
+        self.vehicle.send(cmd, now, None if home is None else home.alt_m)
 
-    def _send_mavlink(self, msg: mavlink.MAVLink_message) -> None:
-        name = msg.get_type()
-        if self.station.send(self.config.vehicle_link, msg.pack(self.mav)):
-            self.sent[name] = self.sent.get(name, 0) + 1
-        else:
-            self.send_failures += 1
+    @property
+    def sent(self) -> dict[str, int]:
+        """Messages sent by type (pymavlink) or commands carried out by class (a backend)."""
+        return self.vehicle.sent if self.driver is None else self.driver.sent
+
+    @property
+    def send_failures(self) -> int:
+        return self.vehicle.send_failures
 
     def _heartbeat(self, now: float) -> None:
-        self._send_mavlink(self.encoder.heartbeat())
+        if self.driver is not None:
+            return  # the backend's library sends its own
+        self.vehicle.heartbeat(now)
+        line = self.vehicle.tick(now)
+        if line is not None:
+            self._emit(Record(now, "alarm", "signing", line))
 
     # --- the survey on the platform -------------------------------------------------------
 

@@ -59,7 +59,7 @@ from protocol.geodesy import flat_earth_offset
 OFFBOARD = "OFFBOARD"
 NO_SIGNING = (
     "MAVSDK's Python binding offers no MAVLink signing: use the pymavlink backend with "
-    "--signing-key, or let MAVProxy sign the radio link (docs/backends.md)"
+    "--signing-key, or let MAVProxy sign the radio link (docs/guidance.md)"
 )
 WATCH_PERIOD_S = 0.05
 
@@ -153,6 +153,9 @@ class MavsdkBackend:
             return  # records are not sent; MAVSDK sets its own message rates
         if isinstance(command, MotorInterlock):
             self._failed(command, "no motor interlock through MAVSDK (a PX4 vehicle has none)")
+            return
+        if isinstance(command, SetMode) and command.mode == "follow":
+            self._failed(command, "follow mode is flown through the pymavlink backend")
             return
         await self._run(type(command).__name__, self._call_for(command))
 
