@@ -8,21 +8,28 @@ cargo mission; the recorder writing the session. The faults the tests need (the 
 cut, a spoofed TARGETS frame, the platform's GPS degraded) are methods, so a test or a
 scripted run can call them at any moment. No Textual here (the console is added by
 ``gcs.commands.demo``).
+
+``backend="mavsdk"`` flies the px4 flavour through MAVSDK instead of the station's vehicle
+link (the simulated helicopter then talks to MAVSDK on its own loopback port; MAVSDK keeps real
+time, so run such a demo on the real or a modestly scaled clock, not the virtual one);
+``control="follow"`` flies the legs in the autopilot's own follow mode fed FOLLOW_TARGET.
 """
 
 from __future__ import annotations
 
 import asyncio
 import contextlib
+import socket
 from dataclasses import dataclass, replace
 from typing import Any
 
+from bridge.backends.base import VehicleBackend
 from bridge.guidance.prediction import LinkTiming
 from bridge.guidance.targeting import GuidanceConfig
 from bridge.links import Link, make_link, parse_link_url
 from bridge.mission import MissionConfig
-from bridge.mission.config import FailsafeAction
-from bridge.pilot import Pilot
+from bridge.mission.config import Control, FailsafeAction
+from bridge.pilot import Pilot, PilotConfig
 from bridge.station import LinkSpec, Station
 from gcs.demo_tracking import TruthTracker
 from protocol import Survey, Targets, encode
@@ -53,6 +60,9 @@ class DemoOptions:
     runup_s: float | None = None  # None: the mission's default for the flavour
     heli_params: tuple[tuple[str, float], ...] = ()
     silence_s: float | None = 2.0
+    backend: str = "pymavlink"  # or "mavsdk" (px4 only)
+    control: Control = "setpoints"  # or "follow": the autopilot's follow mode
+    follow_beacon: bool = False
 
 
 class DemoSystem:
@@ -60,13 +70,12 @@ class DemoSystem:
 
     def __init__(self, options: DemoOptions) -> None:
         self.options = options
-        self.station = Station(
-            [
-                LinkSpec("platform", "udp:127.0.0.1:0", "platform"),
-                LinkSpec("vehicle", "udp:127.0.0.1:0", "vehicle"),
-            ],
-            silence_s=options.silence_s,
-        )
+        self.backend = make_backend(options)
+        links = [LinkSpec("platform", "udp:127.0.0.1:0", "platform")]
+        if self.backend is None:
+            links.append(LinkSpec("vehicle", "udp:127.0.0.1:0", "vehicle"))
+        self.station = Station(links, silence_s=options.silence_s)
+        self.mavsdk_port = 0
         pconf = PlatformConfig(speed_m_s=options.speed_m_s, gps=options.gps, seed=options.seed)
         self.platform_cfg = pconf
         self.platform_cut = False
@@ -84,7 +93,10 @@ class DemoSystem:
         )
         self.heli = HeliRunner(self.vehicle)
         self.survey = Survey(DEMO_SURVEY_ID, tuple(pconf.geometry.survey_offsets()))
-        self.pilot = Pilot(self.station, self.mission_config(), self.survey)
+        pilot_cfg = PilotConfig(follow_beacon=options.follow_beacon)
+        self.pilot = Pilot(
+            self.station, self.mission_config(), self.survey, pilot_cfg, self.backend
+        )
         self.tracker = TruthTracker(self.pilot, sim, self.vehicle)
         self._tasks: list[asyncio.Task[Any]] = []
 
@@ -99,6 +111,7 @@ class DemoSystem:
         )
         cfg = MissionConfig(
             flavor="px4" if o.flavor == "px4" else "ardupilot",
+            control=o.control,
             guidance=guidance,
             antenna_above_deck_m=geo.antenna_height_m - geo.deck_height_m,
             missing_action=o.missing_action,
@@ -124,7 +137,12 @@ class DemoSystem:
         await link.open()
         self._platform_link = link
         self.vehicle.boot_s = loop.time()
-        await self.heli.open([f"udpout:127.0.0.1:{ports['vehicle']}"])
+        if self.backend is None:
+            await self.heli.open([f"udpout:127.0.0.1:{ports['vehicle']}"])
+        else:
+            self.mavsdk_port = free_udp_port()
+            await self.heli.open([f"udpout:127.0.0.1:{self.mavsdk_port}"])
+            await self.backend.connect(f"udpin://127.0.0.1:{self.mavsdk_port}")
         self._tasks = [
             loop.create_task(self.platform.run(), name="sim-platform"),
             loop.create_task(self.heli.run(), name="sim-heli"),
@@ -146,6 +164,8 @@ class DemoSystem:
             with contextlib.suppress(asyncio.CancelledError):
                 await task
         self._tasks = []
+        if self.backend is not None:
+            await self.backend.close()
         await self.heli.close()
         if self._platform_link is not None:
             await self._platform_link.close()
@@ -185,3 +205,23 @@ class DemoSystem:
     @property
     def platform_frames_sent(self) -> int:
         return self.platform.downlinks[0].stats.frames_in
+
+
+def make_backend(options: DemoOptions) -> VehicleBackend | None:
+    """The MAVSDK backend for ``backend="mavsdk"`` (px4 only), None for the pymavlink path."""
+    if options.backend == "pymavlink":
+        return None
+    if options.backend != "mavsdk":
+        raise ValueError(f"backend must be pymavlink or mavsdk, got {options.backend!r}")
+    if options.flavor != "px4" or options.control != "setpoints":
+        raise ValueError("the MAVSDK backend flies the px4 flavour with offboard set-points")
+    from bridge.backends.mavsdk_backend import MavsdkBackend
+
+    return MavsdkBackend()
+
+
+def free_udp_port() -> int:
+    """A loopback UDP port free at this moment."""
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
