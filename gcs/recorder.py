@@ -67,6 +67,9 @@ class Recorder:
         self._conn: Connection | None = None
         self._task: asyncio.Task[None] | None = None
         self._closing = False
+        #: Called at the start of every flush: a feeder hands over what it has queued, so a
+        #: commit holds everything that arrived up to it (gcs.storage.live uses this).
+        self.pre_flush: Callable[[], None] | None = None
         self._wake: asyncio.Future[None] | None = None
         self._tables: dict[str, Table] = dict(Base.metadata.tables)
 
@@ -184,6 +187,8 @@ class Recorder:
 
     async def flush(self) -> None:
         """Write everything buffered now, in one transaction, in the worker thread."""
+        if self.pre_flush is not None:
+            self.pre_flush()
         if not self.pending_rows or self._conn is None:
             return
         batch, self._buf = self._buf, defaultdict(list)

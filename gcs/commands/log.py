@@ -50,21 +50,44 @@ def _positive(args: argparse.Namespace) -> None:
 
 async def _daemon(args: argparse.Namespace, config: Any, engine: Any) -> int:
     from bridge.links import LinkOpenError
-    from gcs.recorder import Recorder
     from gcs.storage.cmdutil import error
     from gcs.storage.live import log, record
-    from gcs.storage.sessions import LinkSpec
 
     loop = asyncio.get_running_loop()
-    stop = asyncio.Event()
+    signalled, stop = asyncio.Event(), asyncio.Event()
     for sig in (signal.SIGTERM, signal.SIGINT):
-        loop.add_signal_handler(sig, stop.set)
+        loop.add_signal_handler(sig, signalled.set)
     station = config.make_station()
     sub = station.subscribe("recorder", maxsize=config.recorder.queue_size)
     try:
         await station.start()
     except LinkOpenError as e:
         return error("log", str(e))
+    recorder = await _start_recorder(args, config, engine, station)
+    # Everything imported so far lives as long as the daemon: keep the collector off it, or
+    # each full collection walks SQLAlchemy's and pymavlink's hundreds of thousands of objects.
+    gc.collect()
+    gc.freeze()
+    status_s = args.status_interval or config.station.status_interval_s
+    log.info("started session=%d links=%s", recorder.session_id, _links_text(config))
+    task = asyncio.create_task(
+        record(station, recorder, stop, silence_s=args.silence, status_interval_s=status_s,
+               subscription=sub)
+    )  # fmt: skip
+    await signalled.wait()
+    log.info("stopping session=%d", recorder.session_id)
+    await station.stop()  # first, so the links' last events are recorded too
+    stop.set()
+    rec = await task
+    await recorder.close()
+    log.info("stopped %s", rec.status_line(station).removeprefix("status "))
+    return 0
+
+
+async def _start_recorder(args: argparse.Namespace, config: Any, engine: Any, station: Any) -> Any:
+    from gcs.recorder import Recorder
+    from gcs.storage.sessions import LinkSpec
+
     links = [LinkSpec(lk.name, lk.role, lk.url) for lk in config.links]
     recorder = Recorder(
         engine,
@@ -76,33 +99,10 @@ async def _daemon(args: argparse.Namespace, config: Any, engine: Any) -> int:
     )
     try:
         await recorder.start()
-    except Exception:
+    except BaseException:
         await station.stop()
         raise
-    # Everything imported so far lives as long as the daemon: keep the collector off it, or
-    # each full collection walks SQLAlchemy's and pymavlink's hundreds of thousands of objects.
-    gc.collect()
-    gc.freeze()
-    status_s = args.status_interval or config.station.status_interval_s
-    log.info("started session=%d links=%s", recorder.session_id, _links_text(config))
-    task = asyncio.create_task(
-        record(
-            station,
-            recorder,
-            stop,
-            queue_size=config.recorder.queue_size,
-            silence_s=args.silence,
-            status_interval_s=status_s,
-            subscription=sub,
-        )
-    )
-    await stop.wait()
-    log.info("stopping session=%d", recorder.session_id)
-    await station.stop()
-    rec = await task
-    await recorder.close()
-    log.info("stopped %s", rec.status_line(station).removeprefix("status "))
-    return 0
+    return recorder
 
 
 def _links_text(config: Any) -> str:

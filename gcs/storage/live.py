@@ -2,8 +2,9 @@
 
 ``record(station, recorder, ...)`` is what the logging daemon runs and what the bridge and the
 demo can run beside their own work: it takes the station's events from a bounded
-subscription (a slow database never stalls a link; drops are counted and reported), feeds
-the recorder, and notes silences. A link that delivers nothing for ``silence_s`` gets a
+subscription (a slow database never stalls a link; drops are counted and reported) at each
+commit of the recorder, so a commit holds everything that arrived before it, and notes
+silences. A link that delivers nothing for ``silence_s`` gets a
 ``link.silent`` event; its next bytes a ``link.resumed`` event with the gap's length. Over UDP
 that is the only way to see a sender stop; serial and TCP links also report down and up.
 """
@@ -63,6 +64,7 @@ class Recording:
         links = "; ".join(s.line() for s in station.stats().values())
         return (
             f"status session={rec.session_id} rows={rec.total_rows} pending={rec.pending_rows} "
+            f"queued={self.subscription.qsize} "
             f"commits={rec.commits} write_errors={rec.write_errors} "
             f'queue_dropped={self.subscription.dropped} gaps={self.gaps} links="{links}"'
         )
@@ -81,19 +83,12 @@ def _note(rec: Recording, event: Any, to_epoch: Callable[[float], float]) -> Non
         log.log(level, "link event link=%s kind=%s detail=%r", event.link, event.kind, event.detail)
 
 
-async def _consume(
-    rec: Recording, events: Any, to_epoch: Callable[[float], float], poll_s: float
-) -> None:
-    """Take the queued events every ``poll_s`` (a wake-up per poll, not per datagram)."""
+def _take(rec: Recording, events: Any, to_epoch: Callable[[float], float]) -> None:
+    """Everything queued now into the recorder (run just before each commit)."""
     recorder = rec.recorder
-    while True:
-        closed = events.closed
-        for event in events.drain():
-            _note(rec, event, to_epoch)
-            recorder.add(event, to_epoch)
-        if closed:
-            return
-        await asyncio.sleep(poll_s)
+    for event in events.drain():
+        _note(rec, event, to_epoch)
+        recorder.add(event, to_epoch)
 
 
 async def _watch(rec: Recording, station: Any, status_s: float, period_s: float) -> None:
@@ -125,20 +120,20 @@ async def record(
     """Record ``station`` (started) into ``recorder`` (started) until ``stop`` is set.
 
     Pass a ``subscription`` made before ``station.start()`` to keep the links' first ``up``
-    events too. The caller stops the station afterwards; ``record`` drains what is queued and
-    flushes.
+    events too, and stop the station before setting ``stop`` to keep their last ``down``
+    events: ``record`` then takes everything still queued and flushes.
     """
     sub = subscription or station.subscribe("recorder", maxsize=queue_size, kinds=kinds)
     rec = Recording(recorder, SilenceWatch(silence_s), sub, station.now())
-    poll = min(0.1, recorder.commit_interval_s / 2)
-    consumer = asyncio.create_task(_consume(rec, sub, station.wall_time, poll), name="feed")
+    recorder.pre_flush = lambda: _take(rec, sub, station.wall_time)
     period = min(0.5, silence_s / 4, status_interval_s)
     watcher = asyncio.create_task(_watch(rec, station, status_interval_s, period), name="watch")
     try:
         await stop.wait()
     finally:
         watcher.cancel()
-        sub.close()  # no more events: the consumer takes what is queued and ends
-        await asyncio.gather(watcher, consumer, return_exceptions=True)
-        await recorder.flush()
+        await asyncio.gather(watcher, return_exceptions=True)
+        sub.close()
+        await recorder.flush()  # takes what is still queued, then writes it
+        recorder.pre_flush = None
     return rec

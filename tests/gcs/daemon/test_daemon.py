@@ -69,9 +69,9 @@ def test_records_three_links_through_a_silence_and_a_device_swap(tmp_path: Path)
     assert downs >= 1
 
 
-def _pending(log: str) -> int:
-    """Rows buffered, from the daemon's last status line (events such as link up included)."""
-    found = re.findall(r"status session=1 rows=0 pending=(\d+) ", log)
+def _queued(log: str) -> int:
+    """Events waiting for the next commit, from the daemon's last status line."""
+    found = re.findall(r"status session=1 rows=0 pending=0 queued=(\d+) ", log)
     return int(found[-1]) if found else 0
 
 
@@ -95,9 +95,8 @@ def test_sigterm_writes_everything_still_buffered(tmp_path: Path) -> None:
         d.wait_log(r"started session=1")
         senders = Senders(p_udp, p_heli).start(limit=n)
         wait_until(lambda: senders.sent["platform"] == n and senders.sent["heli"] == n, 20, "sent")
-        # every frame received: 2 rows a platform frame, 2 or 3 a MAVLink message
-        expected = 2 * n + 2 * n + len([k for k in range(n) if k % 3])
-        wait_until(lambda: _pending(d.text()) >= expected, 20, f"{expected} rows pending")
+        # every frame received and queued: its raw chunk and its decoded message (+ link events)
+        wait_until(lambda: _queued(d.text()) >= 4 * n, 30, f"{4 * n} events queued")
         assert count(db, "targets") == 0  # nothing committed yet: all of it is in the buffers
         assert d.stop(signal.SIGTERM) == 0
     senders.close()

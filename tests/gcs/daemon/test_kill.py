@@ -1,7 +1,8 @@
 """SIGKILL at random moments, 20 times, on one database that the daemon keeps recording into.
 
 After every kill the database opens, passes ``PRAGMA integrity_check``, has only grown, and
-(once the daemon was recording) lacks at most about one commit interval of the newest data.
+(for the half of the kills made once the daemon had committed) lacks at most about one commit
+interval of the newest data.
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ import time
 from pathlib import Path
 
 import pytest
-from daemon_helpers import Daemon, Senders, count, free_udp_port, query
+from daemon_helpers import Daemon, Senders, count, free_udp_port, query, wait_until
 
 pytestmark = pytest.mark.slow
 
@@ -40,12 +41,21 @@ def test_sigkill_at_random_moments_loses_at_most_one_commit_interval(tmp_path: P
     checked_loss = 0
     losses: list[float] = []
     try:
-        for _ in range(20):
+        for i in range(20):
             with Daemon(tmp_path, args) as d:
-                time.sleep(rng.uniform(0.3, 2.4))  # a random moment: startup, migration, commit
+                if i % 2:  # while recording: between (or during) commits
+                    sid = int(d.wait_log(r"started session=(\d+)").group(1))
+                    wait_until(
+                        lambda s=sid: count(db, "raw_chunks", "session_id = ?", s) > 0,
+                        30,
+                        "a first commit",
+                    )
+                    time.sleep(rng.uniform(0.05, 1.0))
+                else:  # anywhere in start-up: imports, migrations, session row, links
+                    time.sleep(rng.uniform(0.05, 1.2))
+                killed_at = time.time()
                 d.proc.send_signal(signal.SIGKILL)
                 d.proc.wait(10)
-                killed_at = time.time()
                 log = d.text()
             assert "Traceback" not in log
             if not db.exists():
@@ -54,9 +64,7 @@ def test_sigkill_at_random_moments_loses_at_most_one_commit_interval(tmp_path: P
             after = _totals(db)
             assert all(after[t] >= before[t] for t in TABLES), (before, after)
             before = after
-            started = [ln for ln in log.splitlines() if "started session=" in ln]
-            if started and _recording_for(log, killed_at) > COMMIT_S:
-                sid = int(started[0].split("session=")[1].split()[0])
+            if i % 2:
                 newest = query(db, "SELECT max(t_s) FROM raw_chunks WHERE session_id = ?", sid)
                 assert newest[0][0] is not None
                 losses.append(killed_at - float(newest[0][0]))
@@ -65,24 +73,9 @@ def test_sigkill_at_random_moments_loses_at_most_one_commit_interval(tmp_path: P
     finally:
         senders.close()
     print(f"newest committed data before each kill, s: {sorted(round(x, 3) for x in losses)}")
-    assert checked_loss >= 5, "too few kills landed while recording to check the loss bound"
+    assert checked_loss == 10
     out = subprocess.run(
         [sys.executable, "-m", "gcs.cli", "sessions", "--db", str(db)],
         capture_output=True, text=True,
     )  # fmt: skip
     assert out.returncode == 0 and "(not closed)" in out.stdout
-
-
-def _recording_for(log: str, killed_at: float) -> float:
-    """Seconds between the daemon's 'started' line and the kill."""
-    import datetime as dt
-
-    def stamp(line: str) -> float:
-        ts = line.split()[0].removeprefix("ts=").removesuffix("Z")
-        return dt.datetime.fromisoformat(ts).replace(tzinfo=dt.UTC).timestamp()
-
-    lines = [ln for ln in log.splitlines() if ln.startswith("ts=")]
-    first = next((ln for ln in lines if "started session=" in ln), None)
-    if first is None:
-        return 0.0
-    return killed_at - stamp(first)
