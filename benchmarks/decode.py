@@ -8,8 +8,11 @@ their points, velocity and heading changing; the peer is pymavlink's generated a
 dialect, a fresh ``MAVLink`` object per run, ``parse_buffer`` on a stream of MAVLink 2
 GLOBAL_POSITION_INT messages (40 bytes each) of the same byte count. Both are fed the same
 pre-cut chunks of 4 KiB and of 64 bytes, and drop each batch of messages once counted, as a
-link consumer would; the whole-capture decoder takes the stream at once and returns all its
-messages in one list, so the Decoder is also timed holding all of its messages to the end.
+link consumer would. The whole-capture decoder takes the stream at once, two ways: into
+columns (``decode_capture_columns``: a numpy structured array per message type, every field
+decoded; what replay and import use, and what the 20x target is set on), and into message
+objects (``decode_capture``: the columns, then one list of all the objects). The Decoder is
+also timed holding all of its messages to the end, as ``decode_capture`` must.
 Rates are messages per CPU second (what the targets are set in) and megabytes per second.
 Each is the best of several rounds that interleave the decoders; CPU time rather than wall
 time, as the machine may be shared.
@@ -27,10 +30,10 @@ from typing import Any, TypeVar
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
 from protocol import Decoder, Targets, encode
-from protocol.capture import count_capture, decode_capture
+from protocol.capture import count_capture, decode_capture, decode_capture_columns
 
 T = TypeVar("T")
-TARGETS = {"stream_4k": 3.0, "stream_64": 1.0, "capture": 20.0}
+TARGETS = {"stream_4k": 3.0, "stream_64": 1.0, "columns": 20.0}
 
 
 def link_stream(n_bytes: int) -> bytes:
@@ -104,8 +107,13 @@ def run_count(data: bytes) -> int:
     return count_capture(data).total_messages
 
 
+def run_columns(data: bytes) -> int:
+    """Messages decoded into column tables, every field of every message; no objects."""
+    return len(decode_capture_columns(data))
+
+
 def run_capture(data: bytes) -> int:
-    """Messages decoded; all of them are returned in one list, and held until counted."""
+    """Message objects; all of them are returned in one list, and held until counted."""
     return len(decode_capture(data)[0])
 
 
@@ -131,6 +139,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         runs[f"pymavlink_{tag}"] = (run_pymavlink, chunks(mav, size))
         runs[f"stream_{tag}"] = (run_stream, chunks(link, size))
     runs["stream_keep"] = (run_stream_keep, chunks(link, 4096))
+    runs["columns"] = (run_columns, link)
     runs["capture"] = (run_capture, link)
     runs["count"] = (run_count, link)
     run_capture(link[:100_000])  # load numpy before the clock starts
@@ -146,20 +155,21 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 def report(rows: dict[str, tuple[int, float]], n_bytes: int, repeat: int) -> None:
     print(f"{n_bytes / 1e6:.1f} MB per stream, best of {repeat}")
-    print(f"{'decoder':<24}{'chunks':>8}{'messages':>11}{'seconds':>10}{'msg/s':>12}{'MB/s':>8}")
+    print(f"{'decoder':<34}{'chunks':>8}{'messages':>11}{'seconds':>10}{'msg/s':>12}{'MB/s':>8}")
     labels = {
         "pymavlink_4k": ("pymavlink parse_buffer", "4 KiB"),
         "stream_4k": ("deckhand Decoder", "4 KiB"),
         "pymavlink_64": ("pymavlink parse_buffer", "64 B"),
         "stream_64": ("deckhand Decoder", "64 B"),
         "stream_keep": ("  ... keeping them all", "4 KiB"),
-        "capture": ("deckhand decode_capture", "whole"),
+        "columns": ("deckhand decode_capture_columns", "whole"),
+        "capture": ("deckhand decode_capture, objects", "whole"),
         "count": ("  ... counts, no values", "whole"),
     }
     for key, (name, chunk) in labels.items():
         count, secs = rows[key]
         rate_cell = f"{count / secs:>12,.0f}{n_bytes / secs / 1e6:>8.2f}"
-        print(f"{name:<24}{chunk:>8}{count:>11}{secs:>10.3f}{rate_cell}")
+        print(f"{name:<34}{chunk:>8}{count:>11}{secs:>10.3f}{rate_cell}")
 
     def rate(key: str) -> float:
         return rows[key][0] / rows[key][1]
@@ -167,19 +177,24 @@ def report(rows: dict[str, tuple[int, float]], n_bytes: int, repeat: int) -> Non
     def speed(key: str) -> float:
         return 1.0 / rows[key][1]
 
-    print("\nratios (messages/s; bytes/s in brackets)            target  result")
+    print(f"\n{'ratios (messages/s; bytes/s in brackets)':<60}target  result")
     for label, ours, peer, target in [
         ("Decoder / pymavlink, 4 KiB chunks", "stream_4k", "pymavlink_4k", TARGETS["stream_4k"]),
         ("Decoder / pymavlink, 64-byte chunks", "stream_64", "pymavlink_64", TARGETS["stream_64"]),
-        ("decode_capture / pymavlink 4 KiB", "capture", "pymavlink_4k", TARGETS["capture"]),
-        ("decode_capture / Decoder 4 KiB", "capture", "stream_4k", None),
-        ("decode_capture / Decoder, all kept", "capture", "stream_keep", None),
+        (
+            "columns: decode_capture_columns / pymavlink 4 KiB",
+            "columns",
+            "pymavlink_4k",
+            TARGETS["columns"],
+        ),
+        ("objects: decode_capture / pymavlink 4 KiB", "capture", "pymavlink_4k", None),
+        ("objects: decode_capture / Decoder, all kept", "capture", "stream_keep", None),
         ("counts only / pymavlink 4 KiB", "count", "pymavlink_4k", None),
     ]:
         r, b = rate(ours) / rate(peer), speed(ours) / speed(peer)
         verdict = "" if target is None else ("met" if r >= target else "NOT met")
         goal = "" if target is None else f">={target:g}x"
-        print(f"  {label:<36}{r:>6.2f}x ({b:5.2f}x)  {goal:>7}  {verdict}")
+        print(f"  {label:<50}{r:>6.2f}x ({b:5.2f}x)  {goal:>7}  {verdict}")
 
 
 if __name__ == "__main__":

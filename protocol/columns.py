@@ -117,23 +117,56 @@ def float_block(table: Rows, first: str, count: int) -> F8:
     return block
 
 
-def _targets(wire: Rows, out: Rows) -> None:
-    pts = float_block(out, "lat1_deg", 2 * N_POINTS)
-    lat, lon, d = wire["lat"], wire["lon"], wire["d"]
-    pts[:, 0] = lat
-    pts[:, 1] = lon
-    np.divide(d[:, 0::2], 1e7, out=pts[:, 2::2])
-    np.divide(d[:, 1::2], 1e7, out=pts[:, 3::2])
-    pts[:, 2::2] += lat[:, None]
-    pts[:, 3::2] += lon[:, None]
-    out["v_north_m_s"] = wire["vn"] / 100.0
-    out["v_east_m_s"] = wire["ve"] / 100.0
-    raw = wire["hd"]
-    heading = raw / 100.0
-    off_scale = (raw < -18000) | (raw > 17999)
+def _padded(dtype: np.dtype[np.void]) -> np.dtype[np.void]:
+    """The same fields in rows padded to a multiple of 8 bytes (aligned float64 fields)."""
+    names = list(dtype.names or ())
+    spec = {
+        "names": names,
+        "formats": [dtype.fields[n][0] for n in names],  # type: ignore[index]
+        "offsets": [dtype.fields[n][1] for n in names],  # type: ignore[index]
+        "itemsize": -(-dtype.itemsize // 8) * 8,
+    }
+    padded: np.dtype[np.void] = np.dtype(spec)  # type: ignore[call-overload]
+    return padded
+
+
+_PADDED: Final = {mid: _padded(dt) for mid, dt in _WIRE.items()}
+_TARGETS_FLOATS: Final = 2 * N_POINTS + 3  # the points, v_north, v_east, heading
+_names = TARGETS_COLUMNS.names or ()
+_first = _names.index("lat1_deg")
+assert all(
+    TARGETS_COLUMNS.fields[n][1] == TARGETS_COLUMNS.fields["lat1_deg"][1] + 8 * k  # type: ignore[index]
+    for k, n in enumerate(_names[_first : _first + _TARGETS_FLOATS])
+), "the TARGETS float columns must be consecutive"
+
+
+def _targets(buf: Bytes, out: Rows) -> None:
+    # Worked field-major (a row per field: long contiguous loops), then written into the
+    # row-major table in one transposed copy; field-by-field writes into its 176-byte rows
+    # would cost three times as much.
+    head = buf.view("<f8")
+    lat, lon = np.array(head[:, 0]), np.array(head[:, 1])
+    fields = np.empty((_TARGETS_FLOATS - 2, buf.shape[0]), dtype=np.float64)
+    fields[...] = buf.view("<i2")[:, 8:25].T  # 14 deltas, vn, ve, hd
+    deltas = fields[: 2 * N_POINTS - 2]
+    np.divide(deltas, 1e7, out=deltas)
+    deltas[0::2] += lat
+    deltas[1::2] += lon
+    centi = fields[2 * N_POINTS - 2 :]
+    np.divide(centi, 100.0, out=centi)
+    heading = centi[2]
+    off_scale = (heading < -180.0) | (heading >= 180.0)  # raw < -18000 or > 17999
     if off_scale.any():  # wrapped into [-180, 180) as normalize_heading_deg does
         heading[off_scale] = (heading[off_scale] + 180.0) % 360.0 - 180.0
-    out["heading_deg"] = heading
+    values = float_block(out, "lat1_deg", _TARGETS_FLOATS)
+    values[:, 0] = lat
+    values[:, 1] = lon
+    values[:, 2:] = fields.T
+
+
+def _wire(buf: Bytes, msg_id: int) -> Rows:
+    wire: Rows = buf.view(_PADDED[msg_id]).reshape(-1)
+    return wire
 
 
 _STATUS_SAME: Final = [
@@ -150,19 +183,22 @@ _STATUS_SAME: Final = [
 ]
 
 
-def _status(wire: Rows, out: Rows) -> None:
+def _status(buf: Bytes, out: Rows) -> None:
+    wire = _wire(buf, MSG_STATUS)
     for src, dst in _STATUS_SAME:
         out[dst] = wire[src]
     raw = wire["hdop"]
     out["hdop"] = np.where(raw == HDOP_UNKNOWN, np.nan, raw / 100.0)
 
 
-def _survey(wire: Rows, out: Rows) -> None:
+def _survey(buf: Bytes, out: Rows) -> None:
+    wire = _wire(buf, MSG_SURVEY)
     np.divide(wire["off"], 1000.0, out=float_block(out, "forward1_m", 2 * N_POINTS))
     out["survey_id"] = wire["sid"]
 
 
-def _ack(wire: Rows, out: Rows) -> None:
+def _ack(buf: Bytes, out: Rows) -> None:
+    wire = _wire(buf, MSG_ACK)
     for src, dst in [("mid", "acked_msg_id"), ("aseq", "acked_seq"), ("result", "result")]:
         out[dst] = wire[src]
 
@@ -170,7 +206,7 @@ def _ack(wire: Rows, out: Rows) -> None:
 _DECODERS: Final = {MSG_TARGETS: _targets, MSG_STATUS: _status, MSG_SURVEY: _survey}
 _DECODERS[MSG_ACK] = _ack
 #: Rows decoded at a time, so each block's temporaries stay in cache.
-BLOCK: Final = 1 << 14
+BLOCK: Final = 4096
 
 
 def decode_rows(arr: Bytes, starts: Int, index: Int, msg_id: int) -> Rows:
@@ -181,15 +217,19 @@ def decode_rows(arr: Bytes, starts: Int, index: Int, msg_id: int) -> Rows:
     table = np.empty(starts.size, dtype=COLUMNS_DTYPE[msg_id])
     if not starts.size:
         return table
-    table["index"] = index
-    table["offset"] = starts
-    table["seq"] = arr[starts + 3]
-    windows = np.lib.stride_tricks.sliding_window_view(arr, PAYLOAD_LEN[msg_id])
+    plen = PAYLOAD_LEN[msg_id]
+    windows = np.lib.stride_tricks.sliding_window_view(arr, plen)
     decode = _DECODERS[msg_id]
+    buf = np.empty((min(BLOCK, starts.size), _PADDED[msg_id].itemsize), dtype=np.uint8)
     for at in range(0, starts.size, BLOCK):
         block = starts[at : at + BLOCK]
-        wire = np.ascontiguousarray(windows[block + 5]).view(_WIRE[msg_id]).reshape(-1)
-        decode(wire, table[at : at + BLOCK])
+        part = table[at : at + BLOCK]
+        part["index"] = index[at : at + BLOCK]
+        part["offset"] = block
+        part["seq"] = arr[block + 3]
+        here = buf[: block.size]
+        here[:, :plen] = windows[block + 5]
+        decode(here, part)
     return table
 
 

@@ -33,8 +33,9 @@ def _word_table(t8: npt.NDArray[np.uint32]) -> npt.NDArray[np.uint32]:
 
 T8: Final = _byte_table()
 T16: Final = _word_table(T8).astype(np.uint16)
-#: Rows per block: the block's columns stay in cache while the table is walked.
-BLOCK: Final = 1 << 15
+#: Rows per block: the block's columns stay in cache while the table is walked (8192 measured
+#: fastest here, against 2048 to 32768).
+BLOCK: Final = 1 << 13
 
 
 def crc_after_byte(crc: int, byte: int) -> int:
@@ -54,6 +55,6 @@ def crc16_rows(rows: npt.NDArray[np.uint8], init: int = INIT) -> npt.NDArray[np.
         crc = np.full(len(block), init, dtype=np.uint16)
         for column in columns:
             np.bitwise_xor(crc, column, out=crc)
-            crc = T16[crc]
+            crc = T16.take(crc)  # take: cheaper than T16[crc] indexing
         out[start : start + BLOCK] = crc
     return out
