@@ -142,10 +142,13 @@ class DemoSystem:
         else:
             self.mavsdk_port = free_udp_port()
             await self.heli.open([f"udpout:127.0.0.1:{self.mavsdk_port}"])
-            await self.backend.connect(f"udpin://127.0.0.1:{self.mavsdk_port}")
         self._tasks = [
             loop.create_task(self.platform.run(), name="sim-platform"),
             loop.create_task(self.heli.run(), name="sim-heli"),
+        ]
+        if self.backend is not None:  # the helicopter must be running to be found
+            await self.backend.connect(f"udpin://127.0.0.1:{self.mavsdk_port}")
+        self._tasks += [
             loop.create_task(self.pilot.run(), name="pilot"),
             loop.create_task(self.tracker.run(), name="tracker"),
         ]
