@@ -56,14 +56,15 @@ def raw_append_rate(data: bytes, frame: int, path: Path) -> float:
     return n / (time.perf_counter() - start)
 
 
-def import_rate(url: str, data: bytes, n: int) -> float:
+def import_rate(url: str, data: bytes, n: int) -> tuple[float, float]:
+    """(messages per second of wall time, per second of this process's CPU time)."""
     engine = open_database(url)
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     result = import_capture(engine, data, source_name="benchmark", started_at_s=time.time())
-    elapsed = time.perf_counter() - start
+    elapsed, cpu = time.perf_counter() - start, time.process_time() - cpu
     engine.dispose()
     assert result.rows["targets"] == n
-    return n / elapsed
+    return n / elapsed, n / cpu
 
 
 def pg_schema_url(base: str) -> tuple[str, str]:
@@ -90,12 +91,14 @@ def drop_schema(base: str, schema: str) -> None:
 def bench_import(n: int, tmp: Path) -> None:
     data, frame = capture(n)
     floor = raw_append_rate(data, frame, tmp / "raw.bin")
-    sqlite_rate = import_rate(str(tmp / "ingest.sqlite"), data, n)
+    sqlite_rate, sqlite_cpu = import_rate(str(tmp / "ingest.sqlite"), data, n)
+    print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
     print(f"raw append to a file:  {floor:12,.0f} messages/s (the floor of recording)")
     verdict = "meets" if sqlite_rate >= 50_000 else "MISSES"
     print(
         f"import into SQLite:    {sqlite_rate:12,.0f} TARGETS/s "
-        f"({sqlite_rate / floor:.3f} of the raw append; {verdict} the 50,000/s target)"
+        f"({sqlite_rate / floor:.3f} of the raw append; {verdict} the 50,000/s target); "
+        f"{sqlite_cpu:,.0f} per CPU-second"
     )
     base = os.environ.get("DECKHAND_TEST_PG_URL")
     if not base:
@@ -103,10 +106,13 @@ def bench_import(n: int, tmp: Path) -> None:
         return
     url, schema = pg_schema_url(base)
     try:
-        pg_rate = import_rate(url, data, n)
+        pg_rate, pg_cpu = import_rate(url, data, n)
     finally:
         drop_schema(base, schema)
-    print(f"import into PostgreSQL:{pg_rate:12,.0f} TARGETS/s ({pg_rate / floor:.3f} of raw)")
+    print(
+        f"import into PostgreSQL:{pg_rate:12,.0f} TARGETS/s ({pg_rate / floor:.3f} of raw); "
+        f"{pg_cpu:,.0f} per CPU-second of deckhand (the server's not counted)"
+    )
 
 
 class Feeder(threading.Thread):

@@ -69,3 +69,17 @@ def bulk_insert(conn: Connection, table: Table, rows: Sequence[Row]) -> None:
             for row in params
         ]
     conn.exec_driver_sql(sql, params)
+
+
+def bulk_insert_values(
+    conn: Connection, table: Table, cols: tuple[str, ...], params: list[tuple[Any, ...]]
+) -> None:
+    """Insert rows given as value tuples in ``cols`` order (no dicts at all on SQLite)."""
+    if not params:
+        return
+    if conn.dialect.paramstyle != "qmark":
+        conn.execute(insert(table), [dict(zip(cols, p, strict=True)) for p in params])
+        return
+    sql, procs = _plan(table, cols, conn.dialect)
+    assert not any(procs), f"{table.name}: a column needs its bind processor"
+    conn.exec_driver_sql(sql, params)

@@ -19,7 +19,7 @@ LON_COLS = tuple(f"lon{k}_deg" for k in range(1, 9))
 _POINT_COLS = tuple(c for pair in zip(LAT_COLS, LON_COLS, strict=True) for c in pair)
 
 
-_TARGETS_KEYS = (
+TARGETS_KEYS = (
     "session_id",
     "link",
     "t_s",
@@ -31,31 +31,18 @@ _TARGETS_KEYS = (
 )
 
 
-def targets_row(session_id: int, link: str, t_s: float, m: Targets) -> Row:
+def targets_tuple(session_id: int, link: str, t_s: float, m: Targets) -> tuple[Any, ...]:
+    """A TARGETS row as values in ``TARGETS_KEYS`` order (the import's fast path)."""
     p = m.points
-    return dict(
-        zip(
-            _TARGETS_KEYS,
-            (
-                session_id,
-                link,
-                t_s,
-                m.seq,
-                *p[0],
-                *p[1],
-                *p[2],
-                *p[3],
-                *p[4],
-                *p[5],
-                *p[6],
-                *p[7],
-                m.v_north_m_s,
-                m.v_east_m_s,
-                m.heading_deg,
-            ),
-            strict=True,
-        )
-    )
+    return (
+        session_id, link, t_s, m.seq,
+        *p[0], *p[1], *p[2], *p[3], *p[4], *p[5], *p[6], *p[7],
+        m.v_north_m_s, m.v_east_m_s, m.heading_deg,
+    )  # fmt: skip
+
+
+def targets_row(session_id: int, link: str, t_s: float, m: Targets) -> Row:
+    return dict(zip(TARGETS_KEYS, targets_tuple(session_id, link, t_s, m), strict=True))
 
 
 def targets_from_row(row: Mapping[str, Any]) -> Targets:

@@ -18,8 +18,15 @@ from typing import Any
 
 from sqlalchemy import Connection, Engine, insert
 
-from gcs.storage.bulk import bulk_insert
-from gcs.storage.convert import Row, event_row, other_platform_event, status_row, targets_row
+from gcs.storage.bulk import bulk_insert, bulk_insert_values
+from gcs.storage.convert import (
+    TARGETS_KEYS,
+    Row,
+    event_row,
+    other_platform_event,
+    status_row,
+    targets_tuple,
+)
 from gcs.storage.models import Base
 from gcs.storage.sessions import LinkSpec, create_session, end_session
 from protocol import Ack, Decoder, DecoderStats, Message, Status, Survey, Targets
@@ -62,29 +69,40 @@ def _chunks(session_id: int, link: str, t0: float, data: bytes, rate: float) -> 
         }
 
 
-_KINDS: dict[str, tuple[type, ...]] = {
-    "targets": (Targets,),
-    "statuses": (Status,),
-    "events": (Survey, Ack),
-}
-
-
-def _message_rows(
-    table: str, session_id: int, link: str, t0: float, span_s: float, messages: list[Message]
-) -> Iterator[Row]:
-    """Rows of one table, message k of n stamped at t0 + span * (k + 1) / n."""
+def _insert_messages(
+    conn: Connection,
+    session_id: int,
+    link: str,
+    t0: float,
+    span_s: float,
+    messages: list[Message],
+    progress: Callable[[int], None],
+) -> dict[str, int]:
+    """All the messages in batches, message k of n stamped at t0 + span * (k + 1) / n."""
     n = len(messages)
-    kinds = _KINDS[table]
-    for k, m in enumerate(messages):
-        if not isinstance(m, kinds):
-            continue
-        t = t0 + span_s * (k + 1) / n
-        if isinstance(m, Targets):
-            yield targets_row(session_id, link, t, m)
-        elif isinstance(m, Status):
-            yield status_row(session_id, link, t, m)
-        elif isinstance(m, Survey | Ack):
-            yield other_platform_event(session_id, link, t, m)
+    tables = Base.metadata.tables
+    counts = {"targets": 0, "statuses": 0, "events": 0}
+    for start in range(0, n, BATCH_ROWS):
+        targets: list[tuple[Any, ...]] = []
+        statuses: list[Row] = []
+        events: list[Row] = []
+        for k in range(start, min(n, start + BATCH_ROWS)):
+            m = messages[k]
+            t = t0 + span_s * (k + 1) / n
+            if isinstance(m, Targets):
+                targets.append(targets_tuple(session_id, link, t, m))
+            elif isinstance(m, Status):
+                statuses.append(status_row(session_id, link, t, m))
+            elif isinstance(m, Survey | Ack):
+                events.append(other_platform_event(session_id, link, t, m))
+        bulk_insert_values(conn, tables["targets"], TARGETS_KEYS, targets)
+        bulk_insert(conn, tables["statuses"], statuses)
+        bulk_insert(conn, tables["events"], events)
+        counts["targets"] += len(targets)
+        counts["statuses"] += len(statuses)
+        counts["events"] += len(events)
+        progress(len(targets) + len(statuses) + len(events))
+    return counts
 
 
 def _insert_batched(
@@ -115,18 +133,16 @@ def import_capture(
         raise ValueError(f"byte rate must be positive, got {byte_rate}")
     messages, stats = decode_all(data)
     span_s = len(data) / byte_rate
-    rows: dict[str, int] = {"targets": 0, "statuses": 0, "events": 0}
     with engine.begin() as conn:
         spec = LinkSpec(link, "platform", f"file:{source_name}")
         sid = create_session(
             conn, started_at_s, [spec], source="import", notes=f"imported {source_name}"
         )
-        rows["raw_chunks"] = _insert_batched(
+        raw = _insert_batched(
             conn, "raw_chunks", _chunks(sid, link, started_at_s, data, byte_rate), progress
         )
-        for table in _KINDS:
-            table_rows = _message_rows(table, sid, link, started_at_s, span_s, messages)
-            rows[table] = _insert_batched(conn, table, table_rows, progress)
+        rows = _insert_messages(conn, sid, link, started_at_s, span_s, messages, progress)
+        rows["raw_chunks"] = raw
         detail: dict[str, Any] = {"source": source_name, **stats.as_dict()}
         conn.execute(
             insert(Base.metadata.tables["events"]),
