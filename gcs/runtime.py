@@ -1,6 +1,7 @@
 """The station runtime on real links, shared by ``deckhand bridge`` and ``deckhand console``.
 
-``add_mission_arguments`` adds the mission's options (mode, flavour, failsafe, geometry);
+``add_mission_arguments`` adds the mission's options (mode, flavour, failsafe, geometry) and
+the pilot's (``--backend``, ``--signing-key``, ``--follow-beacon``: ``bridge.pilot_options``);
 ``open_runtime(config, engine, ...)`` opens the configured links on one station, starts the
 recorder (one session, mission events included) and builds the pilot with the newest survey
 saved in the database. The caller runs ``pilot.run()`` and closes with ``close_runtime``. No
@@ -11,18 +12,22 @@ from __future__ import annotations
 
 import argparse
 import asyncio
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 from bridge.config import add_config_arguments
+from bridge.pilot_options import add_pilot_arguments
 
-MODES = {"guided": "ardupilot", "offboard": "px4"}
+#: --mode -> the flavour it implies (follow: either autopilot's own follow mode)
+MODES: dict[str, str | None] = {"guided": "ardupilot", "offboard": "px4", "follow": None}
 
 
 def add_mission_arguments(p: argparse.ArgumentParser) -> None:
     """Links, database, and how the mission flies (shared by the bridge and the console)."""
     add_config_arguments(p)
-    p.add_argument("--mode", choices=tuple(MODES), help="guided (ArduPilot) or offboard (PX4)")
+    p.add_argument("--mode", choices=tuple(MODES),
+                   help="guided (ArduPilot), offboard (PX4), or follow (the autopilot's own "
+                   "FOLLOW / AUTO.FOLLOW_TARGET fed FOLLOW_TARGET)")  # fmt: skip
     p.add_argument("--flavor", choices=("ardupilot", "px4"), help="the autopilot's rules")
     p.add_argument(
         "--missing-action",
@@ -41,6 +46,7 @@ def add_mission_arguments(p: argparse.ArgumentParser) -> None:
                    help="hook below the helicopter's reference point, metres (2)")  # fmt: skip
     p.add_argument("--antenna-above-deck", type=float, default=1.0, metavar="M",
                    help="platform GPS antenna above the deck, metres (1)")  # fmt: skip
+    add_pilot_arguments(p)
 
 
 def flavor_of(args: argparse.Namespace) -> str:
@@ -73,6 +79,7 @@ def mission_config(args: argparse.Namespace, flavor: str, platform_baud: int | N
     timing = LinkTiming(platform_baud=platform_baud)
     return MissionConfig(
         flavor="px4" if flavor == "px4" else "ardupilot",
+        control="follow" if getattr(args, "mode", None) == "follow" else "setpoints",
         guidance=GuidanceConfig(timing=timing, hook_length_m=args.hook_length),
         missing_action=args.missing_action,
         antenna_above_deck_m=args.antenna_above_deck,
@@ -99,12 +106,21 @@ async def open_runtime(
     source: str,
     status_interval_s: float = 5.0,
 ) -> Runtime:
-    """Open the links, start recording, build the pilot; raises ``LinkOpenError``."""
+    """Open the links, start recording, build the pilot; raises ``LinkOpenError``.
+
+    With ``--backend mavsdk`` the vehicle link's URL is MAVSDK's, not the station's.
+    """
     from bridge.pilot import Pilot, PilotConfig
+    from bridge.pilot_options import pilot_choice
     from gcs.demo_recording import MissionRecording, latest_survey
     from gcs.storage.sessions import LinkSpec
 
     platform, vehicle = links_of(config, source)
+    choice = pilot_choice(args, flavor_of(args))
+    backend = None
+    if choice.backend == "mavsdk":
+        backend = await _mavsdk(vehicle)
+        config = replace(config, links=tuple(lk for lk in config.links if lk is not vehicle))
     station = config.make_station()
     specs = [LinkSpec(lk.name, lk.role, lk.url) for lk in config.links]
     recording = MissionRecording(
@@ -118,11 +134,28 @@ async def open_runtime(
         station,
         mission_config(args, flavor_of(args), baud),
         latest_survey(engine),
-        PilotConfig(platform_link=platform.name, vehicle_link=vehicle.name),
-    )
+        PilotConfig(platform_link=platform.name, vehicle_link=vehicle.name,
+                    follow_beacon=choice.follow_beacon, signing_key=choice.signing_key),
+        backend=backend,
+    )  # fmt: skip
     await recording.start()
     recording.attach(pilot)
     return Runtime(station, recording, pilot, platform.name, vehicle.name)
+
+
+async def _mavsdk(vehicle: Any) -> Any:
+    """MAVSDK connected to the vehicle link's URL; ``LinkOpenError`` when it cannot be."""
+    from bridge.backends.base import BackendError
+    from bridge.backends.mavsdk_backend import MavsdkBackend
+    from bridge.links import LinkOpenError
+    from bridge.pilot_options import mavsdk_url
+
+    backend = MavsdkBackend()
+    try:
+        await backend.connect(mavsdk_url(vehicle.url, vehicle.baud))
+    except BackendError as e:
+        raise LinkOpenError(f"{vehicle.name}: {e}") from None
+    return backend
 
 
 def start_pilot(rt: Runtime) -> asyncio.Task[Any]:
@@ -138,5 +171,7 @@ async def close_runtime(rt: Runtime) -> None:
     for task in rt.tasks:
         task.cancel()
     await asyncio.gather(*rt.tasks, return_exceptions=True)
+    if rt.pilot.backend is not None:
+        await rt.pilot.backend.close()
     await rt.station.stop()
     await rt.recording.close()

@@ -114,6 +114,12 @@ BackendEvent = (
 )
 
 
+NO_SIGNING = (
+    "MAVSDK's Python binding offers no MAVLink signing: use the pymavlink backend with "
+    "--signing-key, or let MAVProxy sign the radio link (docs/guidance.md)"
+)
+
+
 class BackendError(RuntimeError):
     """The backend cannot reach the vehicle at all (bad URL, no autopilot): one line."""
 

@@ -30,6 +30,7 @@ from mavsdk.asyncio.plugins.offboard import OffboardAsync, PositionNedYaw, Veloc
 from mavsdk.asyncio.plugins.telemetry import TelemetryAsync
 
 from bridge.backends.base import (
+    NO_SIGNING,
     BackendError,
     BackendEvent,
     CommandDone,
@@ -57,10 +58,6 @@ from bridge.mission.commands import (
 from protocol.geodesy import flat_earth_offset
 
 OFFBOARD = "OFFBOARD"
-NO_SIGNING = (
-    "MAVSDK's Python binding offers no MAVLink signing: use the pymavlink backend with "
-    "--signing-key, or let MAVProxy sign the radio link (docs/guidance.md)"
-)
 WATCH_PERIOD_S = 0.05
 
 

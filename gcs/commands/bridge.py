@@ -1,7 +1,8 @@
 """``deckhand bridge``: headless guidance and the cargo mission, recorded as the daemon records.
 
-    deckhand bridge --platform URL --vehicle URL [--mode guided|offboard]
-                    [--flavor ardupilot|px4] [--db URL] [--config FILE] [--start]
+    deckhand bridge --platform URL --vehicle URL [--mode guided|offboard|follow]
+                    [--flavor ardupilot|px4] [--backend pymavlink|mavsdk]
+                    [--signing-key FILE] [--db URL] [--config FILE] [--start]
 
 The station opens the platform link(s) and the vehicle link; the pilot flies the mission on
 them (GUIDED set-points for ArduPilot, OFFBOARD for PX4; ``--mode`` picks the flavour's mode,
@@ -11,6 +12,11 @@ actions) is recorded into one session. ``--start`` starts the mission at once; o
 pilot waits, streaming the GCS heartbeat, until SIGUSR1 starts it. SIGTERM and SIGINT stop the
 run cleanly. The run also ends when the mission does; the exit status is 0 unless the mission
 failed or the links could not be opened.
+
+``--backend mavsdk`` (PX4 only) flies the same mission through MAVSDK, which opens the vehicle
+URL itself; ``--mode follow`` flies the legs in the autopilot's own follow mode fed
+FOLLOW_TARGET; ``--signing-key FILE`` signs the vehicle link (pymavlink only) and prints the
+one-line reason when the vehicle refuses our signature. See docs/guidance.md.
 """
 
 from __future__ import annotations
@@ -49,9 +55,16 @@ async def _run(args: argparse.Namespace, config: Any, engine: Any) -> int:
         return error("bridge", str(e))
     pilot = rt.pilot
     pilot.add_listener(lambda r: log.info("mission %s %s: %s", r.kind, r.name, r.detail))
+    pilot.add_listener(_tell_operator)
     if pilot.survey is None:
         log.warning("no survey saved in the database: the preflight waits for one")
     return await _fly(args, rt.station, pilot, rt.recording)
+
+
+def _tell_operator(record: Any) -> None:
+    """Signing trouble and offboard loss are printed as one line, beside the log."""
+    if record.kind == "alarm" and record.name in ("signing", "offboard lost"):
+        print(f"deckhand bridge: {record.name}: {record.detail}", file=sys.stderr, flush=True)
 
 
 async def _fly(args: argparse.Namespace, station: Any, pilot: Any, recording: Any) -> int:
@@ -81,12 +94,16 @@ def run(args: argparse.Namespace) -> int:
     from sqlalchemy import exc
 
     from bridge.config import ConfigError, config_from_args
+    from bridge.pilot_options import ChoiceError, pilot_choice
     from gcs.cli import UsageError
     from gcs.storage.cmdutil import error
     from gcs.storage.db import StorageError, describe_error, open_database
     from gcs.storage.logsetup import setup_logging
 
-    flavor_of(args)
+    try:
+        pilot_choice(args, flavor_of(args))
+    except ChoiceError as e:
+        raise UsageError(str(e)) from None
     try:
         config = config_from_args(args)
     except ConfigError as e:
