@@ -27,7 +27,7 @@ from protocol.capture_build import build_messages
 from protocol.capture_columns import CaptureColumns
 from protocol.codec import OVERHEAD
 from protocol.columns import decode_tables
-from protocol.crc_numpy import INIT, crc16_rows, crc_after_byte
+from protocol.crc_numpy import INIT, crc16_ok_at, crc_after_byte
 from protocol.messages import NAMES, PAYLOAD_LEN, Message
 from protocol.stats import DecoderStats
 
@@ -85,13 +85,7 @@ def classify(arr: Bytes, cand: Int) -> tuple[npt.NDArray[np.int8], Int]:
 def _crc_ok(arr: Bytes, starts: Int, plen: int, msg_id: int) -> npt.NDArray[np.bool_]:
     # The CRC covers msg_id, seq, len, payload: an odd count. msg_id is the same for the whole
     # group, so it is folded into the initial value and the rows start at seq.
-    width = plen + 2
-    windows = np.lib.stride_tricks.sliding_window_view(arr, width)
-    crc = crc16_rows(windows[starts + 3], crc_after_byte(INIT, msg_id))
-    at = starts + 3 + width
-    stored = arr[at].astype(np.uint16) | (arr[at + 1].astype(np.uint16) << 8)
-    ok: npt.NDArray[np.bool_] = crc == stored
-    return ok
+    return crc16_ok_at(arr, starts + 3, plen + 2, crc_after_byte(INIT, msg_id))
 
 
 def resolve(starts: Int, ends: Int) -> npt.NDArray[np.bool_]:

@@ -117,20 +117,6 @@ def float_block(table: Rows, first: str, count: int) -> F8:
     return block
 
 
-def _padded(dtype: np.dtype[np.void]) -> np.dtype[np.void]:
-    """The same fields in rows padded to a multiple of 8 bytes (aligned float64 fields)."""
-    names = list(dtype.names or ())
-    spec = {
-        "names": names,
-        "formats": [dtype.fields[n][0] for n in names],  # type: ignore[index]
-        "offsets": [dtype.fields[n][1] for n in names],  # type: ignore[index]
-        "itemsize": -(-dtype.itemsize // 8) * 8,
-    }
-    padded: np.dtype[np.void] = np.dtype(spec)  # type: ignore[call-overload]
-    return padded
-
-
-_PADDED: Final = {mid: _padded(dt) for mid, dt in _WIRE.items()}
 _TARGETS_FLOATS: Final = 2 * N_POINTS + 3  # the points, v_north, v_east, heading
 _names = TARGETS_COLUMNS.names or ()
 _first = _names.index("lat1_deg")
@@ -140,32 +126,29 @@ assert all(
 ), "the TARGETS float columns must be consecutive"
 
 
-def _targets(buf: Bytes, out: Rows) -> None:
+def _targets(payloads: Bytes, out: Rows) -> None:
     # Worked field-major (a row per field: long contiguous loops), then written into the
     # row-major table in one transposed copy; field-by-field writes into its 176-byte rows
     # would cost three times as much.
-    head = buf.view("<f8")
-    lat, lon = np.array(head[:, 0]), np.array(head[:, 1])
-    fields = np.empty((_TARGETS_FLOATS - 2, buf.shape[0]), dtype=np.float64)
-    fields[...] = buf.view("<i2")[:, 8:25].T  # 14 deltas, vn, ve, hd
-    deltas = fields[: 2 * N_POINTS - 2]
+    fields = np.empty((_TARGETS_FLOATS, payloads.shape[0]), dtype=np.float64)
+    fields[:2] = payloads[:, :16].copy().view("<f8").T  # lat1, lon1
+    fields[2:] = payloads.view("<i2")[:, 8:25].T  # 14 deltas, vn, ve, hd
+    lat, lon = fields[0], fields[1]
+    deltas = fields[2 : 2 * N_POINTS]
     np.divide(deltas, 1e7, out=deltas)
     deltas[0::2] += lat
     deltas[1::2] += lon
-    centi = fields[2 * N_POINTS - 2 :]
+    centi = fields[2 * N_POINTS :]
     np.divide(centi, 100.0, out=centi)
     heading = centi[2]
     off_scale = (heading < -180.0) | (heading >= 180.0)  # raw < -18000 or > 17999
     if off_scale.any():  # wrapped into [-180, 180) as normalize_heading_deg does
         heading[off_scale] = (heading[off_scale] + 180.0) % 360.0 - 180.0
-    values = float_block(out, "lat1_deg", _TARGETS_FLOATS)
-    values[:, 0] = lat
-    values[:, 1] = lon
-    values[:, 2:] = fields.T
+    float_block(out, "lat1_deg", _TARGETS_FLOATS)[...] = fields.T
 
 
-def _wire(buf: Bytes, msg_id: int) -> Rows:
-    wire: Rows = buf.view(_PADDED[msg_id]).reshape(-1)
+def _wire(payloads: Bytes, msg_id: int) -> Rows:
+    wire: Rows = payloads.view(_WIRE[msg_id]).reshape(-1)
     return wire
 
 
@@ -183,22 +166,22 @@ _STATUS_SAME: Final = [
 ]
 
 
-def _status(buf: Bytes, out: Rows) -> None:
-    wire = _wire(buf, MSG_STATUS)
+def _status(payloads: Bytes, out: Rows) -> None:
+    wire = _wire(payloads, MSG_STATUS)
     for src, dst in _STATUS_SAME:
         out[dst] = wire[src]
     raw = wire["hdop"]
     out["hdop"] = np.where(raw == HDOP_UNKNOWN, np.nan, raw / 100.0)
 
 
-def _survey(buf: Bytes, out: Rows) -> None:
-    wire = _wire(buf, MSG_SURVEY)
+def _survey(payloads: Bytes, out: Rows) -> None:
+    wire = _wire(payloads, MSG_SURVEY)
     np.divide(wire["off"], 1000.0, out=float_block(out, "forward1_m", 2 * N_POINTS))
     out["survey_id"] = wire["sid"]
 
 
-def _ack(buf: Bytes, out: Rows) -> None:
-    wire = _wire(buf, MSG_ACK)
+def _ack(payloads: Bytes, out: Rows) -> None:
+    wire = _wire(payloads, MSG_ACK)
     for src, dst in [("mid", "acked_msg_id"), ("aseq", "acked_seq"), ("result", "result")]:
         out[dst] = wire[src]
 
@@ -220,16 +203,13 @@ def decode_rows(arr: Bytes, starts: Int, index: Int, msg_id: int) -> Rows:
     plen = PAYLOAD_LEN[msg_id]
     windows = np.lib.stride_tricks.sliding_window_view(arr, plen)
     decode = _DECODERS[msg_id]
-    buf = np.empty((min(BLOCK, starts.size), _PADDED[msg_id].itemsize), dtype=np.uint8)
     for at in range(0, starts.size, BLOCK):
         block = starts[at : at + BLOCK]
         part = table[at : at + BLOCK]
         part["index"] = index[at : at + BLOCK]
         part["offset"] = block
         part["seq"] = arr[block + 3]
-        here = buf[: block.size]
-        here[:, :plen] = windows[block + 5]
-        decode(here, part)
+        decode(windows[block + 5], part)
     return table
 
 

@@ -43,6 +43,15 @@ def crc_after_byte(crc: int, byte: int) -> int:
     return ((crc << 8) & 0xFFFF) ^ int(T8[((crc >> 8) ^ byte) & 0xFF])
 
 
+def _crc_block(block: npt.NDArray[np.uint8], init: int) -> npt.NDArray[np.uint16]:
+    columns = block.view(">u2").T.astype(np.uint16)
+    crc = np.full(len(block), init, dtype=np.uint16)
+    for column in columns:
+        np.bitwise_xor(crc, column, out=crc)
+        crc = T16.take(crc)  # take: cheaper than T16[crc] indexing
+    return crc
+
+
 def crc16_rows(rows: npt.NDArray[np.uint8], init: int = INIT) -> npt.NDArray[np.uint16]:
     """The CRC of each row of a (K, L) uint8 array with L even, every row started at ``init``."""
     k, length = rows.shape
@@ -50,11 +59,23 @@ def crc16_rows(rows: npt.NDArray[np.uint8], init: int = INIT) -> npt.NDArray[np.
         raise ValueError(f"rows of {length} bytes: the two-byte step needs an even length")
     out = np.empty(k, dtype=np.uint16)
     for start in range(0, k, BLOCK):
-        block = np.ascontiguousarray(rows[start : start + BLOCK])
-        columns = block.view(">u2").T.astype(np.uint16)
-        crc = np.full(len(block), init, dtype=np.uint16)
-        for column in columns:
-            np.bitwise_xor(crc, column, out=crc)
-            crc = T16.take(crc)  # take: cheaper than T16[crc] indexing
-        out[start : start + BLOCK] = crc
+        out[start : start + BLOCK] = _crc_block(
+            np.ascontiguousarray(rows[start : start + BLOCK]), init
+        )
     return out
+
+
+def crc16_ok_at(
+    data: npt.NDArray[np.uint8], starts: npt.NDArray[np.int64], length: int, init: int = INIT
+) -> npt.NDArray[np.bool_]:
+    """Whether ``data[s : s + length]`` (L even) is followed by its CRC, little-endian, for
+    each s in ``starts``; the bytes are gathered a block at a time, so they stay in cache."""
+    if length % 2:
+        raise ValueError(f"rows of {length} bytes: the two-byte step needs an even length")
+    windows = np.lib.stride_tricks.sliding_window_view(data, length + 2)
+    ok = np.empty(starts.size, dtype=np.bool_)
+    for start in range(0, starts.size, BLOCK):
+        block = windows[starts[start : start + BLOCK]]
+        stored = block[:, length:].copy().view("<u2").reshape(-1)
+        ok[start : start + BLOCK] = _crc_block(block[:, :length], init) == stored
+    return ok
