@@ -1,0 +1,194 @@
+"""decode_capture_columns: the columns hold the streaming decoder's values, field by field."""
+
+from __future__ import annotations
+
+import binascii
+import random
+import struct
+from dataclasses import fields
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from protocol_strategies import MAGIC, decode_all, hostile_streams, messages
+
+from protocol import Ack, Message, Status, Survey, Targets, encode
+from protocol.capture import decode_capture, decode_capture_columns
+from protocol.capture_columns import ITER_BLOCK, CaptureColumns
+from protocol.codec import decode_payload
+from protocol.messages import PAYLOAD_LEN
+
+F8 = np.float64
+
+
+def bits(values: list[float]) -> list[int]:
+    """Each float's exact bits (NaN equal to the same NaN, -0.0 apart from 0.0)."""
+    return np.array(values, dtype=F8).view(np.uint64).tolist()
+
+
+def column_bits(table: np.ndarray, name: str) -> list[int]:
+    return np.ascontiguousarray(table[name], dtype=F8).view(np.uint64).tolist()
+
+
+def check_targets(table: np.ndarray, ms: list[Targets]) -> None:
+    for j in range(8):
+        assert column_bits(table, f"lat{j + 1}_deg") == bits([m.points[j][0] for m in ms])
+        assert column_bits(table, f"lon{j + 1}_deg") == bits([m.points[j][1] for m in ms])
+    for name in ("v_north_m_s", "v_east_m_s", "heading_deg"):
+        assert column_bits(table, name) == bits([getattr(m, name) for m in ms])
+
+
+def check_statuses(table: np.ndarray, ms: list[Status]) -> None:
+    hdop = [np.nan if m.hdop is None else m.hdop for m in ms]
+    assert column_bits(table, "hdop") == bits(hdop)
+    for f in fields(Status):
+        if f.name in ("hdop", "seq"):
+            continue
+        got = table[f.name].tolist()
+        want = [getattr(m, f.name) for m in ms]
+        if isinstance(want[0] if want else 0, float):
+            assert column_bits(table, f.name) == bits(want), f.name
+        else:
+            assert got == want, f.name
+
+
+def check_surveys(table: np.ndarray, ms: list[Survey]) -> None:
+    assert table["survey_id"].tolist() == [m.survey_id for m in ms]
+    for j in range(8):
+        assert column_bits(table, f"forward{j + 1}_m") == bits([m.offsets[j][0] for m in ms])
+        assert column_bits(table, f"right{j + 1}_m") == bits([m.offsets[j][1] for m in ms])
+
+
+def check_acks(table: np.ndarray, ms: list[Ack]) -> None:
+    for name in ("acked_msg_id", "acked_seq", "result"):
+        assert table[name].tolist() == [getattr(m, name) for m in ms]
+
+
+def check_offsets(data: bytes, cols: CaptureColumns, want: list[Message]) -> None:
+    """Each row's offset is its message's magic: the bytes there decode to that message."""
+    by_index: dict[int, int] = {}
+    for table in cols.tables().values():
+        by_index.update(zip(table["index"].tolist(), table["offset"].tolist(), strict=True))
+    assert sorted(by_index) == list(range(len(want)))
+    offsets = [by_index[k] for k in range(len(want))]
+    assert offsets == sorted(offsets)
+    for off, m in zip(offsets, want, strict=True):
+        assert data[off : off + 2] == MAGIC
+        assert (data[off + 2], data[off + 3], data[off + 4]) == (
+            m.msg_id,
+            m.seq,
+            PAYLOAD_LEN[m.msg_id],
+        )
+        payload = data[off + 5 : off + 5 + PAYLOAD_LEN[m.msg_id]]
+        assert repr(decode_payload(m.msg_id, payload, m.seq)) == repr(m)
+
+
+def check(data: bytes) -> CaptureColumns:
+    want, decoder = decode_all(data, list(range(1000, len(data), 1000)))
+    cols = decode_capture_columns(data)
+    assert cols.stats == decoder.stats
+    assert len(cols) == len(want)
+    kinds = [(cols.targets, Targets, check_targets), (cols.statuses, Status, check_statuses)]
+    kinds += [(cols.surveys, Survey, check_surveys), (cols.acks, Ack, check_acks)]
+    for table, cls, checker in kinds:
+        mine = [k for k, m in enumerate(want) if isinstance(m, cls)]
+        assert table["index"].tolist() == mine
+        assert table["seq"].tolist() == [want[k].seq for k in mine]
+        checker(table, [want[k] for k in mine])  # type: ignore[operator]
+    check_offsets(data, cols, want)
+    got = cols.messages()
+    assert repr(got) == repr(want)  # repr: exact floats, and NaN equal to NaN
+    assert [type(m) for m in got] == [type(m) for m in want]
+    return cols
+
+
+@settings(max_examples=300)
+@given(hostile_streams)
+def test_hostile_streams(data: bytes) -> None:
+    check(data)
+
+
+@given(st.lists(messages, max_size=30), st.randoms(use_true_random=False))
+def test_mixed_types_in_order(ms: list[Message], rnd: random.Random) -> None:
+    data = b"".join(encode(m, rnd.randrange(256)) + MAGIC[: rnd.randrange(3)] for m in ms)
+    cols = check(data)
+    assert [m.name for m in cols] == [m.name for m in ms]
+
+
+def frame(mid: int, payload: bytes, seq: int = 1) -> bytes:
+    body = bytes((mid, seq, len(payload))) + payload
+    return MAGIC + body + struct.pack("<H", binascii.crc_hqx(body, 0xFFFF))
+
+
+def test_values_the_encoder_would_refuse() -> None:
+    nan = float("nan")
+    parts = [
+        frame(1, struct.pack("<dd14hhhh", nan, 1e300, *range(14), -32768, 32767, 30000)),
+        frame(1, struct.pack("<dd14hhhh", -0.0, 0.0, *([-1] * 14), 0, 0, -18001)),
+        frame(
+            2, struct.pack("<ddfddIBBHBB", nan, -nan, float("inf"), 91.0, 0, 7, 9, 9, 0xFFFF, 0, 0)
+        ),
+        frame(2, struct.pack("<ddfddIBBHBB", 1, 2, 0.1, 3, 4, 2**32 - 1, 6, 17, 0xFFFE, 255, 9)),
+        frame(4, bytes([1, 2, 3, 0xFF])),
+        frame(3, struct.pack("<I16i", 0xFFFFFFFF, *([-(2**31)] * 16))),
+    ]
+    cols = check(b"".join(parts))
+    assert cols.targets["heading_deg"].tolist() == [-60.0, 179.99]  # wrapped as the Decoder does
+    assert np.isnan(cols.statuses["hdop"][0]) and cols.statuses["hdop"][1] == 655.34
+    assert cols.statuses["gps_tow_ms"][1] == 2**32 - 1
+    assert cols.surveys["forward1_m"][0] == -(2**31) / 1000.0
+
+
+def test_a_long_noisy_capture_and_the_sequence() -> None:
+    rnd = random.Random(5)
+    pts = tuple((32.0355 + k * 1e-5, 118.8145 - k * 1e-5) for k in range(8))
+    pool: list[Message] = [
+        Targets(pts, 1.5, -0.25, 90.0),
+        Status(32.0, 118.0, 12.5, 32.1, 118.1, 1234, 6, 17, None, 3, 4),
+        Survey(4, tuple((k * 1.0, -k * 0.5) for k in range(8))),
+        Ack(3, 2, 0),
+    ]
+    parts = []
+    for k in range(ITER_BLOCK + 3000):
+        f = bytearray(encode(rnd.choice(pool), k & 0xFF))
+        if rnd.random() < 0.05:
+            f[rnd.randrange(len(f))] ^= 1 << rnd.randrange(8)
+        parts.append(bytes(f) + rnd.randbytes(rnd.randrange(4)))
+    data = b"".join(parts)
+    cols = check(data)
+    want, stats = decode_capture(data)
+    assert stats == cols.stats and len(want) > ITER_BLOCK
+    assert repr(list(cols)) == repr(want)  # iterated a block at a time
+    assert repr(cols[ITER_BLOCK - 2 : ITER_BLOCK + 2]) == repr(
+        want[ITER_BLOCK - 2 : ITER_BLOCK + 2]
+    )
+    assert repr(cols[::997]) == repr(want[::997])
+    assert repr(cols[-1]) == repr(want[-1]) and repr(cols[0]) == repr(want[0])
+    assert repr(cols.messages(10, 20)) == repr(want[10:20])
+    assert cols.messages(20, 10) == [] and cols.messages(len(want), len(want) + 5) == []
+    with pytest.raises(IndexError):
+        cols[len(want)]
+    assert decode_capture_columns(memoryview(data)).stats == stats
+    assert decode_capture_columns(bytearray(data)).stats == stats
+
+
+def test_empty_and_junk() -> None:
+    for data in [b"", b"\xeb", MAGIC, MAGIC + b"\x01\x00\x32" + bytes(20), bytes(range(256))]:
+        cols = check(data)
+        assert len(cols) == 0 and list(cols) == [] and cols.messages() == []
+        for table in cols.tables().values():
+            assert table.size == 0 and "index" in (table.dtype.names or ())
+
+
+def test_table_columns_are_the_storage_names() -> None:
+    cols = decode_capture_columns(b"")
+    points = [f"{ax}{k}_deg" for k in range(1, 9) for ax in ("lat", "lon")]
+    assert cols.targets.dtype.names == (
+        "index", "offset", *points, "v_north_m_s", "v_east_m_s", "heading_deg", "seq"
+    )  # fmt: skip
+    status = {f.name for f in fields(Status)}
+    assert set(cols.statuses.dtype.names or ()) == status | {"index", "offset"}
+    assert set(cols.acks.dtype.names or ()) == {f.name for f in fields(Ack)} | {"index", "offset"}
+    offsets = [f"{ax}{k}_m" for k in range(1, 9) for ax in ("forward", "right")]
+    assert cols.surveys.dtype.names == ("index", "offset", *offsets, "survey_id", "seq")
