@@ -24,11 +24,13 @@ F8 = np.float64
 
 def bits(values: list[float]) -> list[int]:
     """Each float's exact bits (NaN equal to the same NaN, -0.0 apart from 0.0)."""
-    return np.array(values, dtype=F8).view(np.uint64).tolist()
+    out: list[int] = np.array(values, dtype=F8).view(np.uint64).tolist()
+    return out
 
 
 def column_bits(table: np.ndarray, name: str) -> list[int]:
-    return np.ascontiguousarray(table[name], dtype=F8).view(np.uint64).tolist()
+    out: list[int] = np.ascontiguousarray(table[name], dtype=F8).view(np.uint64).tolist()
+    return out
 
 
 def check_targets(table: np.ndarray, ms: list[Targets]) -> None:
