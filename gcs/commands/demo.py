@@ -1,7 +1,8 @@
 """``deckhand demo``: the whole system on one machine, in one process, on one event loop.
 
     deckhand demo [--headless] [--speedup N] [--duration S] [--report FILE] [--db URL]
-                  [--flavor ardupilot|px4] [--seed N]
+                  [--flavor ardupilot|px4] [--seed N] [--backend pymavlink|mavsdk]
+                  [--mode guided|offboard|follow]
 
 The simulated platform drives its default course and the simulated helicopter (home at the
 platform's take-off point) flies the cargo mission, each on a loopback UDP link to one
@@ -10,7 +11,9 @@ an SQLite file (``./deckhand-demo.sqlite`` unless ``--db``), and the console sho
 unless ``--headless`` (or when there is no terminal). ``--speedup N`` runs N times faster than
 real time; ``--speedup 0`` runs on the virtual clock, as fast as the machine allows. The JSON
 report goes to stdout (and ``--report FILE``); the exit status is 0 only when all four buckets
-were delivered.
+were delivered. ``--mode follow`` flies the legs in the simulated autopilot's own follow mode
+fed FOLLOW_TARGET; ``--backend mavsdk`` (px4) flies through MAVSDK, which keeps real time, so
+it needs ``--speedup`` (1-4) rather than the virtual clock.
 """
 
 from __future__ import annotations
@@ -42,6 +45,10 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--db", metavar="URL", help=f"database URL (default sqlite:///{DEFAULT_DB})")
     p.add_argument("--flavor", choices=("ardupilot", "px4"), default="ardupilot")
     p.add_argument("--seed", type=int, default=0, help="random seed of both simulators (0)")
+    p.add_argument("--backend", choices=("pymavlink", "mavsdk"), default="pymavlink",
+                   help="autopilot library (mavsdk: px4, needs --speedup N)")  # fmt: skip
+    p.add_argument("--mode", choices=("guided", "offboard", "follow"),
+                   help="guided/offboard (set-points, the default) or follow")  # fmt: skip
 
 
 def _check(args: argparse.Namespace) -> None:
@@ -51,6 +58,14 @@ def _check(args: argparse.Namespace) -> None:
         raise UsageError(f"--speedup must be 0 (virtual clock) or positive, got {args.speedup:g}")
     if args.duration is not None and not args.duration > 0:
         raise UsageError(f"--duration must be positive, got {args.duration:g}")
+    implied = {"guided": "ardupilot", "offboard": "px4"}.get(args.mode or "")
+    if implied and implied != args.flavor:
+        raise UsageError(f"--mode {args.mode} is not a mode of {args.flavor}")
+    if args.backend == "mavsdk":
+        if args.flavor != "px4" or args.mode == "follow":
+            raise UsageError("--backend mavsdk flies --flavor px4 in offboard mode")
+        if not args.speedup:
+            raise UsageError("--backend mavsdk keeps real time: give --speedup N (1-4)")
 
 
 def _db_url(args: argparse.Namespace) -> str:
@@ -102,8 +117,9 @@ def run(args: argparse.Namespace) -> int:
         console = run_console
     run_opts = DemoRun(duration_s=args.duration, engine=engine, db_url=db_url, console=console)
     options = DemoOptions(
-        flavor=args.flavor, seed=args.seed, silence_s=None if speedup == 0 else 2.0
-    )
+        flavor=args.flavor, seed=args.seed, silence_s=None if speedup == 0 else 2.0,
+        backend=args.backend, control="follow" if args.mode == "follow" else "setpoints",
+    )  # fmt: skip
     try:
         report = clock.run(run_demo(options, run_opts), speedup=speedup or None)
     except KeyboardInterrupt:
