@@ -3,7 +3,7 @@
 It gives exactly what ``Decoder().feed(data)`` followed by ``finish()`` gives, message for
 message and count for count, on any input, many times faster (for replay and import):
 
-1. every candidate magic ``EB 90`` is found at once;
+1. every candidate magic ``EB 90`` is found at once (two byte compares over the capture);
 2. each candidate is judged on its own bytes, column-wise across all candidates: a bad header
    (msg_id unknown, or len not the one msg_id needs), truncated (it runs past the end of the
    capture, the magic alone at the very end included), a CRC error, or valid. The CRCs are
@@ -48,17 +48,12 @@ TRUNCATED: Final = 3
 
 
 def find_magics(arr: Bytes) -> Int:
-    """Offsets of every ``EB 90`` pair, ascending (read as little-endian words, even and odd)."""
-    n = arr.size
-    found = []
-    for start in (0, 1):
-        words = (n - start) // 2
-        if words > 0:
-            view = arr[start : start + 2 * words].view("<u2")
-            found.append(np.flatnonzero(view == 0x90EB).astype(np.int64) * 2 + start)
-    if not found:
+    """Offsets of every ``EB 90`` pair, ascending."""
+    if arr.size < 2:
         return np.zeros(0, dtype=np.int64)
-    return np.sort(np.concatenate(found))
+    pair = arr[:-1] == 0xEB
+    pair &= arr[1:] == 0x90
+    return np.flatnonzero(pair).astype(np.int64)
 
 
 def classify(arr: Bytes, cand: Int) -> tuple[npt.NDArray[np.int8], Int]:
