@@ -128,14 +128,18 @@ class Failsafes:
         elif not lost:
             self.gcs_lost = False
 
+    def fence_enabled(self) -> bool:
+        """Whether the geofence is switched on by its parameters."""
+        p = self.v.params
+        return p["FENCE_ENABLE"] >= 1 if self.v.flavor == "ardupilot" else p["GF_ACTION"] >= 2
+
     def _fence(self) -> None:
         v, d, p = self.v, self.v.flight.dyn, self.v.params
+        on = self.fence_enabled()
         if v.flavor == "ardupilot":
-            on = p["FENCE_ENABLE"] >= 1
             radius, ceiling = p["FENCE_RADIUS"], p["FENCE_ALT_MAX"]
             action = modes.LAND if p["FENCE_ACTION"] == 2 else modes.RTL
         else:
-            on = p["GF_ACTION"] >= 2
             radius, ceiling = p["GF_MAX_HOR_DIST"], p["GF_MAX_VER_DIST"]
             action = {2: modes.HOLD, 3: modes.RTL}.get(int(p["GF_ACTION"]), modes.LAND)
         out = (radius > 0 and math.hypot(d.n, d.e) > radius) or (0 < ceiling < d.u)

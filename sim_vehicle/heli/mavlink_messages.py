@@ -99,10 +99,16 @@ def sys_status(v: SimVehicle, now: float) -> Any:
     health = SENSORS if v.gps_ready(now) else SENSORS & ~M.MAV_SYS_STATUS_SENSOR_GPS
     if v.prearm_failure(now) is None:
         health |= M.MAV_SYS_STATUS_PREARM_CHECK
-    present = SENSORS | M.MAV_SYS_STATUS_PREARM_CHECK
+    # The geofence as ArduPilot reports it: present, enabled while the fence is on, healthy
+    # until breached (MAVProxy's fence module announces each change).
+    fence = M.MAV_SYS_STATUS_GEOFENCE
+    present = SENSORS | M.MAV_SYS_STATUS_PREARM_CHECK | fence
+    enabled = present if v.failsafes.fence_enabled() else present & ~fence
+    if not v.failsafes.fence_breached:
+        health |= fence
     volts, amps, remaining = v.battery(now)
     return v.mav.sys_status_encode(
-        present, present, health, 250, round(volts * 1000), round(amps * 100), remaining,
+        present, enabled, health, 250, round(volts * 1000), round(amps * 100), remaining,
         0, 0, 0, 0, 0, 0,
     )  # fmt: skip
 
