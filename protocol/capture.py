@@ -1,7 +1,8 @@
 """The whole-capture decoder: a finite capture in memory to messages and counts, with numpy.
 
 It gives exactly what ``Decoder().feed(data)`` followed by ``finish()`` gives, message for
-message and count for count, on any input, many times faster (for replay and import):
+message and count for count, on any input, many times faster (for replay and import, which
+should take the columns):
 
 1. every candidate magic ``EB 90`` is found at once (two byte compares over the capture);
 2. each candidate is judged on its own bytes, column-wise across all candidates: a bad header
@@ -11,8 +12,9 @@ message and count for count, on any input, many times faster (for replay and imp
 3. one pass resolves overlaps as the streaming receiver does: a valid candidate that starts
    inside a message already yielded is never searched, any other valid one is yielded and
    consumes its bytes, and a rejected candidate counts only if no yielded message covers it;
-4. the fields are read with structured dtypes and the values built in bulk
-   (protocol.capture_build).
+4. every field is decoded with whole-column operations into one structured array per message
+   type (protocol.columns, ``decode_capture_columns``); message objects are built from those
+   columns only when asked for (protocol.capture_build, ``decode_capture``).
 """
 
 from __future__ import annotations

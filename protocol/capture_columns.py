@@ -15,7 +15,7 @@ from protocol.stats import DecoderStats
 ITER_BLOCK: Final = 8192
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True, slots=True, eq=False)  # arrays: compared by identity
 class CaptureColumns(Sequence[Message]):
     """A capture's messages: one structured array per type, and the receiver's counts.
 

@@ -226,3 +226,15 @@ def decode_tables(arr: Bytes, starts: Int, mids: Bytes) -> dict[int, Rows]:
         else:
             tables[msg_id] = np.empty(0, dtype=dtype)
     return tables
+
+
+def as_lists(table: Rows) -> dict[str, list[object]]:
+    """Each column as a list of Python values (for database rows); NaN ``hdop`` is None."""
+    out: dict[str, list[object]] = {}
+    for name in table.dtype.names or ():
+        values: list[object] = table[name].tolist()
+        if name == "hdop":
+            for k in np.flatnonzero(np.isnan(table[name])).tolist():
+                values[k] = None
+        out[name] = values
+    return out

@@ -17,6 +17,7 @@ from protocol import Ack, Message, Status, Survey, Targets, encode
 from protocol.capture import decode_capture, decode_capture_columns
 from protocol.capture_columns import ITER_BLOCK, CaptureColumns
 from protocol.codec import decode_payload
+from protocol.columns import as_lists
 from protocol.messages import PAYLOAD_LEN
 
 F8 = np.float64
@@ -194,3 +195,16 @@ def test_table_columns_are_the_storage_names() -> None:
     assert set(cols.acks.dtype.names or ()) == {f.name for f in fields(Ack)} | {"index", "offset"}
     offsets = [f"{ax}{k}_m" for k in range(1, 9) for ax in ("forward", "right")]
     assert cols.surveys.dtype.names == ("index", "offset", *offsets, "survey_id", "seq")
+
+
+def test_as_lists_gives_python_values_for_rows() -> None:
+    data = encode(Status(1.0, 2.0, 3.5, 4.0, 5.0, 6, 3, 9, None, 1, 2), 7)
+    data += encode(Status(1.0, 2.0, 3.5, 4.0, 5.0, 6, 3, 9, 1.25, 1, 2), 8)
+    cols = decode_capture_columns(data)
+    lists = as_lists(cols.statuses)
+    assert lists["hdop"] == [None, 1.25]
+    assert lists["seq"] == [7, 8] and lists["index"] == [0, 1] and lists["offset"] == [0, 53]
+    assert all(type(v) is int for v in lists["gps_tow_ms"] + lists["fix_type"])
+    assert type(lists["antenna_alt_m"][0]) is float
+    assert as_lists(cols.targets) == {name: [] for name in cols.targets.dtype.names or ()}
+    assert cols == cols and cols != decode_capture_columns(data)  # compared by identity
