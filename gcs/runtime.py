@@ -111,12 +111,17 @@ async def open_runtime(
     With ``--backend mavsdk`` the vehicle link's URL is MAVSDK's, not the station's.
     """
     from bridge.pilot import Pilot, PilotConfig
-    from bridge.pilot_options import pilot_choice
+    from bridge.pilot_options import ChoiceError, pilot_choice
     from gcs.demo_recording import MissionRecording, latest_survey
     from gcs.storage.sessions import LinkSpec
 
     platform, vehicle = links_of(config, source)
-    choice = pilot_choice(args, flavor_of(args))
+    try:
+        choice = pilot_choice(args, flavor_of(args))
+    except ChoiceError as e:
+        from gcs.cli import UsageError
+
+        raise UsageError(str(e)) from None
     backend = None
     if choice.backend == "mavsdk":
         backend = await _mavsdk(vehicle)
