@@ -39,7 +39,12 @@ Processor = Callable[[Any], Any]
 def _plan(
     table: Table, cols: tuple[str, ...], dialect: Dialect
 ) -> tuple[str, tuple[Processor | None, ...]]:
-    sql = str(insert(table).compile(dialect=dialect, column_keys=list(cols)))
+    # Columns in the order given (SQLAlchemy's compiled INSERT would follow the table's order,
+    # which the caller's tuples need not share).
+    q = dialect.identifier_preparer
+    names = ", ".join(q.quote(table.c[c].name) for c in cols)
+    marks = ", ".join("?" for _ in cols)
+    sql = f"INSERT INTO {q.format_table(table)} ({names}) VALUES ({marks})"
     procs = tuple(
         None
         if isinstance(table.c[c].type, _NATIVE)

@@ -13,39 +13,24 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
-from itertools import islice
+from itertools import islice, repeat
 from typing import Any
 
+import numpy as np
 from sqlalchemy import Connection, Engine, insert
 
 from gcs.storage.bulk import bulk_insert, bulk_insert_values
-from gcs.storage.convert import (
-    TARGETS_KEYS,
-    Row,
-    event_row,
-    other_platform_event,
-    status_row,
-    targets_tuple,
-)
+from gcs.storage.convert import TARGETS_KEYS, Row, event_row, other_platform_event
 from gcs.storage.models import Base
 from gcs.storage.sessions import LinkSpec, create_session, end_session
-from protocol import Ack, Decoder, DecoderStats, Message, Status, Survey, Targets
+from protocol import Ack, DecoderStats, Survey
+from protocol.capture import decode_capture_columns
+from protocol.capture_columns import CaptureColumns
+from protocol.columns import as_lists
 
 NOMINAL_BYTE_RATE = 57 * 20  # TARGETS at 20 Hz
 CHUNK_S = 0.25
 BATCH_ROWS = 20_000
-
-
-def decode_all(data: bytes) -> tuple[list[Message], DecoderStats]:
-    """The whole-capture decoder (numpy); the streaming Decoder where it is missing."""
-    try:
-        from protocol.capture import decode_capture
-    except ImportError:
-        decoder = Decoder()
-        messages = decoder.feed(data)
-        messages += decoder.finish()
-        return messages, decoder.stats
-    return decode_capture(data)
 
 
 @dataclass(frozen=True, slots=True)
@@ -69,39 +54,53 @@ def _chunks(session_id: int, link: str, t0: float, data: bytes, rate: float) -> 
         }
 
 
+def _stamps(table: Any, t0: float, span_s: float, n: int) -> list[float]:
+    """Message k of n stamped at t0 + span * (k + 1) / n (the same floats as in Python)."""
+    return list((t0 + span_s * (table["index"] + 1) / n).tolist())
+
+
 def _insert_messages(
     conn: Connection,
     session_id: int,
     link: str,
     t0: float,
     span_s: float,
-    messages: list[Message],
+    cols: CaptureColumns,
     progress: Callable[[int], None],
 ) -> dict[str, int]:
-    """All the messages in batches, message k of n stamped at t0 + span * (k + 1) / n."""
-    n = len(messages)
+    """The decoded columns in batches, straight into rows: no message objects on the way."""
+    n = len(cols)
     tables = Base.metadata.tables
     counts = {"targets": 0, "statuses": 0, "events": 0}
-    for start in range(0, n, BATCH_ROWS):
-        targets: list[tuple[Any, ...]] = []
-        statuses: list[Row] = []
-        events: list[Row] = []
-        for k in range(start, min(n, start + BATCH_ROWS)):
-            m = messages[k]
-            t = t0 + span_s * (k + 1) / n
-            if isinstance(m, Targets):
-                targets.append(targets_tuple(session_id, link, t, m))
-            elif isinstance(m, Status):
-                statuses.append(status_row(session_id, link, t, m))
-            elif isinstance(m, Survey | Ack):
-                events.append(other_platform_event(session_id, link, t, m))
-        bulk_insert_values(conn, tables["targets"], TARGETS_KEYS, targets)
-        bulk_insert(conn, tables["statuses"], statuses)
-        bulk_insert(conn, tables["events"], events)
-        counts["targets"] += len(targets)
-        counts["statuses"] += len(statuses)
-        counts["events"] += len(events)
-        progress(len(targets) + len(statuses) + len(events))
+    tg = cols.targets
+    if len(tg):
+        values = [tg[name].tolist() for name in TARGETS_KEYS[3:]]
+        params = list(zip(repeat(session_id), repeat(link), _stamps(tg, t0, span_s, n), *values))
+        for start in range(0, len(params), BATCH_ROWS):
+            batch = params[start : start + BATCH_ROWS]
+            bulk_insert_values(conn, tables["targets"], TARGETS_KEYS, batch)
+            progress(len(batch))
+        counts["targets"] = len(params)
+    st = cols.statuses
+    if len(st):
+        lists = as_lists(st)
+        names = [k for k in lists if k not in ("index", "offset")]
+        keys = ("session_id", "link", "t_s", *names)
+        stamps = _stamps(st, t0, span_s, n)
+        rows = (
+            dict(zip(keys, (session_id, link, *v), strict=True))
+            for v in zip(stamps, *(lists[k] for k in names), strict=True)
+        )
+        counts["statuses"] = _insert_batched(conn, "statuses", rows, progress)
+    others = np.concatenate([cols.surveys["index"], cols.acks["index"]]).tolist()
+    events = []
+    for k in sorted(others):
+        m = cols[k]
+        assert isinstance(m, Survey | Ack)
+        events.append(other_platform_event(session_id, link, t0 + span_s * (k + 1) / n, m))
+    bulk_insert(conn, tables["events"], events)
+    counts["events"] = len(events)
+    progress(len(events))
     return counts
 
 
@@ -131,7 +130,8 @@ def import_capture(
     """Decode ``data`` and store it as a new session; ``progress(n)`` after each batch."""
     if byte_rate <= 0:
         raise ValueError(f"byte rate must be positive, got {byte_rate}")
-    messages, stats = decode_all(data)
+    cols = decode_capture_columns(data)
+    stats = cols.stats
     span_s = len(data) / byte_rate
     with engine.begin() as conn:
         spec = LinkSpec(link, "platform", f"file:{source_name}")
@@ -141,7 +141,7 @@ def import_capture(
         raw = _insert_batched(
             conn, "raw_chunks", _chunks(sid, link, started_at_s, data, byte_rate), progress
         )
-        rows = _insert_messages(conn, sid, link, started_at_s, span_s, messages, progress)
+        rows = _insert_messages(conn, sid, link, started_at_s, span_s, cols, progress)
         rows["raw_chunks"] = raw
         detail: dict[str, Any] = {"source": source_name, **stats.as_dict()}
         conn.execute(

@@ -35,7 +35,13 @@ if __name__ == "__main__":
     # The numpy modules run on every input but are not instrumented: atheris's comparison
     # tracing keeps memory for every comparison of numpy arrays (about 5 KB per input here,
     # 2 GB, libFuzzer's limit, in a few minutes), and their branches are few.
-    numpy_modules = ["protocol.capture", "protocol.capture_build", "protocol.crc_numpy"]
+    numpy_modules = [
+        "protocol.capture",
+        "protocol.capture_build",
+        "protocol.capture_columns",
+        "protocol.columns",
+        "protocol.crc_numpy",
+    ]
     with atheris.instrument_imports(include=["protocol"], exclude=numpy_modules):
         from protocol import Decoder, EncodeError, Message, encode
         from protocol.capture import decode_capture
