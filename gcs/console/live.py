@@ -67,6 +67,7 @@ class StationBackend:
         self.now: Callable[[], float] = clock or station.now
         #: The survey screen's backend, when the platform link can take a survey.
         self.survey: Any = None
+        self._t0 = self.now()  # the event log counts seconds from here
         self.db_url = db_url
         self._recording = recording or (lambda: False)
         self._mission = mission
@@ -129,7 +130,7 @@ class StationBackend:
 
     def log(self, t: float, text: str) -> None:
         """Add a line to the event log."""
-        self.events.append(f"{t:9.1f}  {text}")
+        self.events.append(f"{t - self._t0:8.1f}  {text}")
         self.events_total += 1
 
     # --- the ConsoleBackend protocol ------------------------------------------------------

@@ -5,7 +5,7 @@ from __future__ import annotations
 from rich.table import Table
 from rich.text import Text
 
-from gcs.console.views import ConsoleView
+from gcs.console.views import ConsoleView, MissionView
 
 FIX_NAMES = {0: "no GPS", 1: "no fix", 2: "2D", 3: "3D", 4: "DGPS", 5: "RTK float", 6: "RTK fixed"}
 
@@ -15,7 +15,7 @@ def _grid(title: str) -> Table:
     t.title = title
     t.title_style = "bold"
     t.title_justify = "left"
-    t.add_column(style="dim", no_wrap=True, width=9)
+    t.add_column(style="dim", no_wrap=True, width=8)
     t.add_column(no_wrap=True)
     return t
 
@@ -28,11 +28,11 @@ def platform_table(view: ConsoleView) -> Table:
     p = view.platform
     t = _grid("Platform")
     fix = FIX_NAMES.get(p.fix_type, "-") if p.fix_type is not None else "-"
-    sats = f" {_num(p.satellites, 'd')} sats hdop {_num(p.hdop, '.2f')}"
+    sats = f" {_num(p.satellites, 'd')} sat hdop {_num(p.hdop, '.1f')}"
     t.add_row("fix", Text(fix, style="green" if p.fix_type == 6 else "yellow") + sats)
     ant = p.antenna
     t.add_row("antenna", "-" if ant is None else f"{ant[0]:.7f}, {ant[1]:.7f}")
-    t.add_row("speed", f"{p.speed_m_s:.2f} m/s  hdg {p.heading_deg:6.1f}°")
+    t.add_row("speed", f"{p.speed_m_s:.2f} m/s  hdg {p.heading_deg % 360.0:5.1f}°")
     mode = Text(" SURVEY MODE", style="bold magenta") if p.survey_mode else Text("")
     t.add_row("survey", Text(_num(p.survey_id, "d")) + mode)
     return t
@@ -49,13 +49,30 @@ def heli_table(view: ConsoleView) -> Table:
     t.add_row("mode", Text(f"{h.mode} ") + armed + link)
     t.add_row("height", f"{_num(h.rel_alt_m, '.2f', ' m')}  gs {_num(h.ground_speed_m_s, '.2f')}")
     bat = f"{_num(h.battery_pct, '.0f', '%')} {_num(h.battery_v, '.1f', ' V')}"
-    gps = f"{FIX_NAMES.get(h.gps_fix or 0, '-')} {_num(h.gps_sats, 'd')} sats"
+    gps = f"{FIX_NAMES.get(h.gps_fix or 0, '-')} {_num(h.gps_sats, 'd')} sat"
     t.add_row("bat/gps", f"{bat}  {gps}")
     sp = h.setpoint
-    t.add_row("set-point", "-" if sp is None else f"{sp[0]:.7f}, {sp[1]:.7f}")
+    t.add_row("target", "-" if sp is None else f"{sp[0]:.7f}, {sp[1]:.7f}")
     if h.status_texts:
         t.add_row("text", Text(h.status_texts[-1], style="italic"))
     return t
+
+
+BUCKET_MARKS = {
+    "waiting": ("○", "dim"),
+    "carried": ("◉", "bold yellow"),
+    "delivered": ("●", "bold green"),
+    "skipped": ("×", "bold red"),
+}
+
+
+def buckets(m: MissionView) -> Text:
+    """Each bucket's state as one mark: ○ waiting, ◉ carried, ● delivered, × skipped."""
+    out = Text()
+    for state in m.buckets:
+        mark, style = BUCKET_MARKS.get(state, ("?", ""))
+        out.append(mark, style=style)
+    return out
 
 
 def mission_table(view: ConsoleView) -> Table:
@@ -63,7 +80,8 @@ def mission_table(view: ConsoleView) -> Table:
     t = _grid("Mission")
     bucket = f"  bucket {_num(m.bucket, 'd')}{' carried' if m.carrying else ''}"
     t.add_row("phase", Text(m.phase, style="bold") + bucket)
-    t.add_row("delivered", f"{m.delivered} of {m.total}   attempts {m.attempts}")
+    cargo = Text(f"{m.delivered}/{m.total} delivered  tries {m.attempts}  ")
+    t.add_row("cargo", cargo + buckets(m))
     mins, secs = divmod(int(m.elapsed_s), 60)
     t.add_row("elapsed", f"{mins}:{secs:02d}  err {_num(m.tracking_error_m, '.3f', ' m')}")
     if m.alarms:

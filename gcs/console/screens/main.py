@@ -30,7 +30,7 @@ class MainScreen(Screen[None]):
                 yield MissionPanel(id="mission")
         yield HistoryPlots(id="plots")
         yield EventLog(id="events")
-        yield Footer()
+        yield Footer(compact=True)
 
     def on_resize(self) -> None:
         w, h = self.app.size

@@ -113,7 +113,7 @@ class SurveyScreen(Screen[None]):
                 yield Static(id="survey-status")
                 yield ProgressBar(total=1.0, show_eta=False, id="survey-progress")
                 yield Static(id="survey-offsets")
-        yield Footer()
+        yield Footer(compact=True)
 
     def on_resize(self) -> None:
         w, h = self.app.size

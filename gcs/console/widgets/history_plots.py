@@ -20,14 +20,27 @@ SERIES = (
     ("speed", "platform speed m/s", "green"),
     ("heading", "platform heading °", "yellow"),
     ("error", "tracking error m", "red"),
-    ("height", "helicopter height m", "cyan"),
+    ("height", "heli height m", "cyan"),
 )
+#: The least span of each plot's y axis, so that noise is not blown up to full height.
+MIN_SPAN = {"speed": 1.0, "heading": 20.0, "error": 0.2, "height": 2.0}
+
+
+def y_limits(key: str, values: list[float]) -> tuple[float, float] | None:
+    """The y range: the values' own, widened to at least ``MIN_SPAN`` around their middle."""
+    finite = [v for v in values if v == v]
+    if not finite:
+        return None
+    lo, hi = min(finite), max(finite)
+    half = max(hi - lo, MIN_SPAN[key]) / 2 * 1.1
+    mid = (lo + hi) / 2
+    return mid - half, mid + half
 
 
 def _values(view: ConsoleView) -> dict[str, float | None]:
     return {
         "speed": view.platform.speed_m_s if view.platform.points else None,
-        "heading": view.platform.heading_deg if view.platform.points else None,
+        "heading": view.platform.heading_deg % 360.0 if view.platform.points else None,
         "error": view.mission.tracking_error_m,
         "height": view.heli.rel_alt_m,
     }
@@ -75,6 +88,9 @@ class HistoryPlots(Widget):
         for key, _, colour in SERIES:
             plot = self.query_one(f"#plot-{key}", PlotWidget)
             plot.clear()
-            if t:
-                plot.plot(t, list(self._v[key]), line_style=colour, hires_mode=HiResMode.BRAILLE)
+            values = list(self._v[key])
+            limits = y_limits(key, values)
+            if t and limits is not None:
+                plot.plot(t, values, line_style=colour, hires_mode=HiResMode.BRAILLE)
                 plot.set_xlimits(-self.window_s, 0.0)
+                plot.set_ylimits(*limits)

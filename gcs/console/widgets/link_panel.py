@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from rich.console import Group
 from rich.table import Table
 from rich.text import Text
 from textual.widgets import Static
@@ -21,7 +22,7 @@ def _age(link: LinkView) -> Text:
 
 def link_table(view: ConsoleView) -> Table:
     """The table the panel shows (a function so tests can render it alone)."""
-    t = Table(box=None, expand=True, padding=(0, 1), show_edge=False)
+    t = Table(box=None, padding=(0, 2), show_edge=False)
     for col, justify in (
         ("link", "left"),
         ("msg/s", "right"),
@@ -40,16 +41,20 @@ def link_table(view: ConsoleView) -> Table:
         t.add_row(
             name, f"{link.msgs_per_s:5.1f}", f"{link.bytes_per_s:6.0f}", loss, crc, _age(link)
         )
+    return t
+
+
+def recording_line(view: ConsoleView) -> Text:
+    """Whether the session is being recorded, and where."""
     rec = Text(
-        "● REC" if view.recording else "○ not recording",
+        " ● REC " if view.recording else " ○ not recording ",
         style="bold red" if view.recording else "dim",
     )
-    t.add_row(rec, "", "", "", "", Text(view.db_url or "no database", style="dim"))
-    return t
+    return rec + Text(view.db_url or "no database", style="dim")
 
 
 class LinkPanel(Static):
     """The always-visible link health strip."""
 
     def show(self, view: ConsoleView) -> None:
-        self.update(link_table(view))
+        self.update(Group(link_table(view), recording_line(view)))
