@@ -5,9 +5,9 @@ from __future__ import annotations
 from rich.console import Group
 from rich.table import Table
 from rich.text import Text
-from textual.widgets import Static
 
 from gcs.console.views import ConsoleView, LinkView
+from gcs.console.widgets.panels import ViewPanel, table_key
 
 STALE_S = 1.0
 LOSS_WARN_PCT = 2.0
@@ -53,8 +53,9 @@ def recording_line(view: ConsoleView) -> Text:
     return rec + Text(view.db_url or "no database", style="dim")
 
 
-class LinkPanel(Static):
+class LinkPanel(ViewPanel):
     """The always-visible link health strip."""
 
     def show(self, view: ConsoleView) -> None:
-        self.update(Group(link_table(view), recording_line(view)))
+        table, rec = link_table(view), recording_line(view)
+        self.put(Group(table, rec), (*table_key(table), str(rec)), table.row_count)

@@ -17,12 +17,14 @@ ZOOMS_M_PER_DOT = (0.05, 0.1, 0.2, 0.4, 0.8, 1.6, 3.2)
 class PlatformMap(Widget):
     """Draws the latest view at the current zoom around the chosen centre."""
 
-    zoom = reactive(2)
-    on_heli = reactive(False)
+    zoom = reactive(2, repaint=False)
+    on_heli = reactive(False, repaint=False)
 
     def __init__(self, *, id: str | None = None) -> None:
         super().__init__(id=id)
         self._view = ConsoleView()
+        self._drawn: tuple[object, ...] = ()
+        self._text = Text()
 
     @property
     def m_per_dot(self) -> float:
@@ -31,6 +33,15 @@ class PlatformMap(Widget):
     def show(self, view: ConsoleView) -> None:
         self._view = view
         self.refresh()
+
+    def on_mouse_scroll_up(self) -> None:
+        self.zoom_in()
+
+    def on_mouse_scroll_down(self) -> None:
+        self.zoom_out()
+
+    def on_click(self) -> None:
+        self.toggle_centre()
 
     def zoom_in(self) -> None:
         self.zoom = max(0, self.zoom - 1)
@@ -42,6 +53,12 @@ class PlatformMap(Widget):
         self.on_heli = not self.on_heli
 
     def render(self) -> RenderableType:
+        key = (self._view, self.zoom, self.on_heli, self.content_size)
+        if key != self._drawn:  # Textual may render more often than a view comes
+            self._drawn, self._text = key, self._draw()
+        return self._text
+
+    def _draw(self) -> Text:
         size = self.content_size
         canvas = BrailleCanvas(size.width, max(1, size.height - 1))
         centre = centre_of(self._view, self.on_heli)
@@ -57,8 +74,5 @@ class PlatformMap(Widget):
         out.append(f"{where}: 10 cells = {scale_m:g} m", style="dim")
         return out
 
-    def watch_zoom(self) -> None:
-        self.refresh()
-
-    def watch_on_heli(self) -> None:
-        self.refresh()
+    # A zoom or centre change is drawn with the next view (at the console's refresh rate), so
+    # keys held down or a scrolling wheel do not add frames of their own.

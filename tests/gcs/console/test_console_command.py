@@ -76,6 +76,15 @@ class Terminal:
         os.close(self.master)
 
 
+def rows(db: Path, table: str) -> int:
+    """Rows in ``table`` so far (0 while the database is not there yet)."""
+    try:
+        with sqlite3.connect(db) as conn:
+            return int(conn.execute(f"select count(*) from {table}").fetchone()[0])
+    except sqlite3.Error:
+        return 0
+
+
 def sim(*args: str) -> subprocess.Popen[bytes]:
     return subprocess.Popen(
         [sys.executable, "-m", "gcs.cli", "sim", *args],
@@ -100,6 +109,7 @@ def test_console_on_the_simulators_shows_both_links_records_and_quits(tmp_path: 
         wait_until(lambda: "STABILIZE" in term.text or "GUIDED" in term.text, 30, "heli mode")
         panels = ("REC", "Platform", "Helicopter", "Mission")
         wait_until(lambda: all(w in term.text for w in panels), 20, "the panels")
+        wait_until(lambda: rows(db, "targets") > 20, 30, "TARGETS recorded")
         term.type("q")
         assert term.proc.wait(30) == 0
     finally:
