@@ -22,7 +22,14 @@ KEYS = (
     ("+ / -", "zoom the map in / out"),
     ("c", "centre the map on the platform / the helicopter"),
     ("g", "show / hide the time-history plots"),
+    ("wheel / click", "on the map: zoom / switch its centre"),
     ("q", "quit"),
+    ("", ""),
+    ("survey screen", ""),
+    ("Enter", "platform still: go on / mark the antenna here"),
+    ("w / u", "save (new version) / upload to the platform"),
+    ("0-8", "in the review: mark the reference (0) or a point again"),
+    ("Esc", "back to the main screen"),
 )
 
 

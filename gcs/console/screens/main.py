@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from textual.app import ComposeResult
 from textual.containers import Horizontal, Vertical
+from textual.css.query import NoMatches
 from textual.screen import Screen
 from textual.widgets import Footer
 
@@ -37,6 +38,12 @@ class MainScreen(Screen[None]):
         self.set_class(w < COMPACT_BELOW[0] or h < COMPACT_BELOW[1], "compact")
 
     def show(self, view: ConsoleView) -> None:
+        try:
+            self._show(view)
+        except NoMatches:  # being composed or taken down: the next tick draws it
+            return
+
+    def _show(self, view: ConsoleView) -> None:
         self.query_one(LinkPanel).show(view)
         self.query_one(PlatformMap).show(view)
         self.query_one(PlatformPanel).show(view)

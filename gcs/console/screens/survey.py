@@ -10,6 +10,7 @@ from textual import events
 from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Horizontal, Vertical
+from textual.css.query import NoMatches
 from textual.screen import Screen
 from textual.widgets import Footer, ProgressBar, Static
 
@@ -121,6 +122,12 @@ class SurveyScreen(Screen[None]):
 
     def show(self, view: ConsoleView) -> None:
         self.backend.pump()
+        try:
+            self._draw()
+        except NoMatches:  # being composed or taken down: the next tick draws it
+            return
+
+    def _draw(self) -> None:
         wf = self.wf
         now = self.backend.now()
         self.query_one("#survey-steps", Static).update(steps_table(wf))
