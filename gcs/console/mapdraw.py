@@ -16,6 +16,7 @@ from protocol.geodesy import body_to_ned, flat_earth_offset
 GRAB_STYLE = "bold red"
 PLACE_STYLE = "bold green"
 DONE_STYLE = "dim"
+PLACE_STYLES = {"carried": "bold yellow", "delivered": "bold blue", "skipped": "dim"}
 HELI_STYLE = "bold cyan"
 TARGET_STYLE = "bold yellow"
 TRACK_STYLE = "cyan"
@@ -119,10 +120,12 @@ def _draw_platform(pr: _Projector, view: ConsoleView, g: Geometry) -> None:
     for i, p in enumerate(plat.points):
         bucket = i % 4
         state = states[bucket] if bucket < len(states) else "waiting"
+        # Waiting: grab red, place green; carried: place yellow; delivered: place blue;
+        # a grab point whose bucket has left is dimmed.
         if i < 4:
             style = GRAB_STYLE if state == "waiting" else DONE_STYLE
         else:
-            style = PLACE_STYLE if state != "delivered" else "bold blue"
+            style = PLACE_STYLES.get(state, PLACE_STYLE)
         px, py = pr.ll(p)
         canvas.polygon(
             [(px - 1, py - 1), (px + 1, py - 1), (px + 1, py + 1), (px - 1, py + 1)], style
