@@ -128,6 +128,11 @@ def test_survey_by_keys_is_uploaded_acked_and_the_platform_computes_the_true_poi
         for (f, r), (tf, tr) in zip(seen["offsets"], expected, strict=True)
     )
     assert worst_offset_m < 0.02, f"worst offset {worst_offset_m:.3f} m"
+    unturned_m = max(
+        math.hypot(f - tf, r - tr)
+        for (f, r), (tf, tr) in zip(seen["offsets"], seen["true_offsets"], strict=True)
+    )
+    assert worst_offset_m < unturned_m  # the bias is really there, and turned the right way
 
 
 def test_mission_start_pause_resume_abort_from_the_keyboard_each_confirmed() -> None:
