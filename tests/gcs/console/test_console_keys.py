@@ -5,6 +5,7 @@ with their confirmations, a cut platform link in the link panel, resizing."""
 from __future__ import annotations
 
 import asyncio
+import io
 import math
 import statistics
 from collections import deque
@@ -101,7 +102,9 @@ def test_survey_by_keys_is_uploaded_acked_and_the_platform_computes_the_true_poi
         await keys.press("u")
         await until(ctx, app, lambda: wf.step == "done")
         await until(ctx, app, lambda: len(seen.get("errors", ())) >= 40)
-        seen["offsets"] = ctx.system.pilot.survey.offsets
+        survey = ctx.system.pilot.survey
+        assert survey is not None
+        seen["offsets"] = survey.offsets
         seen["true_offsets"] = ctx.system.platform_cfg.geometry.survey_offsets()
         seen["saved"] = sv.saved_version
         seen["bias_deg"] = ctx.system.platform_cfg.ins_bias_deg
@@ -140,8 +143,13 @@ def test_mission_start_pause_resume_abort_from_the_keyboard_each_confirmed() -> 
 
     async def script(ctx: DemoContext, app: DeckhandConsole, keys: Pilot[int]) -> None:
         pilot = ctx.system.pilot
-        phase = lambda: pilot.mission.phase.value  # noqa: E731
-        operator = lambda: [r.name for r in pilot.records if r.kind == "operator"]  # noqa: E731
+
+        def phase() -> str:
+            return str(pilot.mission.phase.value)
+
+        def operator() -> list[str]:
+            return [r.name for r in pilot.records if r.kind == "operator"]
+
         await until(ctx, app, lambda: pilot.snapshot().phase in ("idle", "preflight"))
         await keys.press("m")
         await keys.press("n")  # asked first; answered no: nothing moves
@@ -176,11 +184,10 @@ def test_a_cut_platform_link_turns_its_age_red_and_resizing_never_crashes() -> N
     seen: dict[str, Any] = {}
 
     def age_cell(app: DeckhandConsole) -> tuple[str, str]:
-        console = Console(width=120, record=True, color_system="truecolor")
         table = link_table(app.backend.view())
         cell = table.columns[-1]._cells[0]  # the platform row's age
-        console.print(table)
-        return str(cell), str(cell.style)
+        Console(width=120, file=io.StringIO()).print(table)  # it renders
+        return str(cell), str(getattr(cell, "style", ""))
 
     async def script(ctx: DemoContext, app: DeckhandConsole, keys: Pilot[int]) -> None:
         await until(ctx, app, lambda: app.backend.view().platform.age_s is not None)

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
+from typing import Any
 
 import pytest
 
@@ -29,7 +31,7 @@ class Bench:
         self.sim.set_antenna_on(point)
         self.sim.set_motion(False)  # the survey keeps the platform still throughout
 
-    def deliver(self, frames: list) -> None:
+    def deliver(self, frames: list[Any]) -> None:
         for f in frames:
             if f.link != GS:
                 continue
@@ -48,7 +50,7 @@ class Bench:
             for data in self.wf.outgoing(self.now):
                 self.deliver(self.sim.controller.feed(GS, data, self.now))
 
-    def run_until(self, cond, limit_s: float = 60.0) -> None:
+    def run_until(self, cond: Callable[[], object], limit_s: float = 60.0) -> None:
         t_end = self.now + limit_s
         while not cond():
             assert self.now < t_end, f"not reached within {limit_s} s (step {self.wf.step})"
@@ -65,7 +67,8 @@ def survey(bench: Bench) -> None:
     for target in range(9):
         assert wf.target == target
         assert wf.start_mark(bench.now)
-        bench.run_until(lambda t=target: t in wf.marks)
+        bench.run_until(lambda: wf.current is None)
+        assert target in wf.marks
     assert wf.step == "review"
 
 
@@ -88,7 +91,7 @@ def test_survey_recovers_true_offsets_and_platform_uses_them() -> None:
     bench.sim.set_motion(True)
     bench.run(3.0)
     targets: list[Targets] = []
-    bench.wf.on_targets = lambda m, now: targets.append(m)  # type: ignore[method-assign]
+    bench.wf.on_targets = lambda msg, now: targets.append(msg)  # type: ignore[method-assign]
     bench.run(0.2)
     true_pts = bench.sim.point_positions()
     got1, want1 = targets[-1].points[0], true_pts[0]
