@@ -116,6 +116,11 @@ class DeckhandConsole(App[int]):
                 title, f"deckhand: {action}", lambda a=action: self.action_mission(a)
             )
         yield SystemCommand("Survey", "Survey the bucket points", self.action_survey)
+        yield SystemCommand("Keys", "The key bindings (?)", self.action_help)
+        yield SystemCommand("Zoom in", "Map: zoom in (+)", lambda: self.action_zoom(-1))
+        yield SystemCommand("Zoom out", "Map: zoom out (-)", lambda: self.action_zoom(1))
+        yield SystemCommand("Centre", "Map: platform or helicopter (c)", self.action_centre)
+        yield SystemCommand("Plots", "Show or hide the time-history plots (g)", self.action_plots)
 
 
 def make_app(backend: ConsoleBackend, refresh_hz: float = 10.0) -> DeckhandConsole:

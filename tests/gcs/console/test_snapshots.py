@@ -12,6 +12,7 @@ from typing import Any
 
 import pytest
 from frozen_state import FrozenBackend, main_views, surveyed
+from textual import events
 from textual.pilot import Pilot
 
 from gcs.console.app import DeckhandConsole, make_app
@@ -70,3 +71,36 @@ def test_survey_screen_marking_a_point(snap_compare: Any) -> None:
         await settled(app, pilot)
 
     assert snap_compare(app, terminal_size=(80, 24), run_before=run_before)
+
+
+async def test_the_command_palette_lists_the_mission_actions_and_the_map() -> None:
+    from gcs.console.backend import ACTIONS
+
+    app = make_app(FrozenBackend(main_views(2.0), surveyed(0)), refresh_hz=1.0)
+    async with app.run_test(size=(120, 40)) as pilot:
+        await pilot.pause()
+        titles = {c.title for c in app.get_system_commands(app.screen)}
+    assert {title for title, _ in ACTIONS.values()} <= titles
+    assert {"Survey", "Keys", "Zoom in", "Zoom out", "Centre", "Plots"} <= titles
+
+
+async def test_help_opens_and_the_mouse_zooms_and_recentres_the_map() -> None:
+    from gcs.console.screens.help import HelpScreen
+    from gcs.console.widgets.platform_map import PlatformMap
+
+    app = make_app(FrozenBackend(main_views(2.0)), refresh_hz=1.0)
+    async with app.run_test(size=(120, 40)) as pilot:
+        await pilot.pause()
+        m = app.main.query_one(PlatformMap)
+        zoom = m.zoom
+        m.post_message(events.MouseScrollUp(m, 5, 5, 0, 0, 0, False, False, False))
+        await pilot.pause()
+        zoomed_in = m.zoom
+        await pilot.click(PlatformMap)
+        on_heli = m.on_heli
+        await pilot.press("question_mark")
+        help_shown = isinstance(app.screen, HelpScreen)
+        await pilot.press("escape")
+        help_closed = not isinstance(app.screen, HelpScreen)
+    assert zoomed_in == zoom - 1 and on_heli
+    assert help_shown and help_closed
