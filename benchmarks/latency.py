@@ -44,6 +44,7 @@ from pymavlink.dialects.v20 import ardupilotmega as mavlink
 from bridge.guidance import Guidance
 from bridge.guidance.mavlink_out import encode_setpoint
 from bridge.guidance.prediction import TARGETS_WIRE_BYTES, transmission_time_s
+from bridge.mavlink_wire import pack_next
 from bridge.station import LinkSpec, PlatformMessage, Station
 from protocol import Targets, encode
 from protocol.geodesy import body_to_ned, local_point
@@ -138,7 +139,7 @@ class GuidanceConsumer:
         now = self.station.now()
         sp = g.setpoint(1, 0.5, 10.3, now)
         msg = encode_setpoint(self.mav, sp, "ardupilot", 1, 1, round(now * 1000))
-        if self.station.send("vehicle", msg.pack(self.mav)):
+        if self.station.send("vehicle", pack_next(msg, self.mav)):
             self.sent += 1
 
 

@@ -17,6 +17,7 @@ from typing import Any
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
 from bridge.follow import Flavor, FollowConfig, FollowEncoder
+from bridge.mavlink_wire import pack_next
 from bridge.mission.commands import Command, SendSetPoint, SetMode
 from bridge.mission.mavlink_out import CommandEncoder
 from bridge.signing import SigningWatch, advance_timestamp, sign_outgoing
@@ -101,7 +102,7 @@ class MavlinkSide:
 
     def send_message(self, msg: mavlink.MAVLink_message, now: float) -> None:
         name = msg.get_type()
-        if self.station.send(self.link, msg.pack(self.mav)):
+        if self.station.send(self.link, pack_next(msg, self.mav)):
             self.sent[name] = self.sent.get(name, 0) + 1
             if name in COMMANDS:
                 self.watch.command_sent(now)

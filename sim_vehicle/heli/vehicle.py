@@ -13,6 +13,7 @@ from typing import Any
 
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
+from bridge.mavlink_wire import pack_next
 from sim_vehicle.deck import Deck
 from sim_vehicle.heli import mavlink_commands, mavlink_services, mavlink_setpoints, modes
 from sim_vehicle.heli.airframe import Airframe
@@ -124,7 +125,7 @@ class SimVehicle:
     def _pack(self, msgs: list[Any]) -> bytes:
         msgs = self._outbox + msgs
         self._outbox = []
-        return b"".join(m.pack(self.mav) for m in msgs)
+        return b"".join(pack_next(m, self.mav) for m in msgs)
 
     # --- state shared with the message builders and command handlers ------------------------
 

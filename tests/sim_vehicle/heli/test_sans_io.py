@@ -260,3 +260,24 @@ def test_grab_refused_when_moving_against_the_deck_and_release_elsewhere_drops()
     goto(g, 7.0, 10.0, hook_up + 2.0)
     assert gripper(g, False).startswith("Gripper: bucket 2 dropped")
     assert v.cargo.log.as_dict()["dropped"] == [2]
+
+
+def test_every_message_takes_the_next_sequence_number() -> None:
+    """A receiver reads MAVLink loss from the sequence: it must advance by one per message."""
+    import itertools
+
+    from pymavlink.dialects.v20 import ardupilotmega as mav2
+
+    v = SimVehicle("px4")
+    out = b""
+    t = 0.0
+    for k in range(1000):
+        t += 0.004
+        v.step(t, 0.004)
+        if k % 5 == 0:
+            out += v.tick(t)
+    parser = mav2.MAVLink(None)
+    msgs = parser.parse_buffer(out) or []
+    seqs = [m.get_seq() for m in msgs]
+    assert len(seqs) > 100
+    assert all((b - a) % 256 == 1 for a, b in itertools.pairwise(seqs))
