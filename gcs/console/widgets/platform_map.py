@@ -11,8 +11,10 @@ from textual.widget import Widget
 from gcs.console.braille import BrailleCanvas
 from gcs.console.mapdraw import centre_of, draw_map
 from gcs.console.views import ConsoleView
+from protocol.geodesy import local_offset
 
 ZOOMS_M_PER_DOT = (0.05, 0.1, 0.2, 0.4, 0.8, 1.6, 3.2)
+FIT_MARGIN_M = 4.0  # around the bucket points: the areas' corners and the car
 
 
 class PlatformMap(Widget):
@@ -26,6 +28,7 @@ class PlatformMap(Widget):
         self._view = ConsoleView()
         self._drawn: tuple[object, ...] = ()
         self._text = Text()
+        self._fitted = False
 
     @property
     def m_per_dot(self) -> float:
@@ -61,9 +64,25 @@ class PlatformMap(Widget):
             self._drawn, self._text = key, self._draw()
         return self._text
 
+    def _fit(self, canvas: BrailleCanvas) -> None:
+        """The first time the platform is seen, zoom so that all of it is on the map."""
+        pts = self._view.platform.points
+        if self._fitted or not pts:
+            return
+        self._fitted = True
+        lat0, lon0 = pts[0]
+        ne = [local_offset(lat0, lon0, lat, lon) for lat, lon in pts]
+        span_n = max(n for n, _ in ne) - min(n for n, _ in ne) + FIT_MARGIN_M
+        span_e = max(e for _, e in ne) - min(e for _, e in ne) + FIT_MARGIN_M
+        # The platform turns: fit its longest side in the map's shorter dimension.
+        need = max(span_n, span_e) / min(canvas.width, canvas.height)
+        fits = [k for k, m in enumerate(ZOOMS_M_PER_DOT) if m >= need]
+        self.set_reactive(PlatformMap.zoom, fits[0] if fits else len(ZOOMS_M_PER_DOT) - 1)
+
     def _draw(self) -> Text:
         size = self.content_size
         canvas = BrailleCanvas(size.width, max(1, size.height - 1))
+        self._fit(canvas)
         centre = centre_of(self._view, self.on_heli)
         if centre is not None:
             draw_map(canvas, self._view, centre, self.m_per_dot)
