@@ -5,8 +5,10 @@ overridden by the ground station (lapsing 3 s after the last RC_CHANNELS_OVERRID
 ground with the interlock low for DISARM_DELAY it disarms; GCS heartbeat loss for
 FS_GCS_TIMEOUT triggers FS_GCS_ENABLE (1 RTL, 5 land). PX4: armed on the ground without a
 take-off for COM_DISARM_PRFLT, or landed for COM_DISARM_LAND, it disarms; GCS loss for
-COM_DL_LOSS_T triggers NAV_DLL_ACT (1 hold, 2 RTL, 3 land); OFFBOARD needs set-points at more
-than 2 Hz to be entered and falls back (COM_OBL_RC_ACT) when they stop for COM_OF_LOSS_T.
+COM_DL_LOSS_T triggers NAV_DLL_ACT (1 hold, 2 RTL, 3 land); OFFBOARD is entered only while
+set-points are fresh (the last within COM_OF_LOSS_T, as PX4's OffboardChecks judge it; PX4's
+docs ask for a stream above 2 Hz, which is what keeps it fresh) and falls back
+(COM_OBL_RC_ACT) when they stop for COM_OF_LOSS_T.
 Both: a fence of radius FENCE_RADIUS / GF_MAX_HOR_DIST around home and a ceiling.
 """
 
@@ -21,7 +23,6 @@ if TYPE_CHECKING:
     from sim_vehicle.heli.vehicle import SimVehicle
 
 RC_OVERRIDE_TIMEOUT_S = 3.0
-OFFBOARD_MIN_RATE_S = 0.5  # at least 2 Hz: consecutive set-points no further apart
 
 
 class Failsafes:
@@ -32,7 +33,6 @@ class Failsafes:
         self.aux_interlock = False
         self.rc8: tuple[int, float] | None = None
         self.last_sp: float | None = None
-        self.prev_sp: float | None = None
         self.gcs_lost = False
         self.fence_breached = False
 
@@ -51,18 +51,18 @@ class Failsafes:
     # --- offboard ------------------------------------------------------------------------------
 
     def setpoint_received(self, now: float) -> None:
-        self.prev_sp, self.last_sp = self.last_sp, now
+        self.last_sp = now
 
     def offboard_alive(self, now: float) -> bool:
-        if self.last_sp is None or self.prev_sp is None:
+        """A set-point arrived within COM_OF_LOSS_T (PX4's test for the offboard signal)."""
+        if self.last_sp is None:
             return False
-        loss = self.v.params["COM_OF_LOSS_T"]
-        return now - self.last_sp <= loss and self.last_sp - self.prev_sp <= OFFBOARD_MIN_RATE_S
+        return now - self.last_sp <= self.v.params["COM_OF_LOSS_T"]
 
     def mode_refusal(self, behaviour: str, now: float) -> str | None:
         v = self.v
         if behaviour == modes.OFFBOARD and not self.offboard_alive(now):
-            return "Switching to Offboard denied: no set-points at 2 Hz or more"
+            return "Switching to Offboard denied: no offboard set-points"
         needs_gps = behaviour not in (modes.STABILIZE, modes.LAND)
         if needs_gps and not v.gps_ready(now):
             return "Flight mode change failed: position estimate not ready"
