@@ -37,16 +37,18 @@ class Setpoint:
     yaw_rate_rad_s: float | None
 
 
-def _parts(mask: int, vx: float, vy: float, vz: float, afx: float, afy: float, afz: float,
-           yaw: float, yaw_rate: float) -> tuple[
-    tuple[float, float, float] | None, tuple[float, float, float] | None,
-    float | None, float | None,
-]:  # fmt: skip
-    vel = None if mask & IGNORE_VEL == IGNORE_VEL else (vx, vy, -vz)
-    acc = None if mask & IGNORE_ACC == IGNORE_ACC or mask & 0x200 else (afx, afy, -afz)
-    yaw_v = None if mask & IGNORE_YAW else yaw
-    rate = None if mask & IGNORE_YAW_RATE else yaw_rate
-    return vel, acc, yaw_v, rate
+Vec = tuple[float, float, float]
+
+
+def _parts(m: Any) -> tuple[Vec | None, Vec | None, float | None, float | None]:
+    """Velocity, acceleration (NED to north/east/up), yaw and yaw rate of either
+    SET_POSITION_TARGET message, each None where the type_mask ignores it."""
+    mask = m.type_mask
+    vel = None if mask & IGNORE_VEL == IGNORE_VEL else (m.vx, m.vy, -m.vz)
+    acc = None if mask & IGNORE_ACC == IGNORE_ACC or mask & 0x200 else (m.afx, m.afy, -m.afz)
+    yaw = None if mask & IGNORE_YAW else m.yaw
+    rate = None if mask & IGNORE_YAW_RATE else m.yaw_rate
+    return vel, acc, yaw, rate
 
 
 def _rotate(n: float, e: float, yaw: float) -> tuple[float, float]:
@@ -59,17 +61,7 @@ def from_local_ned(msg: Any, now: float, here: tuple[float, float, float],
     """SET_POSITION_TARGET_LOCAL_NED; ``here`` is the vehicle's (north, east, up)."""
     m = msg
     frame, mask = m.coordinate_frame, m.type_mask
-    vel, acc, yaw, rate = _parts(
-        mask,
-        m.vx,
-        m.vy,
-        m.vz,
-        m.afx,
-        m.afy,
-        m.afz,
-        m.yaw,
-        m.yaw_rate,
-    )
+    vel, acc, yaw, rate = _parts(m)
     pos = None
     if mask & IGNORE_POS != IGNORE_POS:
         x, y, z = m.x, m.y, m.z
@@ -92,17 +84,7 @@ def from_global_int(msg: Any, now: float, home: tuple[float, float, float]) -> S
     """SET_POSITION_TARGET_GLOBAL_INT; ``home`` is (lat_deg, lon_deg, alt_m AMSL)."""
     m = msg
     frame, mask = m.coordinate_frame, m.type_mask
-    vel, acc, yaw, rate = _parts(
-        mask,
-        m.vx,
-        m.vy,
-        m.vz,
-        m.afx,
-        m.afy,
-        m.afz,
-        m.yaw,
-        m.yaw_rate,
-    )
+    vel, acc, yaw, rate = _parts(m)
     pos = None
     if mask & IGNORE_POS != IGNORE_POS:
         # lat_int and lon_int are degE7 whatever the frame (ArduPilot takes the non-_INT
