@@ -91,13 +91,10 @@ async def _fly(args: argparse.Namespace, station: Any, pilot: Any, recording: An
 
 
 def run(args: argparse.Namespace) -> int:
-    from sqlalchemy import exc
-
     from bridge.config import ConfigError, config_from_args
     from bridge.pilot_options import ChoiceError, pilot_choice
     from gcs.cli import UsageError
-    from gcs.storage.cmdutil import error
-    from gcs.storage.db import StorageError, describe_error, open_database
+    from gcs.storage.cmdutil import run_on_database
     from gcs.storage.logsetup import setup_logging
 
     try:
@@ -111,16 +108,4 @@ def run(args: argparse.Namespace) -> int:
     links_of(config, "bridge")
     setup_logging(config.log_level, args.log_format)
     db = args.db or (config.database.url if args.config else None)
-    try:
-        engine = open_database(db)
-    except StorageError as e:
-        return error("bridge", str(e))
-    try:
-        return asyncio.run(_run(args, config, engine))
-    except StorageError as e:
-        return error("bridge", str(e))
-    except exc.SQLAlchemyError as e:
-        return error("bridge", f"database: {describe_error(e)}")
-    finally:
-        engine.dispose()
-        sys.stderr.flush()
+    return run_on_database("bridge", db, lambda engine: _run(args, config, engine))

@@ -52,14 +52,10 @@ async def _run(args: argparse.Namespace, config: Any, engine: Any, db_url: str) 
 
 
 def run(args: argparse.Namespace) -> int:
-    import asyncio
-
-    from sqlalchemy import exc
-
     from bridge.config import ConfigError, config_from_args
     from gcs.cli import UsageError
-    from gcs.storage.cmdutil import error
-    from gcs.storage.db import StorageError, describe_error, open_database, safe_url
+    from gcs.storage.cmdutil import error, run_on_database
+    from gcs.storage.db import safe_url
 
     flavor_of(args)
     if not args.refresh_hz > 0:
@@ -72,17 +68,6 @@ def run(args: argparse.Namespace) -> int:
     if not (sys.stdin.isatty() and sys.stdout.isatty()):
         return error("console", "needs a terminal (use deckhand bridge to run without one)")
     db = args.db or (config.database.url if args.config else None)
-    try:
-        engine = open_database(db)
-    except StorageError as e:
-        return error("console", str(e))
-    try:
-        return asyncio.run(_run(args, config, engine, safe_url(engine)))
-    except KeyboardInterrupt:
-        return 130
-    except StorageError as e:
-        return error("console", str(e))
-    except exc.SQLAlchemyError as e:
-        return error("console", f"database: {describe_error(e)}")
-    finally:
-        engine.dispose()
+    return run_on_database(
+        "console", db, lambda engine: _run(args, config, engine, safe_url(engine))
+    )

@@ -15,7 +15,6 @@ import argparse
 import asyncio
 import gc
 import signal
-import sys
 from typing import Any
 
 from bridge.config import add_config_arguments
@@ -110,12 +109,9 @@ def _links_text(config: Any) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    from sqlalchemy import exc
-
     from bridge.config import ConfigError, config_from_args
     from gcs.cli import UsageError
-    from gcs.storage.cmdutil import error
-    from gcs.storage.db import StorageError, describe_error, open_database, safe_url
+    from gcs.storage.cmdutil import run_on_database
     from gcs.storage.logsetup import setup_logging
 
     _positive(args)
@@ -127,16 +123,4 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError("nothing to record: give --platform URL and/or --vehicle URL")
     setup_logging(config.log_level, args.log_format)
     db = args.db or (config.database.url if args.config else None)
-    try:
-        engine = open_database(db)
-    except StorageError as e:
-        return error("log", str(e))
-    try:
-        return asyncio.run(_daemon(args, config, engine))
-    except StorageError as e:
-        return error("log", str(e))
-    except exc.SQLAlchemyError as e:
-        return error("log", f"cannot record into {safe_url(engine)}: {describe_error(e)}")
-    finally:
-        engine.dispose()
-        sys.stderr.flush()
+    return run_on_database("log", db, lambda engine: _daemon(args, config, engine))

@@ -2,16 +2,47 @@
 
 from __future__ import annotations
 
+import asyncio
 import sys
-from collections.abc import Iterator
+from collections.abc import Callable, Coroutine, Iterator
 from contextlib import contextmanager
-from typing import Protocol
+from typing import TYPE_CHECKING, Any, Protocol
+
+if TYPE_CHECKING:
+    from sqlalchemy import Engine
 
 
 def error(command: str, message: str) -> int:
     """Print ``deckhand CMD: error: MESSAGE`` on stderr; the exit status of a runtime failure."""
     print(f"deckhand {command}: error: {message}", file=sys.stderr)
     return 1
+
+
+def run_on_database(
+    command: str, db: str | None, main: Callable[[Engine], Coroutine[Any, Any, int]]
+) -> int:
+    """Open the database, run ``main(engine)`` to the end, and dispose of the engine.
+
+    What the recording commands (log, bridge, console) share: a database that cannot be opened
+    or written is a one-line error and exit status 1, never a traceback.
+    """
+    from sqlalchemy import exc
+
+    from gcs.storage.db import StorageError, describe_error, open_database, safe_url
+
+    try:
+        engine = open_database(db)
+    except StorageError as e:
+        return error(command, str(e))
+    try:
+        return asyncio.run(main(engine))
+    except StorageError as e:
+        return error(command, str(e))
+    except exc.SQLAlchemyError as e:
+        return error(command, f"cannot record into {safe_url(engine)}: {describe_error(e)}")
+    finally:
+        engine.dispose()
+        sys.stderr.flush()
 
 
 class Progress(Protocol):
