@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import os
+import socket
+import subprocess
 import sys
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import pytest
@@ -28,3 +30,32 @@ def pg_url() -> Iterator[str]:
             pytest.fail("DECKHAND_TEST_PG_URL is not set in CI: PostgreSQL tests must run")
         pytest.skip("DECKHAND_TEST_PG_URL not set (no PostgreSQL server)")
     yield url
+
+
+@pytest.fixture
+def udp_port() -> int:
+    """A loopback UDP port that was free a moment ago."""
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+@pytest.fixture
+def sim_heli() -> Iterator[Callable[..., subprocess.Popen[bytes]]]:
+    """Start ``deckhand sim heli ARGS...`` in a subprocess; stopped after the test."""
+    procs: list[subprocess.Popen[bytes]] = []
+
+    def start(*args: str) -> subprocess.Popen[bytes]:
+        cmd = [sys.executable, "-m", "gcs.cli", "sim", "heli", *args]
+        p = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+        procs.append(p)
+        return p
+
+    yield start
+    for p in procs:
+        p.terminate()
+        try:
+            p.wait(5)
+        except subprocess.TimeoutExpired:
+            p.kill()
+            p.wait()
