@@ -36,6 +36,7 @@ from bridge.backends.base import OffboardLost, VehicleBackend
 from bridge.clock import every
 from bridge.guidance.prediction import TARGETS_WIRE_BYTES
 from bridge.guidance.setpoint import SetPoint
+from bridge.links.events import ALARM_KINDS, LinkEvent
 from bridge.mission import (
     Arm,
     Disarm,
@@ -50,7 +51,8 @@ from bridge.mission import (
     SurveyIn,
     TargetsIn,
 )
-from bridge.mission.commands import Command
+from bridge.mission.commands import Command, Land, ReturnHome
+from bridge.mission.config import FailsafeAction
 from bridge.mission.events import OperatorKind
 from bridge.mission.mavlink_in import events_from_mavlink
 from bridge.pilot_backend import BackendDriver
@@ -61,6 +63,8 @@ from protocol import Status, Survey, Targets, encode
 
 Listener = Callable[[Record], None]
 ALARM_LINES = 8
+#: A link's refused-input alarm (``invalid``, ``foreign``) is raised at most this often.
+LINK_ALARM_PERIOD_S = 1.0
 
 
 @dataclass(frozen=True, slots=True)
@@ -116,10 +120,14 @@ class Pilot:
         self._survey_seq = 0
         self._tasks: list[asyncio.Task[None]] = []
         self._vehicle_system: int | None = None
+        self._link_alarm_s: dict[tuple[str, str], float] = {}
+        self._link_alarm_held: dict[tuple[str, str], int] = {}
+        #: The safe state the helicopter was handed to (``safe_state``), or None.
+        self.handed_over: FailsafeAction | None = None
         self._sub = station.subscribe(
             "pilot",
             maxsize=4096,
-            kinds=[PlatformMessage, VehicleMessage],
+            kinds=[PlatformMessage, VehicleMessage, LinkEvent],
             links=[c.platform_link] if backend else [c.platform_link, c.vehicle_link],
         )
         if survey is not None:
@@ -205,6 +213,21 @@ class Pilot:
             return "done"
         return f"{last.name}: {last.detail}" if last.detail else last.name
 
+    def safe_state(self, action: FailsafeAction, reason: str) -> None:
+        """Hand the helicopter to the autopilot's own safe mode now: hold, return or land.
+
+        The mission stops commanding (no more set-points or mode changes that would fight the
+        autopilot); the ground station's heartbeat goes on. Used when the pilot cannot go on
+        flying: an internal fault, the operator quitting, a signal.
+        """
+        now = self.station.now()
+        self.handed_over = action
+        self._emit(Record(now, "alarm", "safe state", f"{action}: {reason}"))
+        command: Command = (
+            SetMode("hold") if action == "hold" else ReturnHome() if action == "return" else Land()
+        )
+        self._send(command, now)
+
     def _operator(self, kind: OperatorKind) -> None:
         self._apply([OperatorAction(kind)], self.station.now())
 
@@ -244,6 +267,21 @@ class Pilot:
         elif isinstance(event, VehicleMessage):
             self._note_vehicle(event.msg)
             self._apply(events_from_mavlink(event.msg, self.flavor), now)
+        elif isinstance(event, LinkEvent) and event.kind in ALARM_KINDS:
+            self._link_alarm(event)
+
+    def _link_alarm(self, event: LinkEvent) -> None:
+        """Refused input on a link: an alarm, at most one per link and kind a second."""
+        key = (event.link, event.kind)
+        held = self._link_alarm_held.get(key, 0)
+        if event.t - self._link_alarm_s.get(key, float("-inf")) < LINK_ALARM_PERIOD_S:
+            self._link_alarm_held[key] = held + 1
+            return
+        self._link_alarm_s[key] = event.t
+        self._link_alarm_held[key] = 0
+        more = f" (and {held} more since the last alarm)" if held else ""
+        name = "invalid values" if event.kind == "invalid" else "foreign traffic"
+        self._emit(Record(event.t, "alarm", name, f"{event.link}: {event.detail}{more}"))
 
     def _platform_events(self, event: PlatformMessage) -> list[Event]:
         msg = event.msg
@@ -276,6 +314,8 @@ class Pilot:
         self._upload_survey(now)
 
     def _carry_out(self, commands: list[Command], now: float) -> None:
+        if self.handed_over is not None:
+            commands = [c for c in commands if isinstance(c, Record)]
         for cmd in commands:
             if isinstance(cmd, Record):
                 self._emit(cmd)

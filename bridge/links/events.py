@@ -14,9 +14,23 @@ from typing import Literal
 #: ``peer_up``/``peer_down``: a client of a TCP server came or went, or a UDP listener heard
 #: a new peer. The station adds ``silent`` (no bytes for its ``silence_s``) and ``active``
 #: (bytes again, the detail gives the gap), which is how a gap shows on a UDP link.
+#: Untrusted input that was checked and refused: ``invalid`` (a message whose CRC is good but
+#: whose values are not: non-finite, out of the spec's range) and ``foreign`` (bytes from a
+#: peer or a system other than the pinned one). The pilot raises these as alarms.
 LinkEventKind = Literal[
-    "up", "down", "reconnecting", "error", "peer_up", "peer_down", "silent", "active"
+    "up",
+    "down",
+    "reconnecting",
+    "error",
+    "peer_up",
+    "peer_down",
+    "silent",
+    "active",
+    "invalid",
+    "foreign",
 ]
+#: The link events that are alarms for whoever flies the helicopter.
+ALARM_KINDS: frozenset[str] = frozenset({"invalid", "foreign"})
 
 
 @dataclass(frozen=True, slots=True)
