@@ -55,6 +55,10 @@ class LinkStatsSnapshot:
     loss_pct: float
     last_message_age_s: float | None
     sources: tuple[SourceLoss, ...] = field(default=())
+    #: Messages whose CRC was good but whose values were not (non-finite, out of range).
+    invalid_values: int = 0
+    #: Datagrams from a peer, or messages from a system, other than the pinned one: dropped.
+    foreign: int = 0
 
     def line(self) -> str:
         """A short one-line summary: ``name: 20.0 msg/s 1140 B/s loss 0.0% crc 0 age 0.05 s``."""
@@ -62,7 +66,8 @@ class LinkStatsSnapshot:
         state = "" if self.up else " DOWN"
         return (
             f"{self.link}{state}: {self.msg_rate_hz:.1f} msg/s {self.bytes_per_s:.0f} B/s "
-            f"loss {self.loss_pct:.1f}% crc {self.crc_errors} bad {self.bad_headers} age {age}"
+            f"loss {self.loss_pct:.1f}% crc {self.crc_errors} bad {self.bad_headers} "
+            f"invalid {self.invalid_values} foreign {self.foreign} age {age}"
         )
 
 
@@ -96,6 +101,8 @@ class LinkStats:
         self.bad_headers = 0
         self.bytes_discarded = 0
         self.seq_lost = 0
+        self.invalid_values = 0
+        self.foreign = 0
         self._msg_times: deque[tuple[float, str]] = deque()
         self._byte_times: deque[tuple[float, int]] = deque()
         self._sources: dict[Source, _SeqTracker] = {}
@@ -134,6 +141,7 @@ class LinkStats:
         bad_headers: int,
         bytes_discarded: int,
         seq_lost: int | None = None,
+        invalid_values: int | None = None,
     ) -> None:
         """The decoder's running counts (it is the one that sees them)."""
         self.crc_errors = crc_errors
@@ -141,6 +149,12 @@ class LinkStats:
         self.bytes_discarded = bytes_discarded
         if seq_lost is not None:
             self.seq_lost = seq_lost
+        if invalid_values is not None:
+            self.invalid_values = invalid_values
+
+    def on_foreign(self, n: int = 1) -> None:
+        """``n`` datagrams or messages from someone other than the pinned peer or system."""
+        self.foreign += n
 
     def _prune(self, now: float) -> None:
         edge = now - self.window_s
@@ -191,4 +205,6 @@ class LinkStats:
             loss_pct=loss_pct(received, lost),
             last_message_age_s=None if self._last_msg is None else now - self._last_msg,
             sources=sources,
+            invalid_values=self.invalid_values,
+            foreign=self.foreign,
         )
