@@ -1,0 +1,138 @@
+"""Whether the helicopter is flying, and handing it to its autopilot when the operator leaves.
+
+``Flight(station, pilot)`` answers the console's two safety questions: ``airborne()`` (armed by
+its heartbeat, or the mission in a flying phase: quitting asks first) and ``survey_refusal()``
+(airborne, or a bucket on the hook: the survey must not start). ``hand_over(action)`` puts the
+helicopter in its autopilot's hold, return or land (``Pilot.safe_state``) and waits, bounded on
+the run's clock, for the vehicle to report that mode or acknowledge the command; it returns one
+line saying what happened. No Textual here: the console, the demo and the headless run use it.
+"""
+
+from __future__ import annotations
+
+import asyncio
+from typing import Any, Final
+
+from pymavlink.dialects.v20 import ardupilotmega as mavlink
+
+from bridge.mission import Phase
+from bridge.mission.config import FailsafeAction
+from bridge.mission.phases import FINAL_PHASES
+from bridge.pilot import Pilot
+from bridge.pilot_state import carried_bucket
+from bridge.station import Station, VehicleMessage
+
+#: Phases in which the helicopter is on the ground and not yet committed to flying.
+GROUNDED: Final = frozenset({Phase.IDLE, Phase.PREFLIGHT, Phase.SET_GUIDED, Phase.ARMING})
+HANDOVER_TIMEOUT_S: Final = 5.0
+POLL_S: Final = 0.05
+#: The modes a vehicle reports once it is in each safe state, by flavour.
+SAFE_MODES: Final[dict[tuple[str, str], frozenset[str]]] = {
+    ("ardupilot", "hold"): frozenset({"BRAKE", "LOITER", "POSHOLD"}),
+    ("ardupilot", "return"): frozenset({"RTL", "SMART_RTL"}),
+    ("ardupilot", "land"): frozenset({"LAND"}),
+    ("px4", "hold"): frozenset({"AUTO.LOITER"}),
+    ("px4", "return"): frozenset({"AUTO.RTL"}),
+    ("px4", "land"): frozenset({"AUTO.LAND"}),
+}
+#: The MAV_CMD that carries each safe state (what its COMMAND_ACK answers).
+SAFE_COMMANDS: Final[dict[str, int]] = {
+    "hold": mavlink.MAV_CMD_DO_SET_MODE,
+    "return": mavlink.MAV_CMD_NAV_RETURN_TO_LAUNCH,
+    "land": mavlink.MAV_CMD_NAV_LAND,
+}
+_ACCEPTED: Final = (mavlink.MAV_RESULT_ACCEPTED, mavlink.MAV_RESULT_IN_PROGRESS)
+
+
+class Flight:
+    """The helicopter's flight as the station and the pilot know it."""
+
+    def __init__(self, station: Station, pilot: Pilot) -> None:
+        self.station = station
+        self.pilot = pilot
+
+    def armed(self) -> bool:
+        """Armed by the vehicle's last heartbeat (the station's state, or the mission's)."""
+        try:
+            snap = self.station.vehicle(self.pilot.config.vehicle_link).snapshot(self.station.now())
+        except KeyError:  # no vehicle link on the station (a library backend flies it)
+            return bool(self.pilot.mission.world.armed)
+        return snap.armed or bool(self.pilot.mission.world.armed)
+
+    def airborne(self) -> str | None:
+        """Why the helicopter counts as flying (``the helicopter is airborne (transit)``), or
+        None when it is on the ground and disarmed."""
+        mission = self.pilot.mission
+        phase = mission.phase
+        if phase not in GROUNDED and phase not in FINAL_PHASES:
+            return f"the helicopter is airborne ({phase.value})"
+        if self.armed():
+            return f"the helicopter is armed ({mission.world.mode or phase.value})"
+        return None
+
+    def on_hook(self) -> int | None:
+        """The bucket between its grab and its release, or None."""
+        return carried_bucket(self.pilot.mission)
+
+    def survey_refusal(self) -> str | None:
+        """Why a survey may not start now (airborne; a bucket on the hook), or None."""
+        reasons = [r for r in (self.airborne(), self._hook_reason()) if r]
+        return "; ".join(reasons) or None
+
+    def _hook_reason(self) -> str | None:
+        bucket = self.on_hook()
+        return None if bucket is None else f"bucket {bucket} is on the hook"
+
+    async def hand_over(
+        self,
+        action: FailsafeAction,
+        reason: str = "operator quit the console",
+        timeout_s: float = HANDOVER_TIMEOUT_S,
+    ) -> str:
+        """Hand the helicopter to its autopilot's ``action`` and wait for it to say so."""
+        link = self.pilot.config.vehicle_link
+        sub = None
+        if link in self.station.links:
+            sub = self.station.subscribe(
+                "handover", maxsize=1024, kinds=[VehicleMessage], links=[link]
+            )
+        try:
+            self.pilot.safe_state(action, reason)
+            return await self._await_answer(action, sub, timeout_s)
+        finally:
+            if sub is not None:
+                sub.close()
+
+    async def _await_answer(self, action: FailsafeAction, sub: Any, timeout_s: float) -> str:
+        """Poll the mission's view of the mode and the link's COMMAND_ACKs until one answers."""
+        loop = asyncio.get_running_loop()
+        modes = SAFE_MODES[(self.pilot.flavor, action)]
+        deadline = loop.time() + timeout_s
+        acked: bool | None = None
+        while True:
+            mode = self.pilot.mission.world.mode
+            if mode in modes:
+                return f"{action}: the helicopter reports {mode}"
+            result = _ack_result(sub, SAFE_COMMANDS[action]) if sub is not None else None
+            if result is not None and result not in _ACCEPTED:
+                return f"{action}: the helicopter refused it (MAV_RESULT {result}), mode {mode}"
+            acked = acked or result is not None
+            if loop.time() >= deadline:
+                break
+            await asyncio.sleep(POLL_S)
+        if acked:
+            return f"{action}: accepted by the helicopter, mode {mode or 'unknown'} so far"
+        return (
+            f"{action}: sent, no answer from the helicopter within {timeout_s:g} s "
+            f"(mode {mode or 'unknown'})"
+        )
+
+
+def _ack_result(sub: Any, command: int) -> int | None:
+    """The result of the newest COMMAND_ACK for ``command`` queued on ``sub``, or None."""
+    result = None
+    for event in sub.drain():
+        msg = event.msg
+        if msg.get_type() == "COMMAND_ACK" and msg.command == command:
+            result = int(msg.result)
+    return result

@@ -1,0 +1,47 @@
+"""``gcs.handover.Flight`` over the demo on the virtual clock: airborne and survey refusals by
+phase, and each safe state handed to the simulated helicopter's autopilot in either flavour,
+confirmed by the mode it reports."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import pytest
+from demo_helpers import run_virtual, wait_for
+
+from gcs.demo_run import DemoContext, DemoRun
+from gcs.demo_system import DemoOptions
+from gcs.handover import Flight
+
+pytestmark = pytest.mark.timeout(120)
+
+
+def fly_and_hand_over(options: DemoOptions, action: str) -> dict[str, Any]:
+    seen: dict[str, Any] = {}
+
+    async def script(ctx: DemoContext) -> None:
+        flight = Flight(ctx.system.station, ctx.system.pilot)
+        mission = ctx.system.pilot.mission
+        seen["idle"] = (flight.airborne(), flight.survey_refusal())
+        await wait_for(ctx, lambda: mission.phase.value == "transit")
+        seen["transit"] = flight.airborne()
+        seen["line"] = await flight.hand_over(action)  # type: ignore[arg-type]
+        seen["sim_mode"] = ctx.system.vehicle.mode_name
+        seen["done"] = True
+
+    run_virtual(options, DemoRun(script=script, until=lambda c: "done" in seen))
+    return seen
+
+
+@pytest.mark.parametrize(
+    ("flavor", "action", "mode"),
+    [("ardupilot", "return", "RTL"), ("px4", "land", "AUTO.LAND"), ("px4", "hold", "AUTO.LOITER")],
+)
+def test_hand_over_waits_for_the_helicopter_to_report_the_safe_mode(
+    flavor: str, action: str, mode: str
+) -> None:
+    seen = fly_and_hand_over(DemoOptions(flavor=flavor), action)
+    assert seen["idle"] == (None, None)
+    assert seen["transit"] == "the helicopter is airborne (transit)"
+    assert seen["line"] == f"{action}: the helicopter reports {mode}"
+    assert seen["sim_mode"] == mode
