@@ -5,7 +5,9 @@ Steps: check the platform is still; mark the reference (the antenna on its mount
 heading psi0), averaging fixes for a chosen time; then each of the eight points the same way;
 review the computed body offsets; save; upload with the SURVEY message, re-sent until ACKed; and
 confirm that STATUS reports the new survey id. Fixes come from STATUS (the antenna's own fix),
-the heading from TARGETS. ``now`` is always an argument.
+the heading from TARGETS. ``now`` is always an argument. A ``refusal`` callable (the console's:
+the helicopter airborne, a bucket on the hook) stops every step the operator takes while it
+gives a reason.
 """
 
 from __future__ import annotations
@@ -52,8 +54,12 @@ class SurveyWorkflow:
         resend_s: float = 1.0,
         settle_s: float = 1.0,
         place_antenna: Callable[[int | None], None] | None = None,
+        refusal: Callable[[], str | None] | None = None,
     ) -> None:
         self.survey_id = survey_id
+        #: Why the survey may not go on now ("survey refused: ..."), checked at every step the
+        #: operator takes; None when it may.
+        self.refusal: Callable[[], str | None] = refusal or (lambda: None)
         self.duration_s = duration_s
         self.resend_s = resend_s
         self.settle_s = settle_s
@@ -129,7 +135,7 @@ class SurveyWorkflow:
 
     def confirm_still(self) -> bool:
         """Leave the first step once the platform is seen standing still."""
-        if self.step != "still":
+        if self.step != "still" or self._refused():
             return False
         if not self.platform_still():
             self.message = "The platform is moving (or silent): stop it before surveying."
@@ -140,7 +146,7 @@ class SurveyWorkflow:
     def start_mark(self, now: float) -> bool:
         """Begin averaging fixes for the current step's mark."""
         target = self.target
-        if target is None or self.current is not None:
+        if target is None or self.current is not None or self._refused():
             return False
         # Fixes still in flight from before the antenna was set down are not averaged.
         self.current = MarkInProgress(target, now + self.settle_s, self.duration_s)
@@ -174,6 +180,9 @@ class SurveyWorkflow:
         """Check the offsets and begin sending SURVEY; returns problems (empty when sent)."""
         if self.offsets is None:
             return ["no offsets computed yet"]
+        refused = self.refusal()
+        if refused is not None:
+            return [refused]
         problems = offsets_problems(self.offsets)
         if problems:
             return problems
@@ -200,6 +209,12 @@ class SurveyWorkflow:
         return self._seq
 
     # --- internals --------------------------------------------------------------------------
+
+    def _refused(self) -> bool:
+        refused = self.refusal()
+        if refused is not None:
+            self.message = refused[:1].upper() + refused[1:] + "."
+        return refused is not None
 
     def _finish_mark(self, cur: MarkInProgress) -> None:
         self.current = None

@@ -91,6 +91,11 @@ class DeckhandConsole(App[int]):
         if survey is None:
             self.notify("No survey here: the platform link is not open", severity="warning")
             return
+        refused = survey.refusal()
+        if refused is not None:
+            self.last_result = refused
+            self.notify(refused, severity="error", timeout=6)
+            return
         self.push_screen(SurveyScreen(survey))
 
     def action_zoom(self, step: int) -> None:

@@ -67,6 +67,8 @@ class StationBackend:
         self.now: Callable[[], float] = clock or station.now
         #: The survey screen's backend, when the platform link can take a survey.
         self.survey: Any = None
+        #: The flight's safety questions (``gcs.handover.Flight``), when a pilot flies here.
+        self.flight: Any = None
         self._t0 = self.now()  # the event log counts seconds from here
         self.db_url = db_url
         self._recording = recording or (lambda: False)

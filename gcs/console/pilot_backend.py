@@ -1,5 +1,7 @@
 """The console's backend over a station and its pilot: the mission controls, the set-point,
-the recording toggle and the survey screen (shared by ``deckhand console`` and the demo).
+the recording toggle, the survey screen and the flight's safety questions (``flight``: is the
+helicopter airborne, hand it over when the operator quits; shared by ``deckhand console`` and
+the demo).
 
 No Textual here.
 """
@@ -16,6 +18,7 @@ from bridge.station import Station
 from gcs.console.live import StationBackend
 from gcs.console.survey_backend import PlaceAntenna, StationSurvey, next_survey_id
 from gcs.console.views import MissionView
+from gcs.handover import Flight
 
 
 def mission_view(snap: PilotSnapshot) -> MissionView:
@@ -63,7 +66,8 @@ def pilot_backend(
     clock: Callable[[], float] | None = None,
 ) -> StationBackend:
     """A ``StationBackend`` wired to ``pilot`` and ``recording`` (a ``MissionRecording``),
-    with its ``survey`` attribute: the survey screen's backend on ``platform_link``."""
+    with its ``survey`` attribute (the survey screen's backend on ``platform_link``, refused
+    while the helicopter flies) and its ``flight`` attribute (a ``gcs.handover.Flight``)."""
     backend = StationBackend(
         station,
         db_url=db_url,
@@ -79,6 +83,7 @@ def pilot_backend(
         backend.log(rec.time_s, f"mission {rec.kind} {rec.name}{detail}")
 
     pilot.add_listener(log_record)
+    backend.flight = flight = Flight(station, pilot)
     recorder = recording.recorder if recording is not None else None
     backend.survey = StationSurvey(
         station,
@@ -90,5 +95,6 @@ def pilot_backend(
         place_antenna=place_antenna,
         on_uploaded=pilot.set_survey,
         set_motion=set_motion,
+        refusal=flight.survey_refusal,
     )
     return backend

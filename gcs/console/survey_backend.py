@@ -4,7 +4,10 @@
 the console's ``StationBackend`` listener), sends what the workflow wants to send on the
 platform link (``pump``), and saves the result as a new version in the surveys table
 (``save``). When the platform accepts the upload, ``on_uploaded(survey)`` tells whoever flies
-the mission that these are now the offsets (the demo's pilot). No Textual here.
+the mission that these are now the offsets (the demo's pilot). ``refusal()`` says why no
+survey may start now ("survey refused: the helicopter is airborne (climb_out)", "... bucket 2
+is on the hook"; from ``gcs.handover.Flight``): while it does, the workflow takes no step,
+nothing is sent and the platform is not held. No Textual here.
 """
 
 from __future__ import annotations
@@ -45,6 +48,7 @@ class StationSurvey:
         on_uploaded: Callable[[Survey], None] | None = None,
         set_motion: Callable[[bool], None] | None = None,
         duration_s: float = 10.0,
+        refusal: Callable[[], str | None] | None = None,
     ) -> None:
         self.station = station
         self.engine = engine
@@ -53,7 +57,10 @@ class StationSurvey:
         self.on_uploaded = on_uploaded
         self.set_motion = set_motion
         self._holding = False
-        self.workflow = SurveyWorkflow(survey_id, duration_s, place_antenna=place_antenna)
+        self._refusal = refusal
+        self.workflow = SurveyWorkflow(
+            survey_id, duration_s, place_antenna=place_antenna, refusal=self.refusal
+        )
         self.saved_version: int | None = None
         self.sent = 0
         self._announced = False
@@ -61,6 +68,11 @@ class StationSurvey:
 
     def now(self) -> float:
         return self.station.now()
+
+    def refusal(self) -> str | None:
+        """Why the survey may not start or go on now, as one line, or None when it may."""
+        why = self._refusal() if self._refusal is not None else None
+        return None if why is None else f"survey refused: {why}"
 
     def on_platform(self, msg: object, t: float) -> None:
         """A platform message from the station (the console backend's listener)."""
@@ -77,8 +89,12 @@ class StationSurvey:
         """Send the SURVEY frames that are due on the platform link.
 
         With ``set_motion`` (a simulated platform), the platform is stopped while the survey
-        screen works and let go again once the platform uses the new survey.
+        screen works and let go again once the platform uses the new survey. While the survey
+        is refused nothing is sent and the platform is not held.
         """
+        if self.refusal() is not None:
+            self._hold_platform(False)
+            return
         self._hold_platform(self.workflow.step != "done")
         for frame in self.workflow.outgoing(self.now()):
             if self.station.send(self.platform_link, frame):

@@ -1,5 +1,5 @@
 """The demo's console side: the survey backend on the live system, and the Textual console
-over the running demo (keys for pause, resume, the survey screen)."""
+over the running demo (keys for pause, resume, the survey screen refused in flight)."""
 
 from __future__ import annotations
 
@@ -85,7 +85,7 @@ def test_survey_backend_saves_uploads_and_the_pilot_flies_the_new_survey(tmp_pat
     assert rows == [(1, 2), (2, 2)] and points == 16
 
 
-def test_console_over_the_demo_pauses_resumes_and_opens_the_survey() -> None:
+def test_console_over_the_demo_pauses_resumes_and_refuses_the_survey_in_flight() -> None:
     from gcs.console.app import make_app
     from gcs.console.screens.survey import SurveyScreen
 
@@ -104,9 +104,9 @@ def test_console_over_the_demo_pauses_resumes_and_opens_the_survey() -> None:
             await keys.press("r")
             await keys.press("y")  # resuming moves the helicopter: it asks first
             await wait_for(ctx, lambda: mission.phase.value != "hold")
-            await keys.press("s")
-            await wait_for(ctx, lambda: isinstance(app.screen, SurveyScreen), 5)
-            await keys.press("escape")
+            await keys.press("s")  # in flight: refused, with the reason
+            await keys.pause()
+            seen["survey"] = (isinstance(app.screen, SurveyScreen), app.last_result)
             seen["events"] = list(backend.events)
         await backend.stop()
 
@@ -117,6 +117,8 @@ def test_console_over_the_demo_pauses_resumes_and_opens_the_survey() -> None:
     events = " ".join(seen["events"])  # type: ignore[arg-type]
     assert "operator: Pause" in events and "mission state hold" in events
     assert "operator: Resume the mission" in events
+    opened, why = seen["survey"]  # type: ignore[misc]
+    assert not opened and why.startswith("survey refused: the helicopter is airborne (")
 
 
 def test_mission_view_carries_the_snapshot() -> None:

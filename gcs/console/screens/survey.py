@@ -30,6 +30,10 @@ class SurveyBackend(Protocol):
 
     def pump(self) -> None: ...
 
+    def refusal(self) -> str | None:
+        """Why no survey may start or go on now (one line), or None."""
+        ...
+
 
 def steps_table(wf: SurveyWorkflow) -> Table:
     """Each step with its state: done (with spread and warnings), current, or to do."""
@@ -121,6 +125,12 @@ class SurveyScreen(Screen[None]):
         self.set_class(w < 120 or h < 40, "compact")
 
     def show(self, view: ConsoleView) -> None:
+        refused = self.backend.refusal()
+        if refused is not None:  # the helicopter took off meanwhile: stop here
+            if self.is_current:
+                self.app.notify(refused, severity="error", timeout=6)
+                self.app.pop_screen()
+            return
         self.backend.pump()
         try:
             self._draw()

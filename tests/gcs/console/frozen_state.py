@@ -115,6 +115,9 @@ class FrozenSurvey:
     def pump(self) -> None:
         return None
 
+    def refusal(self) -> str | None:
+        return None
+
 
 def surveyed(marks: int = 9) -> FrozenSurvey:
     """The survey workflow after ``marks`` marks (9: the reference and all eight points)."""
