@@ -4,10 +4,15 @@
 pilot's snapshot, operator actions to the pilot, the set-point being sent, the pilot's records
 in the event log, and the survey screen's backend with the simulated platform's antenna moved
 to each point as the operator goes). ``run_console(ctx)`` runs the Textual app on the demo's
-loop until the operator quits. Textual is imported only inside ``run_console``.
+loop until the operator quits; when the operator chose to keep running headless it then waits
+(the demo goes on until the mission ends, ``--duration`` or ctrl+c). Textual is imported only
+inside ``run_console``.
 """
 
 from __future__ import annotations
+
+import asyncio
+import sys
 
 from gcs.console.live import StationBackend
 from gcs.console.pilot_backend import mission_view, pilot_backend
@@ -35,7 +40,12 @@ async def run_console(ctx: DemoContext) -> None:
 
     backend = demo_backend(ctx)
     backend.start()
+    app = make_app(backend)
     try:
-        await make_app(backend).run_async()
+        await app.run_async()
     finally:
         await backend.stop()
+    if app.farewell:
+        print(f"deckhand demo: {app.farewell}", file=sys.stderr, flush=True)
+    if app.headless:
+        await asyncio.Event().wait()  # the run ends without us now

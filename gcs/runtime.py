@@ -4,19 +4,26 @@
 the pilot's (``--backend``, ``--signing-key``, ``--follow-beacon``: ``bridge.pilot_options``);
 ``open_runtime(config, engine, ...)`` opens the configured links on one station, starts the
 recorder (one session, mission events included) and builds the pilot with the newest survey
-saved in the database. The caller runs ``pilot.run()`` and closes with ``close_runtime``. No
-Textual here: the daemon and the bridge import this module.
+saved in the database. The caller runs ``pilot.run()`` and closes with ``close_runtime``;
+``run_headless(rt, ...)`` keeps a runtime going without a front end (the console's "keep
+running headless"). No Textual here: the daemon and the bridge import this module.
 """
 
 from __future__ import annotations
 
 import argparse
 import asyncio
+import contextlib
+import signal
+import sys
 from dataclasses import dataclass, field, replace
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from bridge.config import add_config_arguments
 from bridge.pilot_options import add_pilot_arguments
+
+if TYPE_CHECKING:
+    from bridge.mission.config import FailsafeAction
 
 #: --mode -> the flavour it implies (follow: either autopilot's own follow mode)
 MODES: dict[str, str | None] = {"guided": "ardupilot", "offboard": "px4", "follow": None}
@@ -168,6 +175,39 @@ def start_pilot(rt: Runtime) -> asyncio.Task[Any]:
     task = asyncio.get_running_loop().create_task(rt.pilot.run(), name="pilot")
     rt.tasks.append(task)
     return task
+
+
+async def run_headless(rt: Runtime, command: str, safe_action: FailsafeAction = "hold") -> None:
+    """Fly on without a front end until SIGTERM or SIGINT, the mission's end or the pilot's.
+
+    The pilot, the station and the recorder (with its status line in the log) go on as they
+    are. A signal with the helicopter still flying hands it to the autopilot's ``safe_action``
+    first (unless it was handed over already), and says what happened on one line.
+    """
+    from gcs.handover import Flight
+    from gcs.storage.live import log
+
+    loop = asyncio.get_running_loop()
+    stop = asyncio.Event()
+    signals = (signal.SIGTERM, signal.SIGINT)
+    for sig in signals:
+        loop.add_signal_handler(sig, stop.set)
+    rt.pilot.add_listener(lambda r: log.info("mission %s %s: %s", r.kind, r.name, r.detail))
+    try:
+        while not (stop.is_set() or rt.pilot.snapshot().finished or _ended(rt)):
+            with contextlib.suppress(TimeoutError):
+                await asyncio.wait_for(stop.wait(), timeout=0.5)
+    finally:
+        for sig in signals:
+            loop.remove_signal_handler(sig)
+    flight = Flight(rt.station, rt.pilot)
+    if stop.is_set() and rt.pilot.handed_over is None and flight.airborne() is not None:
+        line = await flight.hand_over(safe_action, reason=f"{command} stopped by a signal")
+        print(f"deckhand {command}: {line}", file=sys.stderr, flush=True)
+
+
+def _ended(rt: Runtime) -> bool:
+    return any(task.done() for task in rt.tasks)
 
 
 async def close_runtime(rt: Runtime) -> None:

@@ -6,13 +6,20 @@
 The same station runtime as ``deckhand bridge`` (gcs/runtime.py): the links, the recorder
 writing one session, and the pilot flying the cargo mission with the newest saved survey;
 the mission waits for the operator (``m`` starts it, after a confirmation). The survey
-screen (``s``) marks, saves and uploads a new survey over the platform link. Textual is
-imported only when the console runs.
+screen (``s``) marks, saves and uploads a new survey over the platform link; it refuses to
+start while the helicopter flies. Quitting with the helicopter flying asks first: hold,
+return or land (handed to the autopilot, then the process exits), or keep running headless:
+the console closes and the same runtime goes on as ``deckhand bridge`` would, printing its
+status line, until SIGTERM or SIGINT. SIGTERM to the console hands a flying helicopter to
+the ``--missing-action`` safe state before the exit. Textual is imported only when the console
+runs.
 """
 
 from __future__ import annotations
 
 import argparse
+import asyncio
+import signal
 import sys
 from typing import Any
 
@@ -43,12 +50,30 @@ async def _run(args: argparse.Namespace, config: Any, engine: Any, db_url: str) 
         rt.station, rt.pilot, recording=rt.recording, db_url=db_url, platform_link=rt.platform_link
     )
     backend.start()
+    app = make_app(backend, args.refresh_hz)
+    loop = asyncio.get_running_loop()
+    loop.add_signal_handler(signal.SIGTERM, app.signalled, args.missing_action)
     try:
-        await make_app(backend, args.refresh_hz).run_async()
+        await app.run_async()
+        loop.remove_signal_handler(signal.SIGTERM)
+        await backend.stop()
+        if app.farewell:
+            print(f"deckhand console: {app.farewell}", file=sys.stderr, flush=True)
+        if app.headless:
+            await _headless(args, config, rt)
     finally:
         await backend.stop()
         await close_runtime(rt)
     return 0
+
+
+async def _headless(args: argparse.Namespace, config: Any, rt: Any) -> None:
+    """The console is gone; the same runtime flies on, logging as the bridge does."""
+    from gcs.runtime import run_headless
+    from gcs.storage.logsetup import setup_logging
+
+    setup_logging(config.log_level)
+    await run_headless(rt, "console", args.missing_action)
 
 
 def run(args: argparse.Namespace) -> int:

@@ -1,4 +1,11 @@
-"""The deckhand operator console: the station's view and the operator's hands, in a terminal."""
+"""The deckhand operator console: the station's view and the operator's hands, in a terminal.
+
+Quitting (``q``, ``ctrl+q``, the palette's Quit) with the helicopter flying asks first
+(``QuitScreen``): hold, return or land hands it to the autopilot and waits for its answer
+before the app exits; keep running headless exits with ``headless`` set, and the caller runs
+the bridge on. ``farewell`` is the one line the caller prints after the app has gone.
+``signalled(action)`` (the CLI's SIGTERM) hands a flying helicopter to ``action`` unasked.
+"""
 
 from __future__ import annotations
 
@@ -12,6 +19,7 @@ from gcs.console.backend import ACTIONS, ConsoleBackend
 from gcs.console.screens.confirm import ConfirmScreen
 from gcs.console.screens.help import HelpScreen
 from gcs.console.screens.main import MainScreen
+from gcs.console.screens.quit import QuitScreen
 from gcs.console.widgets.platform_map import PlatformMap
 
 
@@ -44,6 +52,12 @@ class DeckhandConsole(App[int]):
         self.refresh_hz = refresh_hz
         self.frames = 0
         self.last_result = ""
+        #: The operator chose to keep the bridge running without the console.
+        self.headless = False
+        #: What became of the helicopter, one line for after the app has gone ("" when
+        #: nothing needed saying).
+        self.farewell = ""
+        self._leaving = False
 
     def on_mount(self) -> None:
         self.push_screen(MainScreen())
@@ -80,6 +94,49 @@ class DeckhandConsole(App[int]):
                 self.notify(f"{title}: cancelled", timeout=2)
 
         self.push_screen(ConfirmScreen(f"{title}?"), answered)
+
+    async def action_quit(self) -> None:
+        """Quit; with the helicopter flying, ask first what becomes of it."""
+        if self._leaving or isinstance(self.screen, QuitScreen):
+            return
+        flight = getattr(self.backend, "flight", None)
+        why = flight.airborne() if flight is not None else None
+        if why is None:
+            self.exit()
+            return
+        self.push_screen(QuitScreen(why), self._quit_answered)
+
+    def _quit_answered(self, choice: str | None) -> None:
+        if choice is None:
+            self.notify("Quit: cancelled, the console stays", timeout=2)
+            return
+        self._leaving = True
+        if choice == "headless":
+            self.headless = True
+            self.farewell = "console closed: the bridge runs on headless until SIGTERM or ctrl+c"
+            self.exit()
+            return
+        self.notify(f"Handing the helicopter to the autopilot: {choice}...", timeout=10)
+        self.run_worker(self._hand_over(choice), group="quit", exit_on_error=False)
+
+    def signalled(self, action: str) -> None:
+        """SIGTERM: no one to ask, so a flying helicopter goes to ``action`` before the exit."""
+        if self._leaving:
+            return
+        self._leaving = True
+        flight = getattr(self.backend, "flight", None)
+        if flight is None or flight.airborne() is None:
+            self.exit()
+            return
+        self.run_worker(self._hand_over(action), group="quit", exit_on_error=False)
+
+    async def _hand_over(self, action: str) -> None:
+        flight = self.backend.flight  # type: ignore[attr-defined]
+        try:
+            self.farewell = await flight.hand_over(action)
+        except Exception as e:  # still quit, and say so: the operator asked to leave
+            self.farewell = f"{action}: the hand-over failed: {e}"
+        self.exit()
 
     def action_help(self) -> None:
         self.push_screen(HelpScreen())

@@ -85,6 +85,7 @@ class StationBackend:
         self._track_t = float("-inf")
         self._listeners: list[Callable[[object, float], None]] = []
         self._task: asyncio.Task[None] | None = None
+        self._sub: Any = None
 
     # --- feeding --------------------------------------------------------------------------
 
@@ -93,9 +94,13 @@ class StationBackend:
         sub = self.station.subscribe(
             "console", maxsize=4096, kinds=[PlatformMessage, VehicleMessage, LinkEvent]
         )
+        self._sub = sub
         self._task = asyncio.get_running_loop().create_task(self._consume(sub))
 
     async def stop(self) -> None:
+        """Stop consuming and unsubscribe (the station runs on, headless, without us)."""
+        if self._sub is not None:
+            self._sub.close()
         if self._task is not None:
             self._task.cancel()
             with contextlib.suppress(asyncio.CancelledError):

@@ -23,7 +23,7 @@ KEYS = (
     ("c", "centre the map on the platform / the helicopter"),
     ("g", "show / hide the time-history plots"),
     ("wheel / click", "on the map: zoom / switch its centre"),
-    ("q", "quit"),
+    ("q", "quit (asks first while the helicopter flies)"),
     ("", ""),
     ("survey screen", ""),
     ("Enter", "platform still: go on / mark the antenna here"),
