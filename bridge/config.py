@@ -10,6 +10,8 @@ value of the wrong type is a ``ConfigError`` whose one-line message names the ke
 
     [recorder]
     commit_interval_s = 0.25
+    max_backlog_rows = 200000  # rows waiting for the database, at most; then it sheds
+    max_backlog_s = 60.0       # seconds of rows waiting, at most (oldest raw chunks go first)
 
     [station]
     stats_window_s = 5.0
@@ -29,7 +31,9 @@ value of the wrong type is a ``ConfigError`` whose one-line message names the ke
 Command-line options (``add_config_arguments``) win over the file: ``--platform URL`` (again
 for more links) replaces the file's platform links, ``--vehicle URL`` its vehicle links,
 ``--baud`` sets the rate of bare serial devices given on the command line, ``--db URL`` the
-database, ``--log-level`` the log level. ``to_toml(config)`` writes the effective
+database, ``--log-level`` the log level; ``--max-backlog-rows`` and ``--max-backlog-s``
+(``add_recorder_arguments``, for the commands that record) the recorder's limits.
+``to_toml(config)`` writes the effective
 configuration back (``deckhand config show``). This module imports neither Textual nor
 SQLAlchemy.
 """
@@ -74,11 +78,17 @@ class DatabaseConfig:
 
 @dataclass(frozen=True, slots=True)
 class RecorderConfig:
-    """How the recorder batches: a commit at least every ``commit_interval_s``."""
+    """How the recorder batches: a commit at least every ``commit_interval_s``.
+
+    While the database cannot take rows, at most ``max_backlog_rows`` rows and
+    ``max_backlog_s`` seconds of them wait; past that the oldest raw chunks are shed first.
+    """
 
     commit_interval_s: float = 0.25
     record_raw: bool = True
     queue_size: int = 100_000
+    max_backlog_rows: int = 200_000
+    max_backlog_s: float = 60.0
 
 
 @dataclass(frozen=True, slots=True)
@@ -192,7 +202,7 @@ def _check(config: Config) -> Config:
     for section in (config.recorder, config.station):
         for f in dataclasses.fields(section):
             value = getattr(section, f.name)
-            if isinstance(value, float | int) and not isinstance(value, bool) and value <= 0:
+            if isinstance(value, float | int) and not isinstance(value, bool) and not value > 0:
                 name = type(section).__name__.removesuffix("Config").lower()
                 raise ConfigError(f"{name}.{f.name}: must be positive, got {value}")
     return config
@@ -251,6 +261,34 @@ def add_config_arguments(
     parser.add_argument("--log-level", choices=LOG_LEVELS, help="log level")
 
 
+def add_recorder_arguments(parser: argparse.ArgumentParser) -> None:
+    """The recorder's limits, for the commands that record (log, bridge, console)."""
+    parser.add_argument(
+        "--max-backlog-rows",
+        type=int,
+        metavar="N",
+        help="rows that may wait for the database before the oldest are shed (200000)",
+    )
+    parser.add_argument(
+        "--max-backlog-s",
+        type=float,
+        metavar="S",
+        help="seconds of rows that may wait for the database before the oldest are shed (60)",
+    )
+
+
+def _cli_recorder(config: RecorderConfig, args: argparse.Namespace) -> RecorderConfig:
+    limits = {
+        key: value
+        for key in ("max_backlog_rows", "max_backlog_s")
+        if (value := getattr(args, key, None)) is not None
+    }
+    for key, value in limits.items():
+        if not value > 0:
+            raise ConfigError(f"--{key.replace('_', '-')}: must be positive, got {value}")
+    return dataclasses.replace(config, **limits)
+
+
 def _cli_links(role: Role, urls: list[str], baud: int | None) -> list[LinkConfig]:
     out = []
     for i, url in enumerate(urls):
@@ -279,8 +317,11 @@ def apply_overrides(config: Config, args: argparse.Namespace) -> Config:
     if getattr(args, "db", None):
         database = DatabaseConfig(args.db)
     level = getattr(args, "log_level", None) or config.log_level
+    recorder = _cli_recorder(config.recorder, args)
     return _check(
-        dataclasses.replace(config, links=tuple(links), database=database, log_level=level)
+        dataclasses.replace(
+            config, links=tuple(links), database=database, log_level=level, recorder=recorder
+        )
     )
 
 
@@ -329,6 +370,7 @@ __all__ = [
     "RecorderConfig",
     "StationConfig",
     "add_config_arguments",
+    "add_recorder_arguments",
     "apply_overrides",
     "config_from_args",
     "config_from_dict",

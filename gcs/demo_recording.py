@@ -19,7 +19,8 @@ from bridge.mission import Record
 from bridge.pilot import Pilot
 from bridge.station import Station
 from gcs.recorder import Recorder
-from gcs.storage.live import Recording, record
+from gcs.storage.backlog import MAX_BACKLOG_ROWS, MAX_BACKLOG_S
+from gcs.storage.live import Recording, loss_line, record
 from gcs.storage.models_vehicle import SurveyPointRow, SurveyRow
 from gcs.storage.sessions import LinkSpec
 from protocol import Survey
@@ -71,6 +72,8 @@ class MissionRecording:
         queue_size: int = 100_000,
         silence_s: float = 2.0,
         status_interval_s: float = 5.0,
+        max_backlog_rows: int = MAX_BACKLOG_ROWS,
+        max_backlog_s: float = MAX_BACKLOG_S,
     ) -> None:
         self.station = station
         self.recorder = Recorder(
@@ -80,6 +83,8 @@ class MissionRecording:
             notes=notes,
             commit_interval_s=commit_interval_s,
             record_raw=record_raw,
+            max_backlog_rows=max_backlog_rows,
+            max_backlog_s=max_backlog_s,
         )
         self._queue_size = queue_size
         self._silence_s = silence_s
@@ -137,6 +142,10 @@ class MissionRecording:
                 await self._task
             self._task = None
         await self.recorder.close()
+
+    def loss_line(self) -> str | None:
+        """What the session lost, in one line (after ``close``); None when nothing was."""
+        return loss_line(self.recorder, int(self._sub.dropped))
 
 
 def latest_survey(engine: Engine) -> Survey | None:

@@ -6,7 +6,11 @@ buffers are swapped and written in one transaction with SQLAlchemy Core ``execut
 inserts, in a dedicated worker thread that owns its own connection. The event loop never
 waits on the database. After a SIGKILL the database holds every committed batch: at most the
 last interval is lost. A failed write (database locked, disk full) keeps its rows for the
-next attempt and is counted; nothing is dropped silently.
+next attempt and is counted. What waits is bounded (``gcs.storage.backlog``: at most
+``max_backlog_rows`` rows and ``max_backlog_s`` seconds, plus the batch being written); past
+that the oldest raw chunks are shed first, counted by table, logged once, and stored as a
+``recorder.shed`` event when the database takes rows again. ``lost_rows`` says what a session
+did not get: nothing is dropped silently.
 """
 
 from __future__ import annotations
@@ -14,7 +18,7 @@ from __future__ import annotations
 import asyncio
 import logging
 import time
-from collections import defaultdict
+from collections import defaultdict, deque
 from collections.abc import AsyncIterator, Callable, Mapping, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from enum import Enum
@@ -22,6 +26,7 @@ from typing import Any
 
 from sqlalchemy import Connection, Engine, Table, exc, insert
 
+from gcs.storage.backlog import MAX_BACKLOG_ROWS, MAX_BACKLOG_S, Backlog, Episode, Tables
 from gcs.storage.bulk import bulk_insert
 from gcs.storage.convert import Row, event_row, platform_rows
 from gcs.storage.convert_mavlink import MavMessage, vehicle_rows
@@ -32,7 +37,7 @@ from protocol import Ack, Status, Survey, Targets
 
 log = logging.getLogger("deckhand.recorder")
 COMMIT_INTERVAL_S = 0.2
-Batch = dict[str, list[Row]]
+Batch = Tables
 
 
 class Recorder:
@@ -48,6 +53,8 @@ class Recorder:
         commit_interval_s: float = COMMIT_INTERVAL_S,
         epoch: Callable[[], float] = time.time,
         record_raw: bool = True,
+        max_backlog_rows: int = MAX_BACKLOG_ROWS,
+        max_backlog_s: float = MAX_BACKLOG_S,
     ) -> None:
         self.engine = engine
         self.links = tuple(links)
@@ -62,7 +69,9 @@ class Recorder:
         self.write_errors = 0
         self.rows_rejected = 0
         self.last_error: str | None = None
-        self._buf: Batch = defaultdict(list)
+        #: False when the session row could not be marked ended at close.
+        self.session_closed = False
+        self.backlog = Backlog(max_backlog_rows, max_backlog_s)
         self._pool = ThreadPoolExecutor(1, thread_name_prefix="deckhand-recorder")
         self._conn: Connection | None = None
         self._task: asyncio.Task[None] | None = None
@@ -101,7 +110,13 @@ class Recorder:
         if self.pending_rows:
             log.error("closing with rows unwritten rows=%d", self.pending_rows)
         if self._conn is not None:
-            await self._in_worker(self._finish)
+            try:
+                await self._in_worker(self._finish)
+                self.session_closed = True
+            except exc.SQLAlchemyError as e:
+                self.last_error = describe_error(e)
+                log.error("session not closed error=%r", self.last_error)
+                await self._in_worker(self._abandon)
         self._pool.shutdown(wait=True)
         log.info("closed session=%d rows=%d", self.session_id, self.total_rows)
 
@@ -111,6 +126,11 @@ class Recorder:
             end_session(self._conn, self.session_id, self._epoch())
         self._conn.close()
         self._conn = None
+
+    def _abandon(self) -> None:
+        if self._conn is not None:
+            self._conn.close()
+            self._conn = None
 
     async def __aenter__(self) -> Recorder:
         await self.start()
@@ -124,31 +144,32 @@ class Recorder:
     def raw(self, link: str, t_s: float, data: bytes, outgoing: bool = False) -> None:
         if not self.record_raw:
             return
-        self._buf["raw_chunks"].append(
+        self.backlog.put(
+            "raw_chunks",
             {
                 "session_id": self.session_id,
                 "link": link,
                 "t_s": t_s,
                 "outgoing": outgoing,
                 "data": bytes(data),
-            }
+            },
         )
 
     def platform(self, link: str, t_s: float, msg: Targets | Status | Survey | Ack) -> None:
         table, row = platform_rows(self.session_id, link, t_s, msg)
-        self._buf[table].append(row)
+        self.backlog.put(table, row)
 
     def vehicle(self, link: str, t_s: float, msg: MavMessage) -> None:
         if msg.get_type() == "BAD_DATA":
             return  # its bytes are in raw_chunks; there is nothing decoded to keep
         for table, row in vehicle_rows(self.session_id, link, t_s, msg):
-            self._buf[table].append(row)
+            self.backlog.put(table, row)
 
     def event(
         self, t_s: float, kind: str, source: str, detail: Mapping[str, Any] | None = None
     ) -> None:
         """Any event: a link change, a mission state, an alarm, an operator action."""
-        self._buf["events"].append(event_row(self.session_id, t_s, kind, source, detail))
+        self.backlog.put("events", event_row(self.session_id, t_s, kind, source, detail))
 
     def add(self, item: object, to_epoch: Callable[[float], float]) -> None:
         """One station event (RawChunk, PlatformMessage, VehicleMessage, LinkEvent, ...)."""
@@ -179,7 +200,21 @@ class Recorder:
 
     @property
     def pending_rows(self) -> int:
-        return sum(len(v) for v in self._buf.values())
+        return self.backlog.size
+
+    @property
+    def rows_shed(self) -> dict[str, int]:
+        """Rows shed from the full backlog, by table."""
+        return self.backlog.shed
+
+    def lost_rows(self) -> dict[str, int]:
+        """What did not reach the database: shed, refused by the schema, unwritten (at close)."""
+        lost = {
+            "shed": self.backlog.total_shed,
+            "refused": self.rows_rejected,
+            "unwritten": self.pending_rows,
+        }
+        return {k: v for k, v in lost.items() if v}
 
     @property
     def total_rows(self) -> int:
@@ -189,23 +224,42 @@ class Recorder:
         """Write everything buffered now, in one transaction, in the worker thread."""
         if self.pre_flush is not None:
             self.pre_flush()
+        now = asyncio.get_running_loop().time()
+        self.backlog.trim(now)
         if not self.pending_rows or self._conn is None:
             return
-        batch, self._buf = self._buf, defaultdict(list)
+        batch = self.backlog.take()
+        episode = self.backlog.take_episode()
+        if episode is not None:
+            batch.setdefault("events", deque()).append(self._shed_event(episode))
         try:
             written = await self._in_worker(self._write, batch)
         except exc.SQLAlchemyError as e:  # the database refused: keep the rows, retry later
             self.write_errors += 1
             self.last_error = describe_error(e)
+            if episode is not None:
+                batch["events"].pop()
+                self.backlog.restore_episode(episode)
             kept = sum(len(rows) for rows in batch.values())
             log.error("write failed error=%r rows_kept=%d", self.last_error, kept)
-            for table, rows in self._buf.items():
-                batch[table].extend(rows)
-            self._buf = batch
+            self.backlog.give_back(batch, asyncio.get_running_loop().time())
             return
         for table, n in written.items():
             self.rows_written[table] += n
         self.commits += 1
+        self.backlog.written()
+        if episode is not None:
+            log.warning("writing again after shedding rows_shed=%s", dict(episode.rows))
+
+    def _shed_event(self, episode: Episode) -> Row:
+        """A ``recorder.shed`` event: where the session has a hole, and how big it is."""
+        detail = {
+            **episode.detail(),
+            "max_backlog_rows": self.backlog.max_rows,
+            "max_backlog_s": self.backlog.max_s,
+        }
+        t_s = self.backlog.newest_t_s
+        return event_row(self.session_id, t_s, "recorder.shed", "recorder", detail)
 
     def _write(self, batch: Batch) -> dict[str, int]:
         """One transaction; a row the schema refuses sends the batch down the salvage path."""

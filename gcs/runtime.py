@@ -15,7 +15,7 @@ import asyncio
 from dataclasses import dataclass, field, replace
 from typing import Any
 
-from bridge.config import add_config_arguments
+from bridge.config import add_config_arguments, add_recorder_arguments
 from bridge.pilot_options import add_pilot_arguments
 
 #: --mode -> the flavour it implies (follow: either autopilot's own follow mode)
@@ -25,6 +25,7 @@ MODES: dict[str, str | None] = {"guided": "ardupilot", "offboard": "px4", "follo
 def add_mission_arguments(p: argparse.ArgumentParser) -> None:
     """Links, database, and how the mission flies (shared by the bridge and the console)."""
     add_config_arguments(p)
+    add_recorder_arguments(p)
     p.add_argument("--mode", choices=tuple(MODES),
                    help="guided (ArduPilot), offboard (PX4), or follow (the autopilot's own "
                    "FOLLOW / AUTO.FOLLOW_TARGET fed FOLLOW_TARGET)")  # fmt: skip
@@ -132,6 +133,8 @@ async def open_runtime(
         engine, station, specs, source=source, record_raw=config.recorder.record_raw,
         commit_interval_s=config.recorder.commit_interval_s,
         queue_size=config.recorder.queue_size, status_interval_s=status_interval_s,
+        max_backlog_rows=config.recorder.max_backlog_rows,
+        max_backlog_s=config.recorder.max_backlog_s,
     )  # fmt: skip
     await station.start()
     baud = args.platform_baud or station.links[platform.name].baud

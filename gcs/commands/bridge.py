@@ -11,7 +11,8 @@ in the database, and everything (links, messages, the mission's states, alarms a
 actions) is recorded into one session. ``--start`` starts the mission at once; otherwise the
 pilot waits, streaming the GCS heartbeat, until SIGUSR1 starts it. SIGTERM and SIGINT stop the
 run cleanly. The run also ends when the mission does; the exit status is 0 unless the mission
-failed or the links could not be opened.
+failed, the links could not be opened, or the recording lost rows (shed from a full backlog,
+or unwritten at close: one line says which).
 
 ``--backend mavsdk`` (PX4 only) flies the same mission through MAVSDK, which opens the vehicle
 URL itself; ``--mode follow`` flies the legs in the autopilot's own follow mode fed
@@ -87,6 +88,11 @@ async def _fly(args: argparse.Namespace, station: Any, pilot: Any, recording: An
     await station.stop()
     await recording.close()
     log.info("stopped phase=%s delivered=%d attempts=%d", snap.phase, snap.delivered, snap.attempts)
+    lost = recording.loss_line()
+    if lost:
+        from gcs.storage.cmdutil import error
+
+        return error("bridge", lost)
     return 1 if snap.phase == "failed" else 0
 
 

@@ -48,7 +48,8 @@ async def _run(args: argparse.Namespace, config: Any, engine: Any, db_url: str) 
     finally:
         await backend.stop()
         await close_runtime(rt)
-    return 0
+    lost = rt.recording.loss_line()
+    return error("console", lost) if lost else 0
 
 
 def run(args: argparse.Namespace) -> int:

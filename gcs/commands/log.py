@@ -4,9 +4,12 @@
                  [--db URL] [--log-level info] [--config FILE]
 
 Logs go to stderr as ``key=value`` lines (``--log-format json`` for JSON objects), with a
-status line every ``--status-interval`` seconds (rates, loss, rows written). SIGTERM and
-SIGINT stop it: the links are closed, everything queued is written, the session is closed,
-and it exits 0. Options win over the ``--config`` file.
+status line every ``--status-interval`` seconds (rates, loss, rows written and shed). SIGTERM
+and SIGINT stop it: the links are closed, everything queued is written, the session is closed,
+and it exits 0 when everything recorded was written; when rows were lost (shed from a full
+backlog while the database could not keep up, refused, or unwritten at close) it says so in
+one line and exits 1. ``--max-backlog-rows`` and ``--max-backlog-s`` bound what waits for the
+database. Options win over the ``--config`` file.
 """
 
 from __future__ import annotations
@@ -17,13 +20,14 @@ import gc
 import signal
 from typing import Any
 
-from bridge.config import add_config_arguments
+from bridge.config import add_config_arguments, add_recorder_arguments
 
 HELP = "headless logging daemon: record platform and vehicle links into the database"
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     add_config_arguments(p)
+    add_recorder_arguments(p)
     p.add_argument(
         "--status-interval", type=float, metavar="S", help="seconds between status lines (5)"
     )
@@ -80,7 +84,8 @@ async def _daemon(args: argparse.Namespace, config: Any, engine: Any) -> int:
     rec = await task
     await recorder.close()
     log.info("stopped %s", rec.status_line(station).removeprefix("status "))
-    return 0
+    lost = rec.loss_line()
+    return error("log", lost) if lost else 0
 
 
 async def _start_recorder(args: argparse.Namespace, config: Any, engine: Any, station: Any) -> Any:
@@ -95,6 +100,8 @@ async def _start_recorder(args: argparse.Namespace, config: Any, engine: Any, st
         notes=args.notes,
         commit_interval_s=config.recorder.commit_interval_s,
         record_raw=config.recorder.record_raw,
+        max_backlog_rows=config.recorder.max_backlog_rows,
+        max_backlog_s=config.recorder.max_backlog_s,
     )
     try:
         await recorder.start()

@@ -7,6 +7,9 @@ commit of the recorder, so a commit holds everything that arrived before it, and
 silences. A link that delivers nothing for ``silence_s`` gets a
 ``link.silent`` event; its next bytes a ``link.resumed`` event with the gap's length. Over UDP
 that is the only way to see a sender stop; serial and TCP links also report down and up.
+``Recording.loss_line()`` says, in one line, what a session lost (rows shed from a full
+backlog, refused, unwritten at close, events the full queue dropped): the recording commands
+exit 1 when there is one.
 """
 
 from __future__ import annotations
@@ -62,12 +65,42 @@ class Recording:
     def status_line(self, station: Any) -> str:
         rec = self.recorder
         links = "; ".join(s.line() for s in station.stats().values())
+        shed = rec.backlog.total_shed
+        by_table = f' shed="{_counts(rec.rows_shed)}"' if shed else ""
         return (
             f"status session={rec.session_id} rows={rec.total_rows} pending={rec.pending_rows} "
             f"queued={self.subscription.qsize} "
-            f"commits={rec.commits} write_errors={rec.write_errors} "
+            f"commits={rec.commits} write_errors={rec.write_errors} rows_shed={shed}{by_table} "
             f'queue_dropped={self.subscription.dropped} gaps={self.gaps} links="{links}"'
         )
+
+    def loss_line(self) -> str | None:
+        """What the session lost, in one line; None when everything recorded was written."""
+        return loss_line(self.recorder, int(self.subscription.dropped))
+
+
+def loss_line(recorder: Recorder, dropped: int = 0) -> str | None:
+    """One line on what ``recorder``'s session lost (``dropped``: events the queue dropped)."""
+    lost = recorder.lost_rows()
+    parts = []
+    if "shed" in lost:
+        parts.append(f"{lost['shed']} shed from the full backlog ({_counts(recorder.rows_shed)})")
+    if "refused" in lost:
+        parts.append(f"{lost['refused']} refused by the database")
+    if "unwritten" in lost:
+        parts.append(f"{lost['unwritten']} unwritten at close")
+    if dropped:
+        parts.append(f"{dropped} events dropped by the full queue")
+    if not recorder.session_closed:
+        parts.append("the session was not marked ended")
+    if not parts:
+        return None
+    why = f" (last database error: {recorder.last_error})" if recorder.last_error else ""
+    return f"session {recorder.session_id} is incomplete: " + ", ".join(parts) + why
+
+
+def _counts(by_table: dict[str, int]) -> str:
+    return " ".join(f"{table}={n}" for table, n in sorted(by_table.items()) if n)
 
 
 def _note(rec: Recording, event: Any, to_epoch: Callable[[float], float]) -> None:

@@ -3,22 +3,28 @@
 from __future__ import annotations
 
 import asyncio
+import json
+import sqlite3
 import time
 from collections.abc import AsyncIterator
 from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
 
 import gcs_test_data as helpers
 import pytest
-from sqlalchemy import Engine, func, select, text
+from sqlalchemy import Engine, event, func, select, text
 
 from bridge.clock import run
 from gcs.recorder import Recorder
 from gcs.storage.convert import status_from_row, targets_from_row
 from gcs.storage.db import open_database
+from gcs.storage.live import loss_line
 from gcs.storage.models import Base
 from gcs.storage.sessions import LinkSpec, summary
 from protocol import Ack, encode
 
+T0 = 1.8e9
 LINKS = (LinkSpec("p0", "platform", "udp::14600"), LinkSpec("heli", "vehicle", "udp::14550"))
 
 
@@ -155,4 +161,91 @@ async def test_close_flushes_what_is_buffered(db_url: str, interval: float) -> N
         rec.platform("p0", 1.0 + k, helpers.targets(k))
     await rec.close()
     assert count(engine, "targets") == 500 == rec.rows_written["targets"]
+    engine.dispose()
+
+
+def short_busy_timeout(engine: Engine) -> None:
+    """Writers give up on a lock at once (the recorder's own is 10 s): the test need not wait."""
+
+    def pragma(dbapi_conn: Any, _record: Any) -> None:
+        dbapi_conn.execute("PRAGMA busy_timeout=0")
+
+    event.listen(engine, "connect", pragma)
+    engine.dispose()  # connections made from now on run it
+
+
+async def test_a_locked_database_sheds_raw_first_and_records_the_hole(tmp_path: Path) -> None:
+    path = tmp_path / "locked.sqlite"
+    engine = await asyncio.to_thread(open_database, str(path))
+    short_busy_timeout(engine)
+    rec = Recorder(engine, LINKS, commit_interval_s=3600, max_backlog_rows=100)
+    await rec.start()
+    lock = sqlite3.connect(path, isolation_level=None)
+    lock.execute("BEGIN EXCLUSIVE")  # another process holds the database
+    for k in range(60):
+        m = helpers.targets(k)
+        rec.raw("p0", T0 + k, encode(m, m.seq))
+        rec.platform("p0", T0 + k, m)
+    await rec.flush()
+    assert rec.write_errors == 1 and "locked" in (rec.last_error or "")
+    assert rec.pending_rows == 100 and rec.rows_shed == {"raw_chunks": 20}
+    for k in range(60, 120):
+        rec.platform("p0", T0 + k, helpers.targets(k))
+    await rec.flush()
+    assert rec.pending_rows == 100
+    # every raw chunk went first, then the oldest decoded rows
+    assert rec.rows_shed == {"raw_chunks": 60, "targets": 20}
+    lock.rollback()
+    lock.close()
+    await rec.flush()  # the database is back
+    await rec.close()
+    assert rec.lost_rows() == {"shed": 80}
+    line = loss_line(rec)
+    assert line is not None and "80 shed" in line and "raw_chunks=60 targets=20" in line
+    with engine.connect() as conn:
+        seqs = conn.execute(text("SELECT seq FROM targets ORDER BY t_s")).scalars().all()
+        shed = conn.execute(
+            text("SELECT t_s, source, detail FROM events WHERE kind = 'recorder.shed'")
+        ).one()
+    assert seqs == [helpers.targets(k).seq for k in range(20, 120)]
+    assert count(engine, "raw_chunks") == 0
+    detail = shed.detail if isinstance(shed.detail, dict) else json.loads(shed.detail)
+    assert shed.source == "recorder" and shed.t_s == T0 + 119
+    assert detail["rows"] == {"raw_chunks": 60, "targets": 20} and detail["total"] == 80
+    assert (detail["from_t_s"], detail["to_t_s"]) == (T0, T0 + 59)
+    assert detail["max_backlog_rows"] == 100
+    engine.dispose()
+
+
+async def test_nothing_lost_is_no_loss_line(tmp_path: Path) -> None:
+    engine = await asyncio.to_thread(open_database, str(tmp_path / "fine.sqlite"))
+    rec = Recorder(engine, LINKS, commit_interval_s=3600, max_backlog_rows=100)
+    await rec.start()
+    for k in range(300):  # more than the limit, but the database keeps up
+        rec.platform("p0", T0 + k, helpers.targets(k))
+        if k % 50 == 49:
+            await rec.flush()
+    await rec.close()
+    assert rec.lost_rows() == {} and loss_line(rec) is None and rec.session_closed
+    assert count(engine, "targets") == 300
+    engine.dispose()
+
+
+async def test_rows_unwritten_at_close_are_a_loss(tmp_path: Path) -> None:
+    path = tmp_path / "gone.sqlite"
+    engine = await asyncio.to_thread(open_database, str(path))
+    short_busy_timeout(engine)
+    rec = Recorder(engine, LINKS, commit_interval_s=3600)
+    await rec.start()
+    lock = sqlite3.connect(path, isolation_level=None)
+    lock.execute("BEGIN EXCLUSIVE")
+    for k in range(21):
+        rec.platform("p0", T0 + k, helpers.targets(k))
+    await rec.close()  # still locked: nothing can be written, not even the session's end
+    lock.rollback()
+    lock.close()
+    assert rec.lost_rows() == {"unwritten": 21} and not rec.session_closed
+    line = loss_line(rec)
+    assert line is not None and "21 unwritten at close" in line and "not marked ended" in line
+    assert "locked" in line
     engine.dispose()
