@@ -28,13 +28,20 @@ def run(args: argparse.Namespace) -> int:
 
     from gcs.storage import migrate
     from gcs.storage.cmdutil import error
-    from gcs.storage.db import StorageError, create_engine_for, describe_error, safe_url
+    from gcs.storage.db import (
+        StorageError,
+        check_integrity,
+        create_engine_for,
+        describe_error,
+        safe_url,
+    )
 
     try:
         engine = create_engine_for(args.db)
     except StorageError as e:
         return error("db", str(e))
     try:
+        check_integrity(engine)
         if args.db_command == "current":
             with engine.connect() as conn:
                 print(migrate.current_revision(conn) or "(empty)")

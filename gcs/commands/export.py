@@ -50,7 +50,7 @@ def run(args: argparse.Namespace) -> int:
     from gcs.storage.db import StorageError, describe_error, open_database
 
     try:
-        engine = open_database(args.db, create=False)
+        engine = open_database(args.db, read_only=True)
     except StorageError as e:
         return error("export", str(e))
     binary = args.format == "tlog"

@@ -100,7 +100,7 @@ def run(args: argparse.Namespace) -> int:
     if args.speed < 0 or args.from_s < 0:
         return error("replay", "--speed and --from must not be negative")
     try:
-        engine = open_database(args.db, create=False)
+        engine = open_database(args.db, read_only=True)
     except StorageError as e:
         return error("replay", str(e))
     try:

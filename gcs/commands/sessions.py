@@ -28,7 +28,7 @@ def run(args: argparse.Namespace) -> int:
     from gcs.storage.sessions import list_sessions
 
     try:
-        engine = open_database(args.db, create=False)
+        engine = open_database(args.db, read_only=True)
         with engine.connect() as conn:
             sessions = list_sessions(conn)
         engine.dispose()
