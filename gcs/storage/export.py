@@ -2,7 +2,9 @@
 
 CSV and JSON lines hold the decoded TARGETS and STATUS rows merged in time order, one per
 line, each with its arrival time (epoch seconds) and link. The CSV has one header for both:
-the ``msg`` column says which columns are filled. The .tlog is what MAVProxy writes and
+the ``msg`` column says which columns are filled. A stored value that is not finite (NaN or
+an infinity: PostgreSQL keeps them, SQLite keeps infinities) is ``null`` in JSON lines, which
+strict JSON readers need, and an empty field in the CSV. The .tlog is what MAVProxy writes and
 pymavlink's ``mavutil`` and MAVExplorer read: each MAVLink message's raw bytes after its
 arrival time as an 8-byte big-endian count of microseconds since the epoch. It is rebuilt from
 the raw chunks of the session's vehicle links, parsed with the generated dialect, so it holds
@@ -14,13 +16,20 @@ from __future__ import annotations
 import csv
 import heapq
 import json
+import math
 import struct
 from collections.abc import Callable, Iterator
 from typing import IO, Any
 
 from sqlalchemy import Connection, Table, select
 
-from gcs.storage.convert import LAT_COLS, LON_COLS, status_from_row, targets_from_row
+from gcs.storage.convert import (
+    LAT_COLS,
+    LON_COLS,
+    json_safe,
+    status_from_row,
+    targets_from_row,
+)
 from gcs.storage.models import Base
 from gcs.storage.sessions import raw_chunks, session_links
 
@@ -94,7 +103,9 @@ def write_csv(
 def _cell(v: Any) -> str:
     if v is None:
         return ""
-    return repr(v) if isinstance(v, float) else str(v)
+    if isinstance(v, float):
+        return repr(v) if math.isfinite(v) else ""
+    return str(v)
 
 
 def write_jsonl(
@@ -105,7 +116,8 @@ def write_jsonl(
     n = 0
     for kind, r in rows:
         msg = targets_from_row(r) if kind == "TARGETS" else status_from_row(r)
-        out.write(json.dumps({"t_s": r["t_s"], "link": r["link"], **message_json(msg)}) + "\n")
+        obj = json_safe({"t_s": r["t_s"], "link": r["link"], **message_json(msg)})
+        out.write(json.dumps(obj, allow_nan=False) + "\n")
         n += 1
         tick()
     return n

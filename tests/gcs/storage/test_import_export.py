@@ -5,6 +5,7 @@ from __future__ import annotations
 import contextlib
 import csv
 import json
+import math
 import socket
 import subprocess
 import sys
@@ -14,12 +15,14 @@ from pathlib import Path
 import gcs_test_data as data
 import pytest
 from pymavlink import mavutil
-from sqlalchemy import text
+from sqlalchemy import insert, select, text
 
 from bridge.clock import run
 from gcs.cli import main
 from gcs.recorder import Recorder
 from gcs.storage.db import open_database
+from gcs.storage.export import STATUS_COLS, TARGETS_COLS
+from gcs.storage.models import Base
 from gcs.storage.sessions import LinkSpec, summary
 from protocol import Decoder, Targets, encode
 
@@ -241,3 +244,55 @@ def _pending(sock: socket.socket) -> bool:
         return False
     finally:
         sock.settimeout(0.2)
+
+
+def insert_non_finite(db_url: str, sid: int) -> list[float]:
+    """A TARGETS and a STATUS row with non-finite values, written straight into the tables (as
+    a daemon before the input checks stored them). SQLite keeps infinities but not NaN."""
+    pg = db_url.startswith("postgresql")
+    bad = [math.nan, math.inf, -math.inf] if pg else [math.inf, -math.inf, math.inf]
+    t = T0 + 100.0
+    engine = open_database(db_url)
+    cols = {c: 1.0 for c in TARGETS_COLS if c != "seq"}
+    cols |= {"lat1_deg": bad[0], "lon1_deg": bad[1], "heading_deg": bad[2]}
+    status = {c: 0 for c in STATUS_COLS} | {"antenna_alt_m": bad[0], "hdop": bad[1]}
+    with engine.begin() as conn:
+        t_tbl, s_tbl = (Base.metadata.tables[n] for n in ("targets", "statuses"))
+        conn.execute(insert(t_tbl), {"session_id": sid, "link": "p0", "t_s": t, "seq": 1, **cols})
+        conn.execute(insert(s_tbl), {"session_id": sid, "link": "p0", "t_s": t, "seq": 2, **status})
+        stored = conn.execute(select(t_tbl.c.lat1_deg).where(t_tbl.c.t_s == t)).scalar_one()
+    engine.dispose()
+    assert not math.isfinite(stored)  # the database really holds it
+    return bad
+
+
+def _strict(text: str) -> object:
+    def refuse(name: str) -> object:
+        raise ValueError(f"not JSON: {name}")
+
+    return json.loads(text, parse_constant=refuse)
+
+
+def test_export_writes_null_and_empty_fields_for_non_finite_values(
+    db_url: str, tmp_path: Path
+) -> None:
+    sid = record_session(db_url, n=20)
+    insert_non_finite(db_url, sid)
+    out_json, out_csv = tmp_path / "s.jsonl", tmp_path / "s.csv"
+    for fmt, out in (("jsonl", out_json), ("csv", out_csv)):
+        args = ["export", "--db", db_url, "--session", str(sid), "--format", fmt]
+        assert main([*args, "--out", str(out)]) == 0
+    lines = [_strict(line) for line in out_json.read_text().splitlines()]
+    assert len(lines) == 20 + 5 + 2
+    tgt, sts = lines[-2], lines[-1]
+    assert isinstance(tgt, dict) and isinstance(sts, dict)
+    assert tgt["msg"] == "TARGETS" and tgt["points"][0] == [None, None]
+    assert tgt["heading"] is None and tgt["v_north"] == 1.0
+    assert sts["msg"] == "STATUS" and sts["antenna"][2] is None and sts["hdop"] is None
+    rows = list(csv.DictReader(out_csv.open()))
+    assert len(rows) == 27
+    last_t, last_s = rows[-2], rows[-1]
+    assert (last_t["lat1_deg"], last_t["lon1_deg"], last_t["heading_deg"]) == ("", "", "")
+    assert last_t["lat2_deg"] == "1.0"
+    assert (last_s["antenna_alt_m"], last_s["hdop"], last_s["fix_type"]) == ("", "", "0")
+    assert all("nan" not in v.lower() and "inf" not in v.lower() for r in rows for v in r.values())
