@@ -1,10 +1,14 @@
 """Target choice and prediction: the task's point, predicted to when the set-point takes effect.
 
 ``Guidance`` holds the last accepted TARGETS frame (after the jump gate), the turn-rate
-estimate and the link timing. ``setpoint(point_no, hook_height_m, deck_alt_m, now)`` gives the
-helicopter's reference point over bucket point ``point_no`` (1-4 grab, 5-8 place), with the
-hook ``hook_height_m`` above the deck: the reference point is ``hook_length_m`` above the hook.
-The yaw is the platform's (predicted) heading.
+estimate and the link timing. When an accepted frame moves the points by more than the
+gate's margin (a re-anchor after the gate settled on a new track, or a frame after a long
+gap) the predicted points glide there at ``glide_speed_m_s`` instead of jumping.
+
+``setpoint(point_no, hook_height_m, deck_alt_m, now)`` gives the helicopter's reference
+point over bucket point ``point_no`` (1-4 grab, 5-8 place), with the hook ``hook_height_m``
+above the deck: the reference point is ``hook_length_m`` above the hook. The yaw is the
+platform's (predicted) heading.
 """
 
 from __future__ import annotations
@@ -12,7 +16,8 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
-from bridge.guidance.gates import GateVerdict, JumpGate
+from bridge.guidance.gates import GateConfig, GateVerdict, JumpGate
+from bridge.guidance.glide import Glide
 from bridge.guidance.prediction import (
     TARGETS_WIRE_BYTES,
     LinkTiming,
@@ -38,8 +43,23 @@ class GuidanceConfig:
     #: How far ahead of the position the velocity feed-forward is taken: an autopilot's
     #: velocity loop lags its command, so a turning point's velocity is sent that much early.
     velocity_lead_s: float = 0.0
+    #: The platform's maximum speed: the jump gate rejects frames claiming more.
     max_platform_speed_m_s: float = 5.0
+    #: The jump gate's position tolerance with no time elapsed, and the most an accepted
+    #: frame moves the predicted points at once (the rest glides).
     jump_margin_m: float = 0.5
+    #: How fast the predicted points glide to a re-anchored track, on top of the platform's
+    #: own motion: the platform's cruising speed, well under its maximum, so the helicopter
+    #: is never asked to move faster than the platform could have (a 10 m re-anchor: 5 s).
+    glide_speed_m_s: float = 2.0
+    gate: GateConfig = field(default_factory=GateConfig)
+
+    def __post_init__(self) -> None:
+        if not 0.0 < self.glide_speed_m_s <= self.max_platform_speed_m_s:
+            raise ValueError(
+                f"glide_speed_m_s must be in (0, max_platform_speed_m_s], "
+                f"got {self.glide_speed_m_s!r}"
+            )
 
 
 @dataclass(frozen=True, slots=True)
@@ -71,7 +91,9 @@ class Guidance:
         self, config: GuidanceConfig | None = None, offsets: Sequence[tuple[float, float]] = ()
     ) -> None:
         self.config = config or GuidanceConfig()
-        self.gate = JumpGate(self.config.max_platform_speed_m_s, self.config.jump_margin_m)
+        cfg = self.config
+        self.gate = JumpGate(cfg.max_platform_speed_m_s, cfg.jump_margin_m, cfg.gate)
+        self._glide = Glide(cfg.glide_speed_m_s, cfg.jump_margin_m)
         self._turn = TurnRateEstimator(self.config.turn_window_s)
         self._offsets: tuple[tuple[float, float], ...] = ()
         self.set_offsets(offsets)
@@ -86,6 +108,11 @@ class Guidance:
         if offsets and len(offsets) != N_POINTS:
             raise ValueError(f"needs {N_POINTS} offsets, got {len(offsets)}")
         self._offsets = tuple(offsets)
+        self.gate.set_offsets(self._offsets)
+
+    def set_fix_type(self, fix_type: int | None) -> None:
+        """The platform's GPS fix type (STATUS): a poorer fix widens the gate's margin."""
+        self.gate.set_fix_type(fix_type)
 
     def accept(
         self, targets: Targets, arrival_s: float, n_bytes: int = TARGETS_WIRE_BYTES
@@ -96,12 +123,24 @@ class Guidance:
         if verdict.accepted:
             rate = self._turn.update(fix_time, targets.heading_deg)
             motion = Motion(targets.v_north_m_s, targets.v_east_m_s, targets.heading_deg, rate)
-            self.fix = Fix(targets, arrival_s, fix_time, motion)
+            new = Fix(targets, arrival_s, fix_time, motion)
+            before = self._points_at(fix_time)
+            self.fix = new
+            if before:
+                self._glide.moved(fix_time, before, self._points_at(fix_time))
         return verdict
 
     def age_s(self, now: float) -> float:
-        """Time since the current fix arrived (infinite before the first)."""
-        return float("inf") if self.fix is None else now - self.fix.arrival_s
+        """How old the targets are: since the current fix arrived (infinite before the first),
+        or, while frames keep disagreeing with the track, how long that has gone on."""
+        if self.fix is None:
+            return float("inf")
+        disagreeing = self.gate.disagreement_s(self.config.timing.fix_time_s(now))
+        return max(now - self.fix.arrival_s, disagreeing)
+
+    def disagreeing(self, now: float) -> bool:
+        """The gate is rejecting frames (an episode is open): no descent."""
+        return self.gate.disagreeing(self.config.timing.fix_time_s(now))
 
     def arm_ne(self, point_no: int, heading_deg: float) -> tuple[float, float]:
         """The point's (north_m, east_m) from the antenna at this heading (0, 0 if unknown)."""
@@ -119,17 +158,34 @@ class Guidance:
             raise LookupError("no platform targets yet")
         if not 1 <= point_no <= N_POINTS:
             raise ValueError(f"bucket point {point_no} is not in 1..{N_POINTS}")
+        lat, lon, vn, ve, hdg = self._raw(point_no, at_s, velocity_lead_s)
+        gn, ge = self._glide.offset(point_no, at_s)
+        if gn or ge:
+            lat, lon = local_point(lat, lon, gn, ge)
+        return PointState(at_s, lat, lon, vn, ve, hdg)
+
+    def _points_at(self, at_s: float) -> list[tuple[float, float]]:
+        """Every point from the current fix alone at ``at_s`` (empty before the first fix)."""
+        if self.fix is None:
+            return []
+        return [self._raw(k, at_s)[:2] for k in range(1, N_POINTS + 1)]
+
+    def _raw(
+        self, point_no: int, at_s: float, velocity_lead_s: float = 0.0
+    ) -> tuple[float, float, float, float, float]:
+        """The point from the current fix alone: lat, lon, v_north, v_east, heading."""
+        assert self.fix is not None
         fix = self.fix
         lat, lon = fix.targets.points[point_no - 1]
         m = fix.motion
         if not self.config.compensate:
-            return PointState(at_s, lat, lon, m.v_north_m_s, m.v_east_m_s, m.heading_deg)
+            return lat, lon, m.v_north_m_s, m.v_east_m_s, m.heading_deg
         h = at_s - fix.fix_time_s
         arm = self.arm_ne(point_no, m.heading_deg)
         dn, de = displacement_ne(m, arm, h)
         vn, ve = velocity_ne(m, arm, h + velocity_lead_s)
         plat, plon = local_point(lat, lon, dn, de)
-        return PointState(at_s, plat, plon, vn, ve, predicted_heading_deg(m, h))
+        return plat, plon, vn, ve, predicted_heading_deg(m, h)
 
     def setpoint(
         self,

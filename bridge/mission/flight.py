@@ -27,8 +27,10 @@ class Flight(Heights):
         self._land_acked = False
 
     def descent_allowed(self, now: float) -> bool:
-        """Targets fresh, platform GPS good enough, not turning hard, and the helicopter heard."""
-        fresh = self.guidance.age_s(now) <= self.cfg.target_stale_s
+        """Targets fresh and agreeing with the platform's track, platform GPS good enough, not
+        turning hard, and the helicopter heard."""
+        g = self.guidance
+        fresh = g.age_s(now) <= self.cfg.target_stale_s and not g.disagreeing(now)
         gps = st.platform_gps_ok(self.cfg, self.world)
         return fresh and gps and not self.turning() and not self.vehicle_lost
 

@@ -92,6 +92,7 @@ class Mission(Flight):
                 self._on_targets(event, now)
             case StatusIn():
                 w.status = event.status
+                self.guidance.set_fix_type(event.status.fix_type)
             case SurveyIn():
                 self._on_survey(event)
             case VehicleHeartbeat():
@@ -113,8 +114,13 @@ class Mission(Flight):
 
     def _on_targets(self, event: TargetsIn, now: float) -> None:
         verdict = self.guidance.accept(event.targets, event.arrival_s, event.n_bytes)
-        if not verdict.accepted:
+        if verdict.note:
+            self.note(verdict.note_name, verdict.note)
+        if verdict.alarm:  # the first rejection of an episode: one alarm, and off the deck
             self.alarm("target jump", verdict.alarm)
+            if self.phase in LOW_PHASES:
+                self.go(Phase.ALIGN, "targets disagree with the platform's track")
+        if not verdict.accepted:
             return
         if self.phase in LEG_PHASES and not self.vehicle_lost:
             self._emit_setpoint(now)

@@ -118,7 +118,9 @@ def test_spoofed_jump_is_rejected_and_setpoints_stay_smooth(world_factory: Facto
     start = len(w.commands)
     for _ in range(20):
         w.step()
-    assert w.names("alarm").count("target jump") == 2
+    # two frames rejected, one disagreement episode: one alarm (not one per frame, issue 11)
+    assert w.mission.guidance.gate.rejected == 2
+    assert w.names("alarm").count("target jump") == 1
     sps = [c.setpoint for c in w.commands[start:] if isinstance(c, SendSetPoint)]
     steps = [
         math.hypot(*local_offset(a.lat_deg, a.lon_deg, b.lat_deg, b.lon_deg))
