@@ -6,7 +6,7 @@ time is an argument. ``bridge.guidance.mavlink_out`` is the one place that knows
 
 from __future__ import annotations
 
-from bridge.guidance.gates import GateVerdict, Geofence, JumpGate, max_jump_m
+from bridge.guidance.gates import GateConfig, GateVerdict, Geofence, JumpGate, max_jump_m
 from bridge.guidance.prediction import (
     LinkTiming,
     Motion,
@@ -20,6 +20,7 @@ from bridge.guidance.targeting import Fix, Guidance, GuidanceConfig, PointState
 
 __all__ = [
     "Fix",
+    "GateConfig",
     "GateVerdict",
     "Geofence",
     "Guidance",
