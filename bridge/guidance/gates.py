@@ -40,10 +40,12 @@ class GateConfig:
     - ``growth_cap_m`` (10): the most the position tolerance grows in a silence (two seconds
       at 5 m/s); beyond that a gap is bridged only by settling.
     - ``velocity_margin_m_s`` (0.5): the frames' velocity noise (0.01-0.1 m/s) with room.
-    - ``heading_margin_deg`` (5), ``turn_uncertainty_deg_s`` (20), ``max_turn_accel_deg_s2``
-      (60), ``turn_time_constant_s`` (0.2): the heading's noise (0.05 deg), how fast the
-      track's heading and turn-rate estimate may follow the frames (a car steering from
-      straight to full lock reaches about 25 deg/s in half a second).
+    - ``heading_margin_deg`` (2): ten times an INS heading's noise and bias (0.05, 0.15 deg),
+      yet small enough that a frame's heading cannot swing the yaw or the points' arms far.
+    - ``turn_uncertainty_deg_s`` (20), ``max_turn_accel_deg_s2`` (60),
+      ``turn_time_constant_s`` (0.2): how fast the track's heading and turn-rate estimate may
+      follow the frames (a car steering from straight to full lock reaches about 25 deg/s in
+      half a second).
     - ``settle_s`` (3): how long rejected frames must agree among themselves, with the old
       track silent, before the gate re-anchors on them: longer than a burst of spoofed
       frames, shorter than ``target_missing_s`` (5 s) so a genuine change does not end in a
@@ -59,7 +61,7 @@ class GateConfig:
     max_accel_m_s2: float = 2.5
     growth_cap_m: float = 10.0
     velocity_margin_m_s: float = 0.5
-    heading_margin_deg: float = 5.0
+    heading_margin_deg: float = 2.0
     turn_uncertainty_deg_s: float = 20.0
     max_turn_accel_deg_s2: float = 60.0
     turn_time_constant_s: float = 0.2
