@@ -56,6 +56,9 @@ class MissionConfig:
     fence_height_m: float = 30.0
     # --- autopilot sequencing
     setpoint_period_s: float = 0.1  # the least rate of set-points while airborne (>2 Hz)
+    #: The most: accepted TARGETS send a set-point each, but no closer together than this, so
+    #: frames arriving far faster than the platform's 20 Hz do not flood the vehicle link.
+    setpoint_min_interval_s: float = 0.025
     offboard_prestream_s: float = 1.5
     command_retry_s: float = 2.0
     command_attempts: int = 5
@@ -80,7 +83,8 @@ _POSITIVE = (
     "descend_speed_m_s", "climb_speed_m_s", "alt_tolerance_m", "transit_capture_m",
     "align_tolerance_m", "align_speed_tolerance_m_s", "descent_abort_m", "gripper_timeout_s",
     "target_stale_s", "target_missing_s", "heartbeat_timeout_s", "fence_radius_m",
-    "fence_height_m", "setpoint_period_s", "command_retry_s", "home_capture_m",
+    "fence_height_m", "setpoint_period_s", "setpoint_min_interval_s", "command_retry_s",
+    "home_capture_m",
 )  # fmt: skip
 
 

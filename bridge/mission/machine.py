@@ -122,7 +122,8 @@ class Mission(Flight):
                 self.go(Phase.ALIGN, "targets disagree with the platform's track")
         if not verdict.accepted:
             return
-        if self.phase in LEG_PHASES and not self.vehicle_lost:
+        soon = now - self._last_sp_s < self.cfg.setpoint_min_interval_s
+        if self.phase in LEG_PHASES and not self.vehicle_lost and not soon:
             self._emit_setpoint(now)
 
     def _on_survey(self, event: SurveyIn) -> None:

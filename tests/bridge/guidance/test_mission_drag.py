@@ -180,3 +180,27 @@ def test_a_single_spoofed_frame_is_rejected_and_the_mission_carries_on(
     assert "targets stale" not in w.names("alarm")
     assert "targets agree again" in w.names("info")
     assert w.mission.report.delivered == [1, 2, 3, 4]
+
+
+def test_a_flood_of_plausible_frames_does_not_flood_the_vehicle_link(
+    world_factory: Factory,
+) -> None:
+    w = world_factory()
+    _start_and_reach(w, Phase.TRANSIT, leg=1)
+    start, began = len(w.commands), w.now
+    for _ in range(40):  # 2 s of 150 Hz copies 0.2 m east, within the margin, beside the stream
+        t0 = w.now
+        for k in range(1, 8):
+            at = t0 + k / 150.0
+            truth = replace(w.platform)
+            truth.step(at - t0)
+            t = truth.targets(0)
+            pts = tuple(local_point(lat, lon, 0.0, 0.2) for lat, lon in t.points)
+            out = w.mission.handle(TargetsIn(replace(t, points=pts), at), at)
+            w.commands += out
+            for cmd in out:
+                w.apply(cmd)
+        w.step()
+    sent = [c for c in w.commands[start:] if isinstance(c, SendSetPoint)]
+    assert len(sent) <= 40 * (w.now - began) + 1  # at most 40 Hz, not 170
+    assert "target jump" not in w.names("alarm")  # within the margin: plausible, accepted
