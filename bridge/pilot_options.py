@@ -82,6 +82,8 @@ def mavsdk_url(url: str, baud: int | None = None) -> str:
         raise ChoiceError(str(e)) from None
     if u.kind == "serial":
         return f"serial://{u.device}:{u.baud}"
+    if u.peer_host is not None or u.repin_s is not None:
+        raise ChoiceError(f"MAVSDK opens {url!r} itself and cannot pin its peer (peer=, repin=)")
     forms = {"udp": "udpin", "udpout": "udpout", "tcp": "tcpout", "tcpin": "tcpin"}
     scheme = forms.get(u.kind)
     if scheme is None:

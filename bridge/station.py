@@ -67,6 +67,15 @@ class _Channel:
         self.vehicle = VehicleState(heartbeat_timeout_s=hb_s) if self.mavlink else None
         self.last_rx: float | None = None
         self.silent = False
+        self.link_foreign = 0  # the link's foreign count already added to the statistics
+
+    def snapshot(self, now: float) -> LinkStatsSnapshot:
+        """The statistics, with what the link dropped as foreign since the last snapshot."""
+        new = self.link.counters.foreign - self.link_foreign
+        if new > 0:
+            self.stats.on_foreign(new)
+            self.link_foreign += new
+        return self.stats.snapshot(now, up=self.link.is_up)
 
     def sync_errors(self) -> None:
         if self.platform is not None:
@@ -332,11 +341,11 @@ class Station:
     def stats(self, now: float | None = None) -> dict[str, LinkStatsSnapshot]:
         """Every link's statistics as of ``now`` (default the loop's time)."""
         t = self.now() if now is None else now
-        return {name: ch.stats.snapshot(t, up=ch.link.is_up) for name, ch in self._channels.items()}
+        return {name: ch.snapshot(t) for name, ch in self._channels.items()}
 
     def link_stats(self, name: str, now: float | None = None) -> LinkStatsSnapshot:
         ch = self._channel(name)
-        return ch.stats.snapshot(self.now() if now is None else now, up=ch.link.is_up)
+        return ch.snapshot(self.now() if now is None else now)
 
     def decoder(self, name: str) -> Decoder | MavlinkParser | None:
         """The link's decoder (a platform Decoder, a MavlinkParser, or None for raw links)."""

@@ -1,9 +1,15 @@
 """The one seam every transport sits behind: ``Link`` owns the shared behaviour.
 
 A backend (serial, UDP, TCP, memory) only knows how to open, write and close, and calls back
-``received(data)``, ``lost(reason)`` and ``peer(kind, detail)``. ``Link`` does the rest once:
-arrival stamps (``loop.time()`` taken once per chunk, at the link), byte counters, link
-events, non-blocking ``send`` and reconnection with exponential back-off after a drop.
+``received(data)``, ``lost(reason)``, ``peer(kind, detail)`` and ``foreign(source, detail)``.
+``Link`` does the rest once: arrival stamps (``loop.time()`` taken once per chunk, at the
+link), byte counters, link events, non-blocking ``send`` and reconnection with exponential
+back-off after a drop.
+
+Foreign input (a datagram or a connection from someone other than the pinned peer, see
+``bridge.links.peers``) never reaches ``on_data``: the backend drops it and calls ``foreign``,
+which counts it in ``counters.foreign`` and announces each new source once as a ``foreign``
+link event (up to ``MAX_FOREIGN_SOURCES``, then once more to say the rest go unannounced).
 
 Opening: ``await link.open()`` raises ``LinkOpenError`` (one line) when the link cannot work
 at all (a listener's port in use, a bad host, a serial device missing at the first open). A
@@ -54,6 +60,8 @@ class LinkCounters:
     ups: int = 0
     downs: int = 0
     errors: int = 0
+    #: Datagrams or connections from someone other than the pinned peer: dropped, refused.
+    foreign: int = 0
 
 
 class Sink(ABC):
@@ -67,6 +75,10 @@ class Sink(ABC):
 
     @abstractmethod
     def peer(self, kind: LinkEventKind, detail: str) -> None: ...
+
+    @abstractmethod
+    def foreign(self, source: str, detail: str) -> None:
+        """Input from ``source`` (not the pinned peer) was dropped; ``detail`` says how."""
 
 
 class Backend(ABC):
@@ -97,6 +109,9 @@ class Backend(ABC):
 class Link(Sink):
     """A named link: bytes in with arrival stamps, bytes out, events, reconnection."""
 
+    #: Distinct foreign sources announced by an event; more are counted but not announced.
+    MAX_FOREIGN_SOURCES = 64
+
     def __init__(
         self,
         name: str,
@@ -119,6 +134,7 @@ class Link(Sink):
         self._retry: asyncio.Task[None] | None = None
         self._lost_while_opening: str | None = None
         self._loop: asyncio.AbstractEventLoop | None = None
+        self._foreign_sources: set[str] = set()
 
     # --- properties ------------------------------------------------------------------------
 
@@ -225,6 +241,16 @@ class Link(Sink):
         if kind == "error":
             self.counters.errors += 1
         self._emit(kind, detail)
+
+    def foreign(self, source: str, detail: str) -> None:
+        self.counters.foreign += 1
+        seen = self._foreign_sources
+        if source in seen or len(seen) > self.MAX_FOREIGN_SOURCES:
+            return
+        seen.add(source)
+        if len(seen) > self.MAX_FOREIGN_SOURCES:
+            detail = f"more than {self.MAX_FOREIGN_SOURCES} foreign sources; no more announced"
+        self._emit("foreign", detail)
 
     # --- internals -------------------------------------------------------------------------
 

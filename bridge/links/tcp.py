@@ -1,5 +1,8 @@
 """TCP backends: ``tcp:`` a client that reconnects with back-off, ``tcpin:`` a server that
-takes several clients (data from all of them, sends to all of them).
+serves one client at a time, the pinned peer (``bridge.links.peers``): the first to connect,
+or one from ``?peer=HOST``. Further clients are refused (closed at once, reported as foreign)
+while it is connected, unless it has been silent for the pin's ``repin_s``; a client that
+leaves frees the pin, so a peer that reconnects is served again.
 
 A send never blocks: when a peer's write buffer holds more than ``WRITE_LIMIT`` bytes (a
 stalled reader), the bytes are dropped for that peer and ``write`` reports it.
@@ -14,6 +17,7 @@ from typing import Final
 
 from bridge.links.base import Backend, Sink
 from bridge.links.events import describe
+from bridge.links.peers import PeerPin, address_text
 from bridge.links.url import LinkUrl
 
 WRITE_LIMIT: Final = 256 * 1024
@@ -27,6 +31,7 @@ class _Stream(asyncio.Protocol):
         self._on_lost = on_lost
         self.transport: asyncio.Transport | None = None
         self.peer = "?"
+        self.address: tuple[str, int] = ("?", 0)
 
     def connection_made(self, transport: asyncio.BaseTransport) -> None:
         assert isinstance(transport, asyncio.Transport)
@@ -36,7 +41,8 @@ class _Stream(asyncio.Protocol):
             sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
         name = transport.get_extra_info("peername")
         if name:
-            self.peer = f"{name[0]}:{name[1]}"
+            self.address = (str(name[0]), int(name[1]))
+            self.peer = address_text(name)
 
     def data_received(self, data: bytes) -> None:
         self._sink.received(data)
@@ -101,8 +107,28 @@ class TcpClientBackend(Backend):
         return (str(name[0]), int(name[1])) if name else None
 
 
+class _ServerStream(_Stream):
+    """A client of the server: the owner admits it (or refuses it) as it connects."""
+
+    def __init__(self, owner: TcpServerBackend, sink: Sink) -> None:
+        super().__init__(sink, owner._lost)
+        self._owner = owner
+        self.admitted = False
+
+    def connection_made(self, transport: asyncio.BaseTransport) -> None:
+        super().connection_made(transport)
+        self.admitted = self._owner._admit(self)
+        if not self.admitted:
+            transport.close()
+
+    def data_received(self, data: bytes) -> None:
+        if self.admitted:
+            self._owner.pin.heard(asyncio.get_running_loop().time())
+            super().data_received(data)
+
+
 class TcpServerBackend(Backend):
-    """Listens on HOST:PORT for any number of clients; the server itself never drops."""
+    """Listens on HOST:PORT for its one pinned client; the server itself never drops."""
 
     def __init__(self, url: LinkUrl) -> None:
         assert url.host is not None and url.port is not None
@@ -111,6 +137,7 @@ class TcpServerBackend(Backend):
         self._server: asyncio.Server | None = None
         self._clients: set[_Stream] = set()
         self._sink: Sink | None = None
+        self.pin = PeerPin.from_url(url)
 
     @property
     def clients(self) -> int:
@@ -120,22 +147,32 @@ class TcpServerBackend(Backend):
         loop = asyncio.get_running_loop()
         self._sink = sink
         self._server = await loop.create_server(
-            lambda: self._accept(sink), self._host, self._port, reuse_address=True
+            lambda: _ServerStream(self, sink), self._host, self._port, reuse_address=True
         )
 
-    def _accept(self, sink: Sink) -> _Stream:
-        stream = _Stream(sink, self._lost)
+    def _admit(self, stream: _Stream) -> bool:
+        """Pin a connecting client, or refuse it (False) as foreign."""
+        sink = self._sink
+        if sink is None:
+            return False
+        verdict = self.pin.admit(stream.address, asyncio.get_running_loop().time())
+        if verdict == "foreign":
+            why = f"connection from {stream.peer} refused (pinned to {self.pin.describe()})"
+            sink.foreign(stream.address[0], why)
+            return False
+        if verdict == "moved":
+            for old in list(self._clients):  # silent for repin_s: make way for the new client
+                self._clients.discard(old)
+                old.close()
+                sink.peer("peer_down", f"{old.peer}: silent {self.pin.silent_s:.1f} s, replaced")
         self._clients.add(stream)
-        asyncio.get_running_loop().call_soon(self._announce, stream)
-        return stream
-
-    def _announce(self, stream: _Stream) -> None:
-        if stream in self._clients and self._sink is not None:
-            self._sink.peer("peer_up", stream.peer)
+        sink.peer("peer_up", stream.peer)
+        return True
 
     def _lost(self, stream: _Stream, exc: Exception | None) -> None:
         if stream in self._clients:
             self._clients.discard(stream)
+            self.pin.release()
             if self._sink is not None:
                 why = describe(exc) if exc else "closed"
                 self._sink.peer("peer_down", f"{stream.peer}: {why}")

@@ -1,4 +1,5 @@
-"""UDP backends: ``udp:`` listens (replies go to the last peer heard from, like MAVProxy),
+"""UDP backends: ``udp:`` listens and serves one pinned peer (``bridge.links.peers``: the
+first heard, or ``?peer=``; datagrams from anyone else are dropped and reported as foreign),
 ``udpout:`` sends to one peer and receives its replies on the same socket.
 
 UDP has no connection to lose, so these links stay up; ICMP errors ("connection refused"
@@ -9,13 +10,13 @@ from __future__ import annotations
 
 import asyncio
 import socket
-from typing import Any, Final
+from typing import Final
 
 from bridge.links.base import Backend, Sink
 from bridge.links.events import describe
+from bridge.links.peers import Address, PeerPin, address_text
 from bridge.links.url import LinkUrl
 
-Address = tuple[Any, ...]
 WRITE_LIMIT: Final = 256 * 1024
 
 
@@ -73,17 +74,21 @@ class _UdpBackend(Backend):
 
 
 class UdpListenBackend(_UdpBackend):
-    """Binds HOST:PORT; sends go to the last peer a datagram came from.
+    """Binds HOST:PORT; serves the pinned peer and drops every other sender's datagrams.
 
-    The first datagram from each peer is announced as ``peer_up`` (up to ``MAX_PEERS``).
+    Sends go to the pinned peer (none before one is heard, unless ``?peer=HOST:PORT``). The
+    first datagram from a newly pinned peer is announced as ``peer_up``; a datagram from
+    anyone else goes to ``Sink.foreign``, never to ``Sink.received``.
     """
-
-    MAX_PEERS = 64
 
     def __init__(self, url: LinkUrl) -> None:
         super().__init__(url)
-        self.peer_addr: Address | None = None
-        self._peers: set[Address] = set()
+        self.pin = PeerPin.from_url(url)
+
+    @property
+    def peer_addr(self) -> Address | None:
+        """Where sends go: the pinned peer's address."""
+        return self.pin.address
 
     async def open(self, sink: Sink) -> None:
         loop = asyncio.get_running_loop()
@@ -94,18 +99,27 @@ class UdpListenBackend(_UdpBackend):
         self._transport = transport
 
     def datagram(self, data: bytes, addr: Address) -> None:
-        if addr != self.peer_addr:
-            self.peer_addr = addr
-            if addr not in self._peers and len(self._peers) < self.MAX_PEERS:
-                self._peers.add(addr)
-                if self._sink is not None:
-                    self._sink.peer("peer_up", f"{addr[0]}:{addr[1]}")
+        sink = self._sink
+        if sink is None:
+            return
+        verdict = self.pin.admit(addr, asyncio.get_running_loop().time())
+        if verdict == "foreign":
+            where = address_text(addr)
+            sink.foreign(where, f"datagrams from {where} dropped (pinned to {self.pin.describe()})")
+            return
+        if verdict == "new":
+            sink.peer("peer_up", address_text(addr))
+        elif verdict == "moved":
+            assert self.pin.previous is not None
+            was = f"pin moved from {address_text(self.pin.previous)}"
+            sink.peer("peer_up", f"{address_text(addr)} ({was}, silent {self.pin.silent_s:.1f} s)")
         super().datagram(data, addr)
 
     def write(self, data: bytes) -> bool:
-        if self._transport is None or self.peer_addr is None or self.congested():
+        peer = self.pin.address
+        if self._transport is None or peer is None or self.congested():
             return False
-        self._transport.sendto(data, self.peer_addr)
+        self._transport.sendto(data, peer)
         return True
 
 

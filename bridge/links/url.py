@@ -4,10 +4,15 @@ Accepted forms:
 
 - ``serial:/dev/ttyUSB0:57600`` (or ``serial:/dev/ttyUSB0`` with the baud from the caller), or
   a bare device path ``/dev/ttyUSB0`` (also ``/dev/ttyUSB0:57600`` and ``COM3``).
-- ``udp:HOST:PORT`` listen (alias ``udpin:``); replies go to the last peer heard from.
+- ``udp:HOST:PORT`` listen (alias ``udpin:``); replies go to the pinned peer (the first heard).
 - ``udpout:HOST:PORT`` send (alias ``udpbcast:`` is not accepted: broadcast needs options).
 - ``tcp:HOST:PORT`` client (alias ``tcpout:``), ``tcpin:HOST:PORT`` server.
 - ``memory:NAME`` an in-process pair for tests (see ``bridge.links.memory``).
+
+Listeners take options after ``?``, joined by ``&`` (see ``bridge.links.peers``):
+``peer=HOST[:PORT]`` accepts only that peer (an IP address; with a port, a UDP listener can
+send before it has heard anything, and the pin never moves), and ``repin=SECONDS`` (or
+``never``) lets the pin move to a new peer once the pinned one has been silent that long.
 
 An empty HOST means every interface for a listener and 127.0.0.1 for a sender. IPv6 hosts go
 in brackets: ``udp:[::1]:14550``. A listener on port 0 binds any free port (tests read it back
@@ -16,6 +21,8 @@ from ``Link.local_address``).
 
 from __future__ import annotations
 
+import ipaddress
+import math
 from dataclasses import dataclass
 from typing import Final, Literal
 
@@ -24,7 +31,8 @@ LinkKind = Literal["serial", "udp", "udpout", "tcp", "tcpin", "memory"]
 DEFAULT_BAUD: Final = 57600
 FORMS: Final = (
     "serial:DEVICE[:BAUD], DEVICE (bare path), udp:HOST:PORT (listen), "
-    "udpout:HOST:PORT (send), tcp:HOST:PORT (client), tcpin:HOST:PORT (server)"
+    "udpout:HOST:PORT (send), tcp:HOST:PORT (client), tcpin:HOST:PORT (server), "
+    "listeners with ?peer=HOST[:PORT]&repin=SECONDS|never"
 )
 
 _ALIASES: Final[dict[str, LinkKind]] = {
@@ -51,7 +59,11 @@ class LinkUrlError(ValueError):
 
 @dataclass(frozen=True, slots=True)
 class LinkUrl:
-    """A parsed link URL. ``baud`` is None for sockets; ``device`` None for sockets."""
+    """A parsed link URL. ``baud`` is None for sockets; ``device`` None for sockets.
+
+    ``peer_host``/``peer_port``: a listener's configured peer (``?peer=``); ``repin_s``: its
+    ``?repin=`` (``math.inf`` for ``never``, None when not given: the default applies).
+    """
 
     kind: LinkKind
     host: str | None
@@ -59,6 +71,9 @@ class LinkUrl:
     device: str | None
     baud: int | None
     text: str
+    peer_host: str | None = None
+    peer_port: int | None = None
+    repin_s: float | None = None
 
     @property
     def is_listener(self) -> bool:
@@ -70,8 +85,20 @@ class LinkUrl:
             return f"serial:{self.device}:{self.baud}"
         if self.kind == "memory":
             return f"memory:{self.device}"
-        host = f"[{self.host}]" if self.host and ":" in self.host else self.host
-        return f"{self.kind}:{host}:{self.port}"
+        return f"{self.kind}:{_join(self.host, self.port)}{self._options()}"
+
+    def _options(self) -> str:
+        options = []
+        if self.peer_host is not None:
+            options.append(f"peer={_join(self.peer_host, self.peer_port)}")
+        if self.repin_s is not None:
+            options.append(f"repin={'never' if math.isinf(self.repin_s) else f'{self.repin_s:g}'}")
+        return "?" + "&".join(options) if options else ""
+
+
+def _join(host: str | None, port: int | None) -> str:
+    text = f"[{host}]" if host and ":" in host else str(host)
+    return text if port is None else f"{text}:{port}"
 
 
 def _baud(text: str, value: str) -> int:
@@ -112,6 +139,59 @@ def _host_port(text: str, kind: LinkKind, rest: str) -> LinkUrl:
     return LinkUrl(kind, host, int(port), None, None, text)
 
 
+def _peer(text: str, value: str) -> tuple[str, int | None]:
+    if value.startswith("["):
+        host, sep, port = value[1:].partition("]")
+        if not sep or (port and not port.startswith(":")):
+            raise LinkUrlError(text, "IPv6 peer needs the form [HOST] or [HOST]:PORT")
+        port = port[1:]
+    elif value.count(":") > 1:
+        raise LinkUrlError(text, "put an IPv6 peer in brackets")
+    else:
+        host, _, port = value.partition(":")
+    try:
+        ipaddress.ip_address(host)
+    except ValueError:
+        raise LinkUrlError(text, f"peer {host!r} is not an IP address") from None
+    if not port:
+        return host, None
+    if not port.isdigit() or not 1 <= int(port) < 65536:
+        raise LinkUrlError(text, f"peer port {port!r} is not a number from 1 to 65535")
+    return host, int(port)
+
+
+def _repin(text: str, value: str) -> float:
+    if value == "never":
+        return math.inf
+    try:
+        seconds = float(value)
+    except ValueError:
+        seconds = math.nan
+    if not (math.isfinite(seconds) and seconds > 0):
+        raise LinkUrlError(text, f"repin {value!r} is not a positive number of seconds or never")
+    return seconds
+
+
+def _options(text: str, url: LinkUrl, query: str) -> LinkUrl:
+    """A listener's ``?peer=HOST[:PORT]&repin=SECONDS`` options."""
+    if not url.is_listener:
+        why = f"{url.kind} takes no options (peer= and repin= are for listeners)"
+        raise LinkUrlError(text, why)
+    given: dict[str, str] = {}
+    for item in query.split("&"):
+        key, sep, value = item.partition("=")
+        if key not in ("peer", "repin") or not sep or not value:
+            raise LinkUrlError(text, f"option {item!r} is not peer=HOST[:PORT] or repin=SECONDS")
+        if key in given:
+            raise LinkUrlError(text, f"option {key}= given twice")
+        given[key] = value
+    host, port = _peer(text, given["peer"]) if "peer" in given else (None, None)
+    repin = _repin(text, given["repin"]) if "repin" in given else None
+    if port is not None and repin is not None:
+        raise LinkUrlError(text, "repin= cannot move a peer configured with its port")
+    return LinkUrl(url.kind, url.host, url.port, None, None, text, host, port, repin)
+
+
 def _looks_like_device(text: str) -> bool:
     return text.startswith(("/", "./", "../")) or text.upper().startswith("COM")
 
@@ -133,4 +213,6 @@ def parse_link_url(text: str, baud: int | None = None) -> LinkUrl:
         if not rest:
             raise LinkUrlError(text, "memory needs a name")
         return LinkUrl("memory", None, None, rest, None, text)
-    return _host_port(text, kind, rest)
+    rest, sep, query = rest.partition("?")
+    url = _host_port(text, kind, rest)
+    return _options(text, url, query) if sep else url

@@ -11,7 +11,9 @@ from link_helpers import FAST, Recorder, wait_for
 from bridge.links import LinkOpenError, open_link
 
 
-async def test_udp_listen_receives_stamps_and_replies_to_last_peer(recorder: Recorder) -> None:
+async def test_udp_listen_receives_stamps_and_replies_to_the_first_peer(
+    recorder: Recorder,
+) -> None:
     link = await open_link(
         "udp:127.0.0.1:0", name="p", on_data=recorder.data, on_event=recorder.event
     )
@@ -28,14 +30,15 @@ async def test_udp_listen_receives_stamps_and_replies_to_last_peer(recorder: Rec
         before = loop.time()
         peers[0].sendto(b"one", addr)
         await wait_for(lambda: recorder.received == b"one")
-        peers[1].sendto(b"two", addr)
-        await wait_for(lambda: recorder.received == b"onetwo")
+        peers[1].sendto(b"two", addr)  # not the pinned peer: dropped
+        await wait_for(lambda: link.counters.foreign == 1)
+        assert recorder.received == b"one"
         assert all(before <= t <= loop.time() for _, t in recorder.chunks)
         assert link.send(b"reply")
-        data = await loop.sock_recv(peers[1], 100)
+        data = await loop.sock_recv(peers[0], 100)
         assert data == b"reply"
-        assert link.counters.bytes_in == 6 and link.counters.bytes_out == 5
-        assert recorder.kinds()[:2] == ["up", "peer_up"]
+        assert link.counters.bytes_in == 3 and link.counters.bytes_out == 5
+        assert recorder.kinds()[:3] == ["up", "peer_up", "foreign"]
         for s in peers:
             s.close()
     finally:
@@ -76,27 +79,33 @@ async def test_udpout_to_nobody_stays_up() -> None:
         await link.close()
 
 
-async def test_tcp_server_several_clients(recorder: Recorder) -> None:
+async def test_tcp_server_serves_one_client_and_takes_it_back(recorder: Recorder) -> None:
     link = await open_link("tcpin:127.0.0.1:0", on_data=recorder.data, on_event=recorder.event)
     try:
         addr = link.local_address
         assert addr is not None
-        clients = [await asyncio.open_connection(*addr) for _ in range(2)]
-        await wait_for(lambda: recorder.kinds().count("peer_up") == 2)
-        clients[0][1].write(b"a")
-        await clients[0][1].drain()
+        first = await asyncio.open_connection(*addr)
+        await wait_for(lambda: recorder.kinds().count("peer_up") == 1)
+        second = await asyncio.open_connection(*addr)
+        assert await second[0].read() == b""  # refused: closed at once
+        assert link.counters.foreign == 1 and recorder.kinds().count("foreign") == 1
+        first[1].write(b"a")
+        await first[1].drain()
         await wait_for(lambda: recorder.received == b"a")
-        clients[1][1].write(b"b")
-        await clients[1][1].drain()
-        await wait_for(lambda: recorder.received == b"ab")
         assert link.send(b"all")
-        for reader, _ in clients:
-            assert await reader.readexactly(3) == b"all"
-        clients[0][1].close()
+        assert await first[0].readexactly(3) == b"all"
+        first[1].close()
         await wait_for(lambda: "peer_down" in recorder.kinds())
-        assert link.is_up and link.send(b"left")
-        assert await clients[1][0].readexactly(4) == b"left"
-        clients[1][1].close()
+        assert link.is_up and not link.send(b"nobody")
+        again = await asyncio.open_connection(*addr)  # the pin is free again
+        await wait_for(lambda: recorder.kinds().count("peer_up") == 2)
+        again[1].write(b"b")
+        await again[1].drain()
+        await wait_for(lambda: recorder.received == b"ab")
+        assert link.send(b"left")
+        assert await again[0].readexactly(4) == b"left"
+        again[1].close()
+        second[1].close()
     finally:
         await link.close()
 
