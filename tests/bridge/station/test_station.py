@@ -75,7 +75,7 @@ async def test_mavlink_bytes_arrive_as_vehicle_messages() -> None:
         state = station.vehicle().snapshot(second.t)
         assert state.mode == "GUIDED" and state.armed
         assert state.position is not None and state.position.alt_rel_m == pytest.approx(10.0)
-        # replies go back to the vehicle (the last peer heard from)
+        # replies go back to the vehicle (the pinned peer: the first heard from)
         assert station.send("heli", Sender(255, 190).heartbeat())
         data, _ = tx.recvfrom(1024)
         assert data[0] == 0xFD
