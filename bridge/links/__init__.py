@@ -9,7 +9,9 @@ Usage (a simulator sending, a station receiving)::
     await link.close()
 
 ``on_data(data, now)`` gets each chunk with its arrival time (``loop.time()``, stamped once);
-``on_event(LinkEvent)`` gets up / down / reconnecting / error / peer_up / peer_down.
+``on_event(LinkEvent)`` gets up / down / reconnecting / error / peer_up / peer_down /
+foreign. Listeners (``udp:``, ``tcpin:``) serve one pinned peer (``bridge.links.peers``);
+what anyone else sends is dropped and counted in ``Link.counters.foreign``.
 ``Link.baud`` is the serial rate (None for sockets) and ``Link.transmission_time_s(n)`` the
 time n bytes take on the wire (n * 10 / baud). Errors: ``LinkUrlError`` (a ValueError) for a
 bad URL, ``LinkOpenError`` (an OSError) when a link cannot be opened; both are one line.

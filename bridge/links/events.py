@@ -11,9 +11,10 @@ from typing import Literal
 
 #: ``up``: open (again); ``down``: lost, with the reason; ``reconnecting``: a retry is
 #: scheduled (detail says when); ``error``: a failed open or a send/receive error;
-#: ``peer_up``/``peer_down``: a client of a TCP server came or went, or a UDP listener heard
-#: a new peer. The station adds ``silent`` (no bytes for its ``silence_s``) and ``active``
-#: (bytes again, the detail gives the gap), which is how a gap shows on a UDP link.
+#: ``peer_up``/``peer_down``: a client of a TCP server came or went, or a UDP listener pinned
+#: a peer (the first heard, or a new one after the pinned peer's silence). The station adds
+#: ``silent`` (no bytes for its ``silence_s``) and ``active`` (bytes again, the detail gives
+#: the gap), which is how a gap shows on a UDP link.
 #: Untrusted input that was checked and refused: ``invalid`` (a message whose CRC is good but
 #: whose values are not: non-finite, out of the spec's range) and ``foreign`` (bytes from a
 #: peer or a system other than the pinned one). The pilot raises these as alarms.

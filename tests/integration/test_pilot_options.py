@@ -63,3 +63,10 @@ def test_mavsdk_urls() -> None:
     assert mavsdk_url("/dev/ttyUSB0", 921600) == "serial:///dev/ttyUSB0:921600"
     with pytest.raises(ChoiceError, match="bad link URL"):
         mavsdk_url("carrier-pigeon:1")
+
+
+def test_mavsdk_cannot_pin_a_peer() -> None:
+    """MAVSDK opens the link itself: a pin it would not keep is refused, not dropped."""
+    with pytest.raises(ChoiceError, match="cannot pin") as info:
+        mavsdk_url("udp:0.0.0.0:14540?peer=10.0.0.2:14550")
+    assert "\n" not in str(info.value)
