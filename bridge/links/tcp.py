@@ -17,7 +17,7 @@ from typing import Final
 
 from bridge.links.base import Backend, Sink
 from bridge.links.events import describe
-from bridge.links.peers import PeerPin, address_text
+from bridge.links.peers import PeerPin, address_text, host_key
 from bridge.links.url import LinkUrl
 
 WRITE_LIMIT: Final = 256 * 1024
@@ -158,7 +158,7 @@ class TcpServerBackend(Backend):
         verdict = self.pin.admit(stream.address, asyncio.get_running_loop().time())
         if verdict == "foreign":
             why = f"connection from {stream.peer} refused (pinned to {self.pin.describe()})"
-            sink.foreign(stream.address[0], why)
+            sink.foreign(host_key(stream.address[0]), why)
             return False
         if verdict == "moved":
             for old in list(self._clients):  # silent for repin_s: make way for the new client
