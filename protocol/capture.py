@@ -14,7 +14,9 @@ should take the columns):
    consumes its bytes, and a rejected candidate counts only if no yielded message covers it;
 4. every field is decoded with whole-column operations into one structured array per message
    type (protocol.columns, ``decode_capture_columns``); message objects are built from those
-   columns only when asked for (protocol.capture_build, ``decode_capture``).
+   columns only when asked for (protocol.capture_build, ``decode_capture``);
+5. the rows whose values the receiver refuses (protocol.values) leave the tables, counted and
+   described as the streaming receiver does (protocol.capture_check).
 """
 
 from __future__ import annotations
@@ -26,12 +28,14 @@ import numpy as np
 import numpy.typing as npt
 
 from protocol.capture_build import build_messages
+from protocol.capture_check import judge_tables
 from protocol.capture_columns import CaptureColumns
 from protocol.codec import OVERHEAD
-from protocol.columns import decode_tables
+from protocol.columns import Rows, decode_tables
 from protocol.crc_numpy import INIT, crc16_ok_at, crc_after_byte
 from protocol.messages import NAMES, PAYLOAD_LEN, Message
 from protocol.stats import DecoderStats
+from protocol.values import INVALID_KEPT
 
 Int = npt.NDArray[np.int64]
 Bytes = npt.NDArray[np.uint8]
@@ -113,15 +117,16 @@ class Scan:
     """What one pass over a buffer found: the messages and counts up to ``consumed``."""
 
     messages: list[Message]
-    starts: Int  # the yielded messages' offsets, ascending
-    mids: Bytes  # and their msg_ids
-    by_id: Int  # messages per msg_id, 256 entries
+    tables: dict[int, Rows]  # the yielded messages' columns (protocol.columns), by msg_id
+    by_id: Int  # messages yielded per msg_id, 256 entries
+    invalid_by_id: Int  # messages refused for their values per msg_id, 256 entries
+    invalid: list[str]  # one line per refused message, in stream order
     bad_headers: int
     crc_errors: int
     truncated: int
     bytes_discarded: int
     consumed: int  # bytes settled; a streaming receiver keeps the rest for the next feed
-    first_seq: int | None
+    first_seq: int | None  # seqs of every message whose CRC is good, refused ones too
     last_seq: int | None
     inner_gaps: int  # sequence gaps between the messages of this pass
 
@@ -129,8 +134,8 @@ class Scan:
 def scan(arr: Bytes, final: bool, build: bool = True) -> Scan:
     """Decode a buffer at once. ``final``: the input ends here (the truncated rule).
 
-    ``build=False`` checks and counts everything but builds no message values (the messages
-    list is empty; ``by_id`` still counts them).
+    ``build=False`` checks, decodes into columns and counts everything but builds no message
+    values (the messages list is empty; ``tables`` and ``by_id`` hold them).
 
     Not final, the pass stops, as the streaming receiver waits, at the first candidate that
     needs bytes not yet seen (counted as truncated only when final), or before a last 0xEB
@@ -159,15 +164,21 @@ def scan(arr: Bytes, final: bool, build: bool = True) -> Scan:
         starts, ends = starts[mine], ends[mine]
     seqs = arr[starts + 3].astype(np.int64)
     mids = arr[starts + 2]
+    judged = judge_tables(*decode_tables(arr, starts, mids))
+    invalid_by_id = np.zeros(256, dtype=np.int64)
+    for msg_id, count in judged.refused.items():
+        invalid_by_id[msg_id] = count
+    yielded = starts.size - len(judged.notes)
     return Scan(
-        messages=build_messages(decode_tables(arr, starts, mids), 0, starts.size) if build else [],
-        starts=starts,
-        mids=mids,
-        by_id=np.bincount(mids, minlength=256),
+        messages=build_messages(judged.tables, 0, yielded) if build else [],
+        tables=judged.tables,
+        by_id=np.bincount(mids, minlength=256) - invalid_by_id,
+        invalid_by_id=invalid_by_id,
+        invalid=judged.notes,
         bad_headers=int(np.count_nonzero(counted == BAD_HEADER)),
         crc_errors=int(np.count_nonzero(counted == CRC_ERROR)),
         truncated=int(np.count_nonzero(counted == TRUNCATED)),
-        bytes_discarded=int(stop - (ends - starts).sum()),
+        bytes_discarded=int(stop - (ends - starts).sum()) + judged.refused_bytes,
         consumed=stop,
         first_seq=int(seqs[0]) if seqs.size else None,
         last_seq=int(seqs[-1]) if seqs.size else None,
@@ -184,6 +195,7 @@ def add_scan(stats: DecoderStats, result: Scan, last_seq: int | None) -> int | N
     """Fold a pass into a link's counts, after a message whose seq was ``last_seq``."""
     for msg_id, name in NAMES.items():
         stats.messages[name] += int(result.by_id[msg_id])
+        stats.invalid[name] += int(result.invalid_by_id[msg_id])
     stats.bad_headers += result.bad_headers
     stats.crc_errors += result.crc_errors
     stats.truncated += result.truncated
@@ -200,14 +212,17 @@ def decode_capture_columns(data: bytes | bytearray | memoryview) -> CaptureColum
     """A finite capture decoded into column tables (protocol.columns), and its counts.
 
     Every field of every message is decoded with whole-column numpy operations; no message
-    object is made until the result is indexed, iterated or asked for ``messages()``.
+    object is made until the result is indexed, iterated or asked for ``messages()``. The
+    messages refused for their values are not in the tables; ``invalid`` describes the
+    newest ``INVALID_KEPT`` of them, as a streaming Decoder's ``take_invalid()`` would.
     """
     arr: Bytes = np.frombuffer(data, dtype=np.uint8)
     stats = DecoderStats()
     stats.bytes_in = arr.size
     result = scan(arr, final=True, build=False)
     add_scan(stats, result, None)
-    return CaptureColumns.from_tables(decode_tables(arr, result.starts, result.mids), stats)
+    notes = tuple(result.invalid[-INVALID_KEPT:])
+    return CaptureColumns.from_tables(result.tables, stats, notes)
 
 
 def decode_capture(data: bytes | bytearray | memoryview) -> tuple[list[Message], DecoderStats]:
@@ -217,9 +232,9 @@ def decode_capture(data: bytes | bytearray | memoryview) -> tuple[list[Message],
 
 
 def count_capture(data: bytes | bytearray | memoryview) -> DecoderStats:
-    """The counts :func:`decode_capture` gives, without building the messages (much faster)."""
-    arr: Bytes = np.frombuffer(data, dtype=np.uint8)
-    stats = DecoderStats()
-    stats.bytes_in = arr.size
-    add_scan(stats, scan(arr, final=True, build=False), None)
-    return stats
+    """The counts :func:`decode_capture` gives, without building the messages (faster).
+
+    The values are still decoded, into columns: the receiver counts a message only once it
+    has judged its values.
+    """
+    return decode_capture_columns(data).stats

@@ -91,7 +91,8 @@ def _rows_between(rows: Rows, start: int, stop: int) -> Rows:
     return part
 
 
-def _build(msg_id: int, rows: Rows) -> list[Message]:
+def build_rows(msg_id: int, rows: Rows) -> list[Message]:
+    """The messages of some rows of one msg_id's table, in the rows' order."""
     build = _BUILDERS[msg_id]
     out: list[Message] = []
     for at in range(0, rows.size, BLOCK):
@@ -109,12 +110,12 @@ def build_messages(tables: Mapping[int, Rows], start: int, stop: int) -> list[Me
         parts = {m: _rows_between(rows, start, stop) for m, rows in tables.items()}
         present = [m for m, rows in parts.items() if rows.size]
         if len(present) <= 1:
-            return _build(present[0], parts[present[0]]) if present else []
+            return build_rows(present[0], parts[present[0]]) if present else []
         out = np.empty(sum(parts[m].size for m in present), dtype=object)
         for msg_id in present:
             rows = parts[msg_id]
             group = np.empty(rows.size, dtype=object)
-            group[:] = _build(msg_id, rows)
+            group[:] = build_rows(msg_id, rows)
             out[rows["index"] - start] = group
         result: list[Message] = out.tolist()
         return result

@@ -22,7 +22,8 @@ class CaptureColumns(Sequence[Message]):
     Each table (protocol.columns for the dtypes) has a row per message of its type, in
     stream order, with ``index`` (its place among all the messages) and ``offset`` (the byte
     offset of its magic). As a sequence, it is the streaming Decoder's messages, in order,
-    each built when it is asked for; ``messages()`` builds them all at once.
+    each built when it is asked for; ``messages()`` builds them all at once. Messages refused
+    for their values are in no table (``stats.invalid`` counts them).
     """
 
     targets: Rows
@@ -30,11 +31,20 @@ class CaptureColumns(Sequence[Message]):
     surveys: Rows
     acks: Rows
     stats: DecoderStats
+    #: One line per message refused for its values (the newest INVALID_KEPT), stream order.
+    invalid: tuple[str, ...] = ()
 
     @classmethod
-    def from_tables(cls, tables: dict[int, Rows], stats: DecoderStats) -> CaptureColumns:
+    def from_tables(
+        cls, tables: dict[int, Rows], stats: DecoderStats, invalid: tuple[str, ...] = ()
+    ) -> CaptureColumns:
         return cls(
-            tables[MSG_TARGETS], tables[MSG_STATUS], tables[MSG_SURVEY], tables[MSG_ACK], stats
+            tables[MSG_TARGETS],
+            tables[MSG_STATUS],
+            tables[MSG_SURVEY],
+            tables[MSG_ACK],
+            stats,
+            invalid,
         )
 
     def tables(self) -> dict[int, Rows]:

@@ -3,7 +3,8 @@
 One ``struct.Struct`` per layout, each size asserted against the spec. ``encode`` refuses a
 value that does not fit its field with an ``EncodeError`` naming the field; ``decode_payload``
 turns a checked payload into a message, with the per-type decoders the streaming receiver uses
-(protocol.capture_build mirrors them with numpy).
+(protocol.capture_build mirrors them with numpy). Decoding judges no values: the receivers do
+that next (protocol.values).
 """
 
 from __future__ import annotations
@@ -221,11 +222,6 @@ unpack_targets_u16 = struct.Struct("<dd17H").unpack_from
 _targets_setters = targets_setters()
 
 
-def heading_from_u16(raw_u16: int) -> float:
-    """A heading off the scale (uint16 18000..47535 as read), wrapped into [-180, 180)."""
-    return normalize_heading_deg(CENTI_BY_U16[raw_u16])
-
-
 def _targets(buf: Buffer, off: int, seq: int) -> Targets:
     (a, o, d2, e2, d3, e3, d4, e4, d5, e5, d6, e6, d7, e7, d8, e8, vn, ve, hd) = unpack_targets_u16(
         buf, off
@@ -249,8 +245,9 @@ def _targets(buf: Buffer, off: int, seq: int) -> Targets:
     )
     s_vn(m, c[vn])
     s_ve(m, c[ve])
-    # 0.01 deg headings: -18000..17999 is uint16 0..17999 and 47536..65535.
-    s_hd(m, c[hd] if hd < 18000 or hd >= 47536 else heading_from_u16(hd))
+    # As on the wire: a heading off the spec's -18000..17999 is refused (protocol.values), so
+    # it is not wrapped here.
+    s_hd(m, c[hd])
     s_seq(m, seq)
     return m
 

@@ -10,6 +10,10 @@ stream order among all types, and ``offset``, the byte offset of its magic in th
 The field names are the storage tables' column names (gcs.storage.models): TARGETS has
 ``lat1_deg, lon1_deg, ... lat8_deg, lon8_deg``; STATUS has the Status fields, with ``hdop``
 NaN when unknown; SURVEY has ``forward1_m, right1_m, ... forward8_m, right8_m``.
+
+Decoding a table also marks the rows whose values must be judged (protocol.values): a cheap
+whole-column test that no refused message passes. protocol.capture judges those rows and
+drops the refused ones before anyone sees the tables.
 """
 
 from __future__ import annotations
@@ -21,11 +25,23 @@ import numpy.typing as npt
 
 from protocol.codec import HDOP_UNKNOWN
 from protocol.messages import MSG_ACK, MSG_STATUS, MSG_SURVEY, MSG_TARGETS, N_POINTS, PAYLOAD_LEN
+from protocol.values import (
+    LAT_SAFE_DEG,
+    LON_SAFE_DEG,
+    MAX_ACK_RESULT,
+    MAX_ALT_M,
+    MAX_FIX_TYPE,
+    MAX_SPEED_SQ,
+    MAX_SURVEY_REACH_M,
+    MIN_ALT_M,
+    WEEK_MS,
+)
 
 Int = npt.NDArray[np.int64]
 Bytes = npt.NDArray[np.uint8]
 Rows = npt.NDArray[np.void]
 F8 = npt.NDArray[np.float64]
+Mask = npt.NDArray[np.bool_]
 
 _ROW: Final = [("index", "<i8"), ("offset", "<i8")]
 _POINTS: Final = [(f"{ax}{k}_deg", "<f8") for k in range(1, N_POINTS + 1) for ax in ("lat", "lon")]
@@ -126,7 +142,7 @@ assert all(
 ), "the TARGETS float columns must be consecutive"
 
 
-def _targets(payloads: Bytes, out: Rows) -> None:
+def _targets(payloads: Bytes, out: Rows) -> Mask:
     # Worked field-major (a row per field: long contiguous loops), then written into the
     # row-major table in one transposed copy; field-by-field writes into its 176-byte rows
     # would cost three times as much.
@@ -134,17 +150,24 @@ def _targets(payloads: Bytes, out: Rows) -> None:
     fields[:2] = payloads[:, :16].copy().view("<f8").T  # lat1, lon1
     fields[2:] = payloads.view("<i2")[:, 8:25].T  # 14 deltas, vn, ve, hd
     lat, lon = fields[0], fields[1]
+    # The streaming decoder's fast test (protocol.values): rows that fail it are judged.
+    suspect: Mask = ~((np.abs(lat) <= LAT_SAFE_DEG) & (np.abs(lon) <= LON_SAFE_DEG))
     deltas = fields[2 : 2 * N_POINTS]
     np.divide(deltas, 1e7, out=deltas)
     deltas[0::2] += lat
     deltas[1::2] += lon
     centi = fields[2 * N_POINTS :]
     np.divide(centi, 100.0, out=centi)
-    heading = centi[2]
-    off_scale = (heading < -180.0) | (heading >= 180.0)  # raw < -18000 or > 17999
-    if off_scale.any():  # wrapped into [-180, 180) as normalize_heading_deg does
-        heading[off_scale] = (heading[off_scale] + 180.0) % 360.0 - 180.0
+    vn, ve, heading = centi
+    suspect |= ~(vn * vn + ve * ve <= MAX_SPEED_SQ)
+    suspect |= ~((heading >= -180.0) & (heading < 180.0))  # raw off -18000..17999
     float_block(out, "lat1_deg", _TARGETS_FLOATS)[...] = fields.T
+    return suspect
+
+
+def _in(values: npt.NDArray[np.float64], lo: float, hi: float) -> Mask:
+    inside: Mask = (values >= lo) & (values <= hi)  # False for NaN
+    return inside
 
 
 def _wire(payloads: Bytes, msg_id: int) -> Rows:
@@ -166,24 +189,37 @@ _STATUS_SAME: Final = [
 ]
 
 
-def _status(payloads: Bytes, out: Rows) -> None:
+def _status(payloads: Bytes, out: Rows) -> Mask:
     wire = _wire(payloads, MSG_STATUS)
     for src, dst in _STATUS_SAME:
         out[dst] = wire[src]
     raw = wire["hdop"]
     out["hdop"] = np.where(raw == HDOP_UNKNOWN, np.nan, raw / 100.0)
+    ok = _in(out["antenna_alt_m"], MIN_ALT_M, MAX_ALT_M)
+    for name in ("antenna", "takeoff"):
+        ok &= _in(out[f"{name}_lat_deg"], -90.0, 90.0) & _in(out[f"{name}_lon_deg"], -180.0, 180.0)
+    ok &= (out["fix_type"] <= MAX_FIX_TYPE) & (out["gps_tow_ms"] < WEEK_MS)
+    return ~ok
 
 
-def _survey(payloads: Bytes, out: Rows) -> None:
+def _survey(payloads: Bytes, out: Rows) -> Mask:
     wire = _wire(payloads, MSG_SURVEY)
-    np.divide(wire["off"], 1000.0, out=float_block(out, "forward1_m", 2 * N_POINTS))
+    offsets = float_block(out, "forward1_m", 2 * N_POINTS)
+    np.divide(wire["off"], 1000.0, out=offsets)
     out["survey_id"] = wire["sid"]
+    forward, right = offsets[:, 0::2], offsets[:, 1::2]
+    reach_sq = MAX_SURVEY_REACH_M * MAX_SURVEY_REACH_M
+    inside: Mask = forward * forward + right * right <= reach_sq
+    suspect: Mask = ~np.all(inside, axis=1)
+    return suspect
 
 
-def _ack(payloads: Bytes, out: Rows) -> None:
+def _ack(payloads: Bytes, out: Rows) -> Mask:
     wire = _wire(payloads, MSG_ACK)
     for src, dst in [("mid", "acked_msg_id"), ("aseq", "acked_seq"), ("result", "result")]:
         out[dst] = wire[src]
+    suspect: Mask = wire["result"] > MAX_ACK_RESULT
+    return suspect
 
 
 _DECODERS: Final = {MSG_TARGETS: _targets, MSG_STATUS: _status, MSG_SURVEY: _survey}
@@ -192,14 +228,16 @@ _DECODERS[MSG_ACK] = _ack
 BLOCK: Final = 4096
 
 
-def decode_rows(arr: Bytes, starts: Int, index: Int, msg_id: int) -> Rows:
+def decode_rows(arr: Bytes, starts: Int, index: Int, msg_id: int) -> tuple[Rows, Mask]:
     """The column table of the checked messages of one msg_id whose magics are at ``starts``.
 
-    ``index`` is each one's place in stream order among all the capture's messages.
+    ``index`` is each one's place in stream order among all the capture's messages. The mask
+    marks the rows whose values must be judged (protocol.values; a superset of the refused).
     """
     table = np.empty(starts.size, dtype=COLUMNS_DTYPE[msg_id])
+    suspect = np.zeros(starts.size, dtype=np.bool_)
     if not starts.size:
-        return table
+        return table, suspect
     plen = PAYLOAD_LEN[msg_id]
     windows = np.lib.stride_tricks.sliding_window_view(arr, plen)
     decode = _DECODERS[msg_id]
@@ -209,23 +247,26 @@ def decode_rows(arr: Bytes, starts: Int, index: Int, msg_id: int) -> Rows:
         part["index"] = index[at : at + BLOCK]
         part["offset"] = block
         part["seq"] = arr[block + 3]
-        decode(windows[block + 5], part)
-    return table
+        suspect[at : at + BLOCK] = decode(windows[block + 5], part)
+    return table, suspect
 
 
-def decode_tables(arr: Bytes, starts: Int, mids: Bytes) -> dict[int, Rows]:
-    """All four column tables of the checked messages at ``starts`` (sorted), ``mids`` theirs."""
+def decode_tables(arr: Bytes, starts: Int, mids: Bytes) -> tuple[dict[int, Rows], dict[int, Mask]]:
+    """All four column tables of the checked messages at ``starts`` (sorted), ``mids`` theirs,
+    and each table's rows to judge (see :func:`decode_rows`)."""
     tables: dict[int, Rows] = {}
+    suspects: dict[int, Mask] = {}
     for msg_id, dtype in COLUMNS_DTYPE.items():
         where = np.flatnonzero(mids == msg_id)
         if where.size == starts.size:  # one type only: no gathers needed
             where = np.arange(starts.size, dtype=np.int64)
-            tables[msg_id] = decode_rows(arr, starts, where, msg_id)
+            tables[msg_id], suspects[msg_id] = decode_rows(arr, starts, where, msg_id)
         elif where.size:
-            tables[msg_id] = decode_rows(arr, starts[where], where, msg_id)
+            tables[msg_id], suspects[msg_id] = decode_rows(arr, starts[where], where, msg_id)
         else:
             tables[msg_id] = np.empty(0, dtype=dtype)
-    return tables
+            suspects[msg_id] = np.zeros(0, dtype=np.bool_)
+    return tables, suspects
 
 
 def as_lists(table: Rows) -> dict[str, list[object]]:

@@ -5,9 +5,17 @@ byte is known to be wrong (never waiting on an unchecked length), a whole messag
 and after any rejection the search resumes one byte after the rejected magic. The result does
 not depend on how the stream is cut. ``finish()`` ends a finite input: a message still
 incomplete is counted as truncated and the bytes after its magic are searched too.
+
+A message whose CRC is good but whose values are not (protocol.values: non-finite, out of
+range, faster than any platform) is not yielded: it is counted in ``stats.invalid`` and
+described in one line, kept (the newest ``INVALID_KEPT``) until ``take_invalid()``. Its bytes
+count as discarded and its seq still counts for the sequence gaps (it was received).
 """
 
 from __future__ import annotations
+
+import struct
+from collections import deque
 
 from protocol.codec import (
     CENTI_BY_U16,
@@ -15,13 +23,12 @@ from protocol.codec import (
     MAGIC,
     OVERHEAD,
     PAYLOAD_DECODERS,
-    heading_from_u16,
-    unpack_targets_u16,
 )
 from protocol.crc import CRC16
 from protocol.fastnew import targets_setters
 from protocol.messages import NAMES, PAYLOAD_LEN, Message, Targets
 from protocol.stats import DecoderStats
+from protocol.values import INVALID_KEPT, LAT_SAFE_DEG, LON_SAFE_DEG, MAX_SPEED_SQ, check
 
 __all__ = ["Decoder", "DecoderStats"]
 
@@ -33,6 +40,14 @@ for _mid, _plen in PAYLOAD_LEN.items():
     _HEADER_SIZE[_mid | _plen << 8] = _plen + OVERHEAD
 _COMPACT_AT = 1 << 16
 _new = object.__new__
+#: A TARGETS message from its seq on, as the byte loop reads it: seq, (len), the payload with
+#: its int16 fields as uint16 (to index the tables), the stored CRC.
+_unpack_targets = struct.Struct("<Bxdd17HH").unpack_from
+#: By heading as read (uint16): on the spec's scale, -18000..17999?
+_ON_SCALE = [u < 18000 or u >= 47536 for u in range(65536)]
+#: By velocity component as read (uint16): slow enough that with any other such component
+#: the speed is within the limit (|v| <= limit / sqrt(2))? Faster ones are judged in full.
+_SLOW = [c * c * 2.0 <= MAX_SPEED_SQ * 0.999 for c in CENTI_BY_U16]
 #: From this many pending bytes on, a feed is decoded column-wise with numpy (the same rules,
 #: the same results; fewer bytes do not pay for numpy's per-call cost).
 BULK_AT = 32768
@@ -41,7 +56,7 @@ BULK_AT = 32768
 class Decoder:
     """Feed link bytes in any chunks; get the messages they complete."""
 
-    __slots__ = ("_buf", "_bulk_at", "_last_seq", "_pos", "stats")
+    __slots__ = ("_buf", "_bulk_at", "_invalid", "_last_seq", "_pos", "stats")
 
     def __init__(self, bulk_at: int = BULK_AT) -> None:
         """``bulk_at``: feeds leaving this many bytes pending or more take the numpy pass."""
@@ -49,12 +64,22 @@ class Decoder:
         self._buf = bytearray()
         self._pos = 0
         self._last_seq: int | None = None
+        self._invalid: deque[str] = deque(maxlen=INVALID_KEPT)
         self.stats = DecoderStats()
 
     @property
     def pending(self) -> int:
         """Bytes held while waiting for the rest of a message."""
         return len(self._buf) - self._pos
+
+    def take_invalid(self) -> list[str]:
+        """The descriptions of the messages refused for their values since the last call.
+
+        Only the newest ``INVALID_KEPT`` are kept; ``stats.invalid`` counts them all.
+        """
+        out = list(self._invalid)
+        self._invalid.clear()
+        return out
 
     def feed(self, data: bytes | bytearray | memoryview) -> list[Message]:
         """Take the next bytes of the stream; return the messages they complete, in order."""
@@ -80,6 +105,7 @@ class Decoder:
 
         result = scan_buffer(self._buf, self._pos, final=False)
         out += result.messages
+        self._invalid += result.invalid
         self._last_seq = add_scan(self.stats, result, self._last_seq)
         self._compact(self._pos + result.consumed)
 
@@ -99,15 +125,17 @@ class Decoder:
         crc = CRC16
         size_of = _SIZE
         header_size = _HEADER_SIZE
-        decoders = PAYLOAD_DECODERS
         append = out.append
-        unpack_targets, heading = unpack_targets_u16, heading_from_u16
-        deg, centi = DELTA_DEG_BY_U16, CENTI_BY_U16
+        unpack_targets = _unpack_targets
+        deg, centi, slow, on_scale = DELTA_DEG_BY_U16, CENTI_BY_U16, _SLOW, _ON_SCALE
+        lat_hi, lon_hi = LAT_SAFE_DEG, LON_SAFE_DEG
+        lat_lo, lon_lo = -lat_hi, -lon_hi
+        judged = self._judged
         new = _new
         set_points, set_vn, set_ve, set_hd, set_seq = targets_setters()
         counts = [0] * 256
         last = self._last_seq
-        gaps = discarded = bad = crc_errors = truncated = 0
+        gaps = discarded = bad = crc_errors = truncated = n_targets = 0
         with memoryview(buf) as view:
             while True:
                 if pos + 1 < n and buf[pos] == 0xEB and buf[pos + 1] == 0x90:
@@ -131,58 +159,78 @@ class Decoder:
                         if not final:
                             break
                         truncated += 1
+                    elif mid == 1:  # TARGETS, 20 Hz: codec's _targets, inlined (5% faster)
+                        (
+                            seq,
+                            a,
+                            o,
+                            d2,
+                            e2,
+                            d3,
+                            e3,
+                            d4,
+                            e4,
+                            d5,
+                            e5,
+                            d6,
+                            e6,
+                            d7,
+                            e7,
+                            d8,
+                            e8,
+                            vn,
+                            ve,
+                            hd,
+                            stored_crc,
+                        ) = unpack_targets(buf, i + 3)
+                        if crc(view[i + 2 : end - 2]) == stored_crc:
+                            if last is not None:
+                                gaps += (seq - last - 1) & 0xFF
+                            last = seq
+                            pos = end
+                            # Surely valid (protocol.values): point 1 clear of the poles and
+                            # the antimeridian, both velocity components slow, the heading on
+                            # the scale. Anything else is judged in full.
+                            if (
+                                lat_lo <= a <= lat_hi
+                                and lon_lo <= o <= lon_hi
+                                and slow[vn]
+                                and slow[ve]
+                                and on_scale[hd]
+                            ):
+                                m = new(Targets)
+                                set_points(
+                                    m,
+                                    (
+                                        (a, o),
+                                        (a + deg[d2], o + deg[e2]),
+                                        (a + deg[d3], o + deg[e3]),
+                                        (a + deg[d4], o + deg[e4]),
+                                        (a + deg[d5], o + deg[e5]),
+                                        (a + deg[d6], o + deg[e6]),
+                                        (a + deg[d7], o + deg[e7]),
+                                        (a + deg[d8], o + deg[e8]),
+                                    ),
+                                )
+                                set_vn(m, centi[vn])
+                                set_ve(m, centi[ve])
+                                set_hd(m, centi[hd])
+                                set_seq(m, seq)
+                                append(m)
+                                n_targets += 1
+                            else:
+                                discarded += judged(buf, i, seq, out)
+                            continue
+                        crc_errors += 1
                     elif crc(view[i + 2 : end - 2]) != buf[end - 2] | buf[end - 1] << 8:
                         crc_errors += 1
                     else:
                         seq = buf[i + 3]
-                        if mid == 1:  # TARGETS, 20 Hz: codec's _targets, inlined (5% faster)
-                            (
-                                a,
-                                o,
-                                d2,
-                                e2,
-                                d3,
-                                e3,
-                                d4,
-                                e4,
-                                d5,
-                                e5,
-                                d6,
-                                e6,
-                                d7,
-                                e7,
-                                d8,
-                                e8,
-                                vn,
-                                ve,
-                                hd,
-                            ) = unpack_targets(buf, i + 5)
-                            m = new(Targets)
-                            set_points(
-                                m,
-                                (
-                                    (a, o),
-                                    (a + deg[d2], o + deg[e2]),
-                                    (a + deg[d3], o + deg[e3]),
-                                    (a + deg[d4], o + deg[e4]),
-                                    (a + deg[d5], o + deg[e5]),
-                                    (a + deg[d6], o + deg[e6]),
-                                    (a + deg[d7], o + deg[e7]),
-                                    (a + deg[d8], o + deg[e8]),
-                                ),
-                            )
-                            set_vn(m, centi[vn])
-                            set_ve(m, centi[ve])
-                            set_hd(m, centi[hd] if hd < 18000 or hd >= 47536 else heading(hd))
-                            set_seq(m, seq)
-                            append(m)
-                        else:
-                            append(decoders[mid](buf, i + 5, seq))
-                        counts[mid] += 1
                         if last is not None:
                             gaps += (seq - last - 1) & 0xFF
                         last = seq
                         pos = end
+                        discarded += judged(buf, i, seq, out)
                         continue
                 elif i + 2 < n and size_of[buf[i + 2]] == 0:
                     bad += 1  # msg_id known and wrong: no need to wait for len
@@ -194,6 +242,7 @@ class Decoder:
                 discarded += 1
                 pos = i + 1
         self._last_seq = last
+        counts[1] += n_targets
         stats = self.stats
         for mid, name in NAMES.items():
             stats.messages[name] += counts[mid]
@@ -203,3 +252,16 @@ class Decoder:
         stats.crc_errors += crc_errors
         stats.truncated += truncated
         self._compact(pos)
+
+    def _judged(self, buf: bytearray, i: int, seq: int, out: list[Message]) -> int:
+        """Decode and judge the CRC-checked message at ``i``; 0, or its size if refused."""
+        mid = buf[i + 2]
+        msg = PAYLOAD_DECODERS[mid](buf, i + 5, seq)
+        wrong = check(msg)
+        if wrong is None:
+            out.append(msg)
+            self.stats.messages[msg.name] += 1
+            return 0
+        self.stats.invalid[msg.name] += 1
+        self._invalid.append(wrong.describe(msg))
+        return _SIZE[mid]

@@ -71,7 +71,7 @@ def _finite_or_null(value: Any) -> Any:
 
 
 def message_line(m: Message) -> str:
-    """One JSON line; a NaN or infinity (only in a forged, CRC-valid payload) becomes null."""
+    """One JSON line; a NaN or infinity (the receiver refuses them; a guard) becomes null."""
     obj = message_json(m)
     try:
         return json.dumps(obj, allow_nan=False)

@@ -8,15 +8,17 @@ Each input is cut points and a stream: the first byte says how many cuts (0-7), 
 the next two bytes (little-endian, taken modulo the stream's length), and the rest is the
 stream. ``check_one_input`` feeds the stream to a Decoder in those chunks, to another all at
 once, to a third in those chunks that takes every feed through its numpy pass, and to
-``decode_capture``, and asserts that:
+``decode_capture_columns``, and asserts that:
 
 - nothing raises;
-- all four give the same messages and the same counts, and every byte is counted (in a
-  yielded message or discarded);
+- all four give the same messages and the same counts, refuse the same messages for their
+  values with the same descriptions, and every byte is counted (in a yielded message or
+  discarded);
+- every yielded message passes the receiver's value rules (protocol.values);
 - every yielded message came from the input: re-encoded, its bytes are in the stream. The one
-  exception is a CRC-valid payload the encoder would never write (a NaN, a latitude past 90, a
-  heading off the scale, a non-zero reserved byte): the fuzzer can forge CRCs, since it sees
-  the comparison. Then the stream must hold, in order, a CRC-valid envelope with that msg_id
+  exception is a CRC-valid payload the encoder would never write (a non-zero reserved byte,
+  a -0.0, a value the encoder rounds otherwise): the fuzzer can forge CRCs, since it sees the
+  comparison. Then the stream must hold, in order, a CRC-valid envelope with that msg_id
   and seq whose payload decodes to the same message, and re-encoding, where the encoder takes
   the values, must give a message that decodes back to the same values.
 
@@ -44,12 +46,14 @@ if __name__ == "__main__":
     ]
     with atheris.instrument_imports(include=["protocol"], exclude=numpy_modules):
         from protocol import Decoder, EncodeError, Message, encode
-        from protocol.capture import decode_capture
+        from protocol.capture import decode_capture_columns
         from protocol.codec import decode_payload, wire_size
+        from protocol.values import INVALID_KEPT, check
 else:
     from protocol import Decoder, EncodeError, Message, encode
-    from protocol.capture import decode_capture
+    from protocol.capture import decode_capture_columns
     from protocol.codec import decode_payload, wire_size
+    from protocol.values import INVALID_KEPT, check
 
 MAGIC = b"\xeb\x90"
 
@@ -110,11 +114,16 @@ def check_one_input(data: bytes) -> None:
     chunked, d1 = _stream(stream, cuts)
     whole, d2 = _stream(stream, [])
     bulk, d3 = _stream(stream, cuts, bulk_at=0)  # every feed through the numpy pass
-    captured, stats = decode_capture(stream)
+    cols = decode_capture_columns(stream)
+    captured, stats = cols.messages(), cols.stats
     assert repr(chunked) == repr(whole) == repr(bulk) == repr(captured)
     assert d1.stats == d2.stats == d3.stats == stats, (d1.stats, d2.stats, d3.stats, stats)
     assert stats.bytes_discarded + sum(wire_size(m.msg_id) for m in whole) == len(stream)
     assert stats.total_messages == len(whole)
+    notes = d1.take_invalid()
+    assert notes == d2.take_invalid() == d3.take_invalid() == list(cols.invalid)
+    assert len(notes) == min(stats.invalid_values, INVALID_KEPT)
+    assert all(check(m) is None for m in whole)
     _came_from(stream, whole)
 
 

@@ -2,17 +2,16 @@
 
 from __future__ import annotations
 
-import binascii
 import random
 import struct
 
 import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from protocol_strategies import MAGIC, decode_all, flip_bit, hostile_streams, messages
+from protocol_strategies import MAGIC, decode_all, flip_bit, forge, hostile_streams, messages
 
 from protocol import Ack, DecoderStats, Message, Status, Survey, Targets, encode
-from protocol.capture import decode_capture, find_magics
+from protocol.capture import decode_capture, decode_capture_columns, find_magics
 
 
 def same(data: bytes) -> tuple[list[Message], DecoderStats]:
@@ -22,6 +21,7 @@ def same(data: bytes) -> tuple[list[Message], DecoderStats]:
     assert repr(got) == repr(want)  # repr: exact floats, and NaN equal to NaN
     assert [type(m) for m in got] == [type(m) for m in want]
     assert stats == decoder.stats
+    assert list(decode_capture_columns(data).invalid) == decoder.take_invalid()
     return got, stats
 
 
@@ -63,13 +63,9 @@ def test_edges() -> None:
         same(data)
 
 
-def test_payload_values_the_encoder_would_refuse() -> None:
-    """CRC-valid payloads with NaN, huge latitudes, headings off the scale, a reserved byte."""
-
-    def frame(mid: int, payload: bytes, seq: int = 1) -> bytes:
-        body = bytes((mid, seq, len(payload))) + payload
-        return MAGIC + body + struct.pack("<H", binascii.crc_hqx(body, 0xFFFF))
-
+def test_payload_values_the_receiver_refuses() -> None:
+    """CRC-valid payloads with NaN, huge latitudes, a heading off the scale, a result of 3:
+    neither decoder yields them; both count and describe them alike."""
     nan = float("nan")
     bad_targets = struct.pack("<dd14hhhh", nan, 1e300, *range(14), -32768, 32767, 30000)
     bad_status = struct.pack(
@@ -77,12 +73,33 @@ def test_payload_values_the_encoder_would_refuse() -> None:
     )
     bad_ack = bytes([1, 2, 3, 0xFF])
     bad_survey = struct.pack("<I16i", 0xFFFFFFFF, *([-(2**31)] * 16))
-    data = frame(1, bad_targets) + frame(2, bad_status) + frame(4, bad_ack) + frame(3, bad_survey)
-    got, _ = same(data)
-    assert [m.name for m in got] == ["TARGETS", "STATUS", "ACK", "SURVEY"]
-    t = got[0]
-    assert isinstance(t, Targets) and t.heading_deg == -60.0  # 300 deg wrapped
-    assert isinstance(got[1], Status) and got[1].hdop is None
+    ok = encode(Ack(1, 2, 0), 5)
+    data = forge(1, bad_targets, 1) + forge(2, bad_status, 2) + forge(4, bad_ack, 3)
+    data += forge(3, bad_survey, 4) + ok
+    got, stats = same(data)
+    assert got == [Ack(1, 2, 0, 5)]
+    assert stats.invalid == {"TARGETS": 1, "STATUS": 1, "SURVEY": 1, "ACK": 1}
+    assert stats.invalid_values == 4 and stats.seq_gaps == 0
+    assert stats.bytes_discarded == len(data) - len(ok)
+    notes = decode_capture_columns(data).invalid
+    assert notes == (
+        "TARGETS seq 1: points[1].lat is nan (not finite)",
+        "STATUS seq 2: antenna.lat is nan (not finite)",
+        "ACK seq 3: result is 3 (outside [0, 2])",
+        "SURVEY seq 4: offsets[1] is 3037000.5 (reach over 1000 m)",
+    )
+
+
+def test_refused_rows_leave_the_tables_and_the_index_closes_up() -> None:
+    pts = tuple((32.0355 + k * 1e-5, 118.8145 - k * 1e-5) for k in range(8))
+    good = [encode(Targets(pts, 1.5, -0.25, 90.0), k) for k in range(4)]
+    bad = forge(1, struct.pack("<d", float("nan")) + good[0][13:-2], 9)  # lat1 NaN
+    data = good[0] + bad + good[1] + encode(Ack(1, 1, 0), 7) + bad + good[2]
+    cols = decode_capture_columns(data)
+    assert len(cols) == 4 and cols.stats.invalid["TARGETS"] == 2
+    assert cols.targets["index"].tolist() == [0, 1, 3] and cols.acks["index"].tolist() == [2]
+    assert [m.seq for m in cols] == [0, 1, 7, 2]
+    same(data)
 
 
 def test_a_long_noisy_capture() -> None:

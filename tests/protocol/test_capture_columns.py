@@ -124,23 +124,54 @@ def frame(mid: int, payload: bytes, seq: int = 1) -> bytes:
     return MAGIC + body + struct.pack("<H", binascii.crc_hqx(body, 0xFFFF))
 
 
-def test_values_the_encoder_would_refuse() -> None:
-    nan = float("nan")
-    parts = [
-        frame(1, struct.pack("<dd14hhhh", nan, 1e300, *range(14), -32768, 32767, 30000)),
-        frame(1, struct.pack("<dd14hhhh", -0.0, 0.0, *([-1] * 14), 0, 0, -18001)),
-        frame(
-            2, struct.pack("<ddfddIBBHBB", nan, -nan, float("inf"), 91.0, 0, 7, 9, 9, 0xFFFF, 0, 0)
-        ),
-        frame(2, struct.pack("<ddfddIBBHBB", 1, 2, 0.1, 3, 4, 2**32 - 1, 6, 17, 0xFFFE, 255, 9)),
-        frame(4, bytes([1, 2, 3, 0xFF])),
-        frame(3, struct.pack("<I16i", 0xFFFFFFFF, *([-(2**31)] * 16))),
+def targets_payload(lat1: float, lon1: float, vn: int, ve: int, hd: int, d: int = -1) -> bytes:
+    return struct.pack("<dd14hhhh", lat1, lon1, *([d] * 14), vn, ve, hd)
+
+
+def status_payload(alt: float = 0.1, tow: int = 5, fix: int = 6) -> bytes:
+    return struct.pack("<ddfddIBBHBB", 1, 2, alt, 3, 4, tow, fix, 17, 0xFFFE, 255, 9)
+
+
+def test_values_at_the_edges_are_kept_and_past_them_refused() -> None:
+    kept = [
+        frame(1, targets_payload(-0.0, 0.0, 0, 0, -18000)),
+        frame(1, targets_payload(89.9, 179.9, 5000, 0, 17999)),  # 50 m/s, on the limit
+        frame(1, targets_payload(90.0, -180.0, 3000, -4000, 0, d=0)),  # the corner itself
+        frame(2, status_payload(alt=-500.0, tow=604_799_999, fix=8)),
+        frame(2, status_payload(alt=10_000.0)),
+        frame(4, bytes([1, 2, 2, 0xFF])),
+        frame(3, struct.pack("<I16i", 7, 1_000_000, 0, *([-600_000, 800_000] * 7))),
     ]
-    cols = check(b"".join(parts))
-    assert cols.targets["heading_deg"].tolist() == [-60.0, 179.99]  # wrapped as the Decoder does
-    assert np.isnan(cols.statuses["hdop"][0]) and cols.statuses["hdop"][1] == 655.34
-    assert cols.statuses["gps_tow_ms"][1] == 2**32 - 1
-    assert cols.surveys["forward1_m"][0] == -(2**31) / 1000.0
+    refused = [
+        frame(1, targets_payload(-0.0, 0.0, 0, 0, -18001)),
+        frame(1, targets_payload(0.0, 0.0, 0, 0, 18000)),
+        frame(1, targets_payload(10.0, 10.0, 3000, 4001, 0)),
+        frame(1, targets_payload(90.0, 0.0, 0, 0, 0, d=1)),  # point 2 past the pole
+        frame(1, targets_payload(0.0, -180.0, 0, 0, 0, d=-1)),
+        frame(2, status_payload(alt=-500.1)),
+        frame(2, status_payload(tow=604_800_000)),
+        frame(2, status_payload(fix=9)),
+        frame(4, bytes([1, 2, 3, 0])),
+        frame(3, struct.pack("<I16i", 7, *([0] * 15), 1_000_001)),
+    ]
+    cols = check(b"".join(kept + refused))
+    assert len(cols) == len(kept) and cols.stats.invalid_values == len(refused)
+    assert cols.targets["heading_deg"].tolist() == [-180.0, 179.99, 0.0]  # as on the wire
+    assert cols.statuses["hdop"].tolist() == [655.34, 655.34]
+    assert cols.statuses["gps_tow_ms"].tolist() == [604_799_999, 5]
+    assert cols.surveys["forward1_m"].tolist() == [1000.0]
+    assert [line.split(": ", 1)[1] for line in cols.invalid] == [
+        "heading_deg is -180.01 (outside [-180, 180))",
+        "heading_deg is 180.0 (outside [-180, 180))",
+        "speed is 50.01 (over 50 m/s)",
+        "points[2].lat is 90.0000001 (outside [-90, 90])",
+        "points[2].lon is -180.0000001 (outside [-180, 180])",
+        "antenna_alt_m is -500.1000061035156 (outside [-500, 10000])",
+        "gps_tow_ms is 604800000 (a week is 604800000 ms)",
+        "fix_type is 9 (outside [0, 8])",
+        "result is 3 (outside [0, 2])",
+        "offsets[8] is 1000.001 (reach over 1000 m)",
+    ]
 
 
 def test_a_long_noisy_capture_and_the_sequence() -> None:

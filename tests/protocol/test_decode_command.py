@@ -10,6 +10,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+from protocol_strategies import forge
 
 from protocol import Ack, Message, Status, Survey, Targets, encode
 
@@ -106,6 +107,8 @@ def check_output(stdout: str) -> None:
             "truncated": 1,
             "bytes_discarded": 7 + 3 + 11 + 6,
             "seq_gaps": 0 + 0 + 244 + 0 + 0,
+            "invalid_values": 0,
+            "invalid": {"TARGETS": 0, "STATUS": 0, "SURVEY": 0, "ACK": 0},
         }
     }
     assert lines[5].startswith('{"summary": {"messages": {"TARGETS": 1,')
@@ -131,6 +134,29 @@ def test_empty_input() -> None:
     assert run.returncode == 0
     summary = json.loads(run.stdout)["summary"]
     assert summary["messages"] == {"TARGETS": 0, "STATUS": 0, "SURVEY": 0, "ACK": 0}
+
+
+def test_refused_values_are_counted_not_printed() -> None:
+    """A TARGETS with an infinite lat1 and a STATUS with a NaN altitude, CRCs valid."""
+    import struct
+
+    from protocol.codec import wire_size
+
+    targets = bytearray(encode(TARGETS, 1)[5:-2])
+    targets[0:8] = struct.pack("<d", float("inf"))
+    status = bytearray(encode(STATUS, 2)[5:-2])
+    status[16:20] = struct.pack("<f", float("nan"))
+    data = forge(1, bytes(targets), 1) + encode(ACK, 2) + forge(2, bytes(status), 3)
+    run = deckhand("decode", "-", stdin=data)
+    assert run.returncode == 0, run.stderr
+    lines = run.stdout.splitlines()
+    assert len(lines) == 2 and json.loads(lines[0])["msg"] == "ACK"
+    summary = json.loads(lines[1])["summary"]
+    assert summary["invalid_values"] == 2
+    assert summary["invalid"] == {"TARGETS": 1, "STATUS": 1, "SURVEY": 0, "ACK": 0}
+    assert summary["messages"]["TARGETS"] == summary["messages"]["STATUS"] == 0
+    assert summary["bytes_discarded"] == wire_size(1) + wire_size(2)
+    assert summary["seq_gaps"] == 0  # refused, but received: no gap
 
 
 def test_missing_file(tmp_path: Path) -> None:
