@@ -16,9 +16,11 @@ Queues are bounded and never block a link: a slow consumer loses its oldest even
 ``sub.dropped`` counts them. ``station.stats()`` gives per-link ``LinkStatsSnapshot``s,
 ``station.vehicle()`` the vehicle state, ``station.wall_time(t)`` epoch seconds for a stamp,
 ``station.send(name, data)`` writes to a link without blocking, ``station.feed(name, data, t)``
-injects bytes as if they had arrived (replay, tests). A link without bytes for ``silence_s``
-(default 2 s) gets a ``silent`` LinkEvent, and ``active`` when bytes come back: that is how a
-gap shows on a UDP link, which has no connection to lose.
+injects bytes as if they had arrived (replay, tests). A platform message whose CRC is good but
+whose values are not (protocol.values) is never published: the link's ``invalid_values``
+counts it and an ``invalid`` LinkEvent describes it (the raw chunk is still published). A link
+without bytes for ``silence_s`` (default 2 s) gets a ``silent`` LinkEvent, and ``active`` when
+bytes come back: that is how a gap shows on a UDP link, which has no connection to lose.
 """
 
 from __future__ import annotations
@@ -76,6 +78,7 @@ class _Channel:
                 bad_headers=s.bad_headers,
                 bytes_discarded=s.bytes_discarded,
                 seq_lost=s.seq_gaps,
+                invalid_values=s.invalid_values,
             )
         elif self.mavlink is not None:
             m = self.mavlink.stats
@@ -283,6 +286,7 @@ class Station:
             for msg in channel.platform.finish():
                 channel.stats.on_message(msg.name, t)
                 self._publish(PlatformMessage(channel.spec.name, t, msg))
+            self._refused(channel, t)
         elif channel.mavlink is not None:
             channel.mavlink.reset()
         channel.sync_errors()
@@ -316,6 +320,7 @@ class Station:
             for msg in channel.platform.feed(data):
                 channel.stats.on_message(msg.name, t)
                 publish(PlatformMessage(name, t, msg))
+            self._refused(channel, t)
             channel.sync_errors()
         elif channel.mavlink is not None:
             vehicle = channel.vehicle
@@ -326,6 +331,12 @@ class Station:
                 vehicle.update(m, t)
                 publish(VehicleMessage(name, t, m))
             channel.sync_errors()
+
+    def _refused(self, channel: _Channel, t: float) -> None:
+        """One ``invalid`` LinkEvent per message the decoder refused for its values."""
+        assert channel.platform is not None
+        for detail in channel.platform.take_invalid():
+            self._publish(LinkEvent(channel.spec.name, t, "invalid", detail))
 
     # --- state ------------------------------------------------------------------------------
 

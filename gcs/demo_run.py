@@ -127,6 +127,7 @@ def demo_report(system: DemoSystem, db_url: str, ended: str) -> dict[str, Any]:
             "received": stats.messages,
             "crc_errors": stats.crc_errors,
             "seq_gaps": stats.lost,
+            "invalid_values": stats.invalid_values,
         },
         "db": db_url,
         "tracking_error_by_phase_m": system.tracker.phase_figures(),

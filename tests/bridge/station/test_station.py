@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import asyncio
 import socket
+import struct
 import time
 
 import pytest
@@ -21,6 +22,7 @@ from bridge.station import (
     VehicleMessage,
 )
 from protocol import encode
+from protocol.crc import CRC16
 
 
 def udp_sender() -> socket.socket:
@@ -55,6 +57,40 @@ async def test_platform_bytes_arrive_decoded_and_stamped() -> None:
         assert before <= chunks[0].t <= chunks[1].t <= loop.time()
         assert abs(station.wall_time(chunks[0].t) - time.time()) < 60
     assert sub.closed
+
+
+def forged_targets(seq: int, lat1: float) -> bytes:
+    """A TARGETS frame whose lat1 is replaced, with a CRC that is valid again."""
+    body = bytearray(encode(targets(seq), seq)[2:-2])
+    body[3:11] = struct.pack("<d", lat1)
+    return b"\xeb\x90" + bytes(body) + struct.pack("<H", CRC16(bytes(body)))
+
+
+async def test_platform_values_refused_are_counted_and_told_not_published() -> None:
+    station = Station([LinkSpec("platform", "udp:127.0.0.1:0", "platform")])
+    async with station:
+        sub = station.subscribe("t", kinds=[RawChunk, PlatformMessage, LinkEvent])
+        addr = station.links["platform"].local_address
+        assert addr is not None
+        tx = udp_sender()
+        wire = [encode(targets(0), 0), forged_targets(1, float("inf")), forged_targets(2, 91.0)]
+        wire.append(encode(targets(3), 3))
+        for frame in wire:
+            tx.sendto(frame, addr)
+        events: list[object] = []
+        while sum(isinstance(e, PlatformMessage) for e in events) < 2:
+            events.append(await asyncio.wait_for(sub.get(), 10))
+        tx.close()
+        assert [e.msg.seq for e in events if isinstance(e, PlatformMessage)] == [0, 3]
+        refused = [e for e in events if isinstance(e, LinkEvent) and e.kind == "invalid"]
+        assert [(e.link, e.detail) for e in refused] == [
+            ("platform", "TARGETS seq 1: points[1].lat is inf (not finite)"),
+            ("platform", "TARGETS seq 2: points[1].lat is 91.0 (outside [-90, 90])"),
+        ]
+        assert b"".join(e.data for e in events if isinstance(e, RawChunk)) == b"".join(wire)
+        snap = station.link_stats("platform")
+        assert snap.invalid_values == 2 and snap.messages == 2 and snap.lost == 0
+        assert "invalid 2" in snap.line()
 
 
 async def test_mavlink_bytes_arrive_as_vehicle_messages() -> None:
