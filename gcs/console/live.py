@@ -150,6 +150,7 @@ class StationBackend:
                     loss_pct=snap.loss_pct,
                     crc_errors=snap.crc_errors,
                     age_s=snap.last_message_age_s,
+                    invalid_values=snap.invalid_values,
                 )
             )
         heli = heli_view(self.station.vehicle().snapshot(now), tuple(self.track))

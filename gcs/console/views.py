@@ -23,6 +23,7 @@ class LinkView:
     loss_pct: float
     crc_errors: int
     age_s: float | None  # None: nothing received yet
+    invalid_values: int = 0  # messages refused for their values (CRC good, values not)
 
 
 @dataclass(frozen=True, slots=True)

@@ -1,4 +1,5 @@
-"""Link health, always visible: rate, loss, CRC errors and age per link, coloured when bad."""
+"""Link health, always visible: rate, loss, CRC errors, messages refused for their values
+(``inval``) and age per link, coloured when bad."""
 
 from __future__ import annotations
 
@@ -29,6 +30,7 @@ def link_table(view: ConsoleView) -> Table:
         ("B/s", "right"),
         ("loss", "right"),
         ("crc", "right"),
+        ("inval", "right"),
         ("age", "right"),
     ):
         t.add_column(col, justify=justify, no_wrap=True)  # type: ignore[arg-type]
@@ -38,9 +40,9 @@ def link_table(view: ConsoleView) -> Table:
             f"{link.loss_pct:4.1f}%", style="bold red" if link.loss_pct > LOSS_WARN_PCT else ""
         )
         crc = Text(str(link.crc_errors), style="yellow" if link.crc_errors else "")
-        t.add_row(
-            name, f"{link.msgs_per_s:5.1f}", f"{link.bytes_per_s:6.0f}", loss, crc, _age(link)
-        )
+        invalid = Text(str(link.invalid_values), style="bold red" if link.invalid_values else "")
+        rate, bps = f"{link.msgs_per_s:5.1f}", f"{link.bytes_per_s:6.0f}"
+        t.add_row(name, rate, bps, loss, crc, invalid, _age(link))
     return t
 
 
