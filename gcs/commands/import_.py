@@ -65,7 +65,8 @@ def run(args: argparse.Namespace) -> int:
         f"session {result.session_id}: {s.total_messages} messages "
         f"({', '.join(f'{k} {v}' for k, v in s.messages.items())}); "
         f"crc_errors {s.crc_errors}, bad_headers {s.bad_headers}, truncated {s.truncated}, "
-        f"bytes_discarded {s.bytes_discarded}, seq_gaps {s.seq_gaps}; "
+        f"bytes_discarded {s.bytes_discarded}, seq_gaps {s.seq_gaps}, "
+        f"invalid_values {s.invalid_values}; "
         f"{result.rows['raw_chunks']} raw chunks over {result.duration_s:.1f} s"
     )
     return 0

@@ -6,6 +6,7 @@ import contextlib
 import csv
 import json
 import socket
+import struct
 import subprocess
 import sys
 import time
@@ -22,6 +23,7 @@ from gcs.recorder import Recorder
 from gcs.storage.db import open_database
 from gcs.storage.sessions import LinkSpec, summary
 from protocol import Decoder, Targets, encode
+from protocol.crc import CRC16
 
 LINKS = (LinkSpec("p0", "platform", "udp::14600"), LinkSpec("heli", "vehicle", "udp::14550"))
 T0 = 1.8e9
@@ -76,6 +78,46 @@ def test_a_damaged_capture_imports_with_the_decoders_counts(
     )
     assert s.counts["statuses"] == st.messages["STATUS"]
     assert times == sorted(times) and s.source == "import"
+    assert b"".join(_raw(db_url, 1)) == stream
+
+
+def forged(msg_id: int, seq: int, payload: bytes) -> bytes:
+    """A frame around any payload with a valid CRC: what a forger or a broken sender makes."""
+    body = bytes((msg_id, seq, len(payload))) + payload
+    return b"\xeb\x90" + body + struct.pack("<H", CRC16(body))
+
+
+def test_an_import_leaves_values_the_receiver_refuses_out_of_the_typed_tables(
+    db_url: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """An infinite lat1, a NaN altitude, an ACK result of 9: raw bytes kept, no rows, counted."""
+    first, rest = clean_stream(100), clean_stream(200)[len(clean_stream(100)) :]
+    inf_lat1 = bytearray(encode(data.targets(7), 0)[5:-2])
+    inf_lat1[0:8] = struct.pack("<d", float("inf"))
+    nan_alt = bytearray(encode(data.status(8), 0)[5:-2])
+    nan_alt[16:20] = struct.pack("<f", float("nan"))
+    bad = [forged(1, 90, bytes(inf_lat1)), forged(2, 91, bytes(nan_alt))]
+    bad.append(forged(4, 92, bytes([3, 2, 9, 0])))
+    stream = first + b"".join(bad) + rest
+    path = tmp_path / "capture.bin"
+    path.write_bytes(stream)
+    assert main(["import", str(path), "--db", db_url]) == 0
+    assert "invalid_values 3;" in capsys.readouterr().out
+    engine = open_database(db_url)
+    with engine.connect() as conn:
+        s = summary(conn, 1)
+        detail = conn.execute(
+            text("SELECT detail FROM events WHERE kind = 'import.stats'")
+        ).scalar_one()
+        lat1 = conn.execute(text("SELECT lat1_deg FROM targets")).scalars().all()
+        alt = conn.execute(text("SELECT antenna_alt_m FROM statuses")).scalars().all()
+    engine.dispose()
+    detail = json.loads(detail) if isinstance(detail, str) else detail
+    assert detail["invalid_values"] == 3
+    assert detail["invalid"] == {"TARGETS": 1, "STATUS": 1, "SURVEY": 0, "ACK": 1}
+    assert s.counts["targets"] == 200 and s.counts["statuses"] == 50
+    assert all(abs(v) <= 90 for v in lat1) and all(v == 12.5 for v in alt)
+    assert s.counts["events"] == 1  # import.stats; the refused ACK is no event
     assert b"".join(_raw(db_url, 1)) == stream
 
 
