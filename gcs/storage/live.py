@@ -78,7 +78,9 @@ def _note(rec: Recording, event: Any, to_epoch: Callable[[float], float]) -> Non
             rec.recorder.event(to_epoch(event.t), "link.resumed", event.link, {"gap_s": gap})
             log.warning("link resumed link=%s gap_s=%.2f", event.link, gap)
     elif hasattr(event, "kind") and not hasattr(event, "msg"):
-        bad = event.kind == "error" or (event.kind == "down" and event.detail != "closed")
+        # Refused input (a message's values, a stranger's bytes) is a warning, as errors are.
+        refused = event.kind in ("error", "invalid", "foreign")
+        bad = refused or (event.kind == "down" and event.detail != "closed")
         level = logging.WARNING if bad else logging.INFO
         log.log(level, "link event link=%s kind=%s detail=%r", event.link, event.kind, event.detail)
 

@@ -115,4 +115,6 @@ def test_inf_and_nan_frames_mid_mission_are_refused_with_one_alarm_each(tmp_path
         assert bad_targets == bad_status == 0
         (stored,) = db.execute("select count(*) from targets").fetchone()
         assert stored > 100  # the rest of the stream is recorded as ever
+        told = [d for (d,) in db.execute("select detail from events where kind = 'link.invalid'")]
+        assert len(told) == 3 and "points[1].lat is inf" in told[0]
     assert "invalid values" in names(records, "alarm")

@@ -53,3 +53,24 @@ def test_log_lines_are_key_value_or_json(restore_logging: None) -> None:
     obj = json.loads(_capture("json"))
     assert obj["level"] == "info" and obj["msg"] == "status session=3 rows=120"
     assert obj["logger"] == "deckhand.log" and isinstance(obj["ts"], float)
+
+
+@pytest.mark.parametrize(
+    ("kind", "detail", "level"),
+    [
+        ("invalid", "TARGETS seq 3: points[1].lat is inf (not finite)", logging.WARNING),
+        ("error", "bind failed", logging.WARNING),
+        ("down", "closed", logging.INFO),
+        ("up", "", logging.INFO),
+    ],
+)
+def test_refused_input_is_logged_as_a_warning(
+    caplog: pytest.LogCaptureFixture, kind: str, detail: str, level: int
+) -> None:
+    from bridge.links.events import LinkEvent
+    from gcs.storage.live import _note
+
+    with caplog.at_level(logging.INFO, logger="deckhand"):
+        _note(None, LinkEvent("platform", 1.0, kind, detail), float)  # type: ignore[arg-type]
+    (record,) = caplog.records
+    assert record.levelno == level and f"kind={kind}" in record.getMessage()
