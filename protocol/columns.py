@@ -150,7 +150,8 @@ def _targets(payloads: Bytes, out: Rows) -> Mask:
     fields[:2] = payloads[:, :16].copy().view("<f8").T  # lat1, lon1
     fields[2:] = payloads.view("<i2")[:, 8:25].T  # 14 deltas, vn, ve, hd
     lat, lon = fields[0], fields[1]
-    # The streaming decoder's fast test (protocol.values): rows that fail it are judged.
+    # Rows to judge (protocol.values): point 1 near a pole or the antimeridian (as in the
+    # byte loop's quick test), or speed or heading breaking its rule.
     suspect: Mask = ~((np.abs(lat) <= LAT_SAFE_DEG) & (np.abs(lon) <= LON_SAFE_DEG))
     deltas = fields[2 : 2 * N_POINTS]
     np.divide(deltas, 1e7, out=deltas)
