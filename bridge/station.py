@@ -57,6 +57,10 @@ __all__ = [
 ]
 
 
+#: ``invalid`` LinkEvents are published at most this often per link (the count is exact).
+INVALID_EVENT_PERIOD_S = 1.0
+
+
 class _Channel:
     """One link with its decoder, statistics and (vehicle links) state."""
 
@@ -70,6 +74,8 @@ class _Channel:
         self.last_rx: float | None = None
         self.silent = False
         self.link_foreign = 0  # the link's foreign count already added to the statistics
+        self.invalid_told_s = float("-inf")  # when the last ``invalid`` LinkEvent went out
+        self.invalid_held = 0  # refusals since then, not told one by one
 
     def snapshot(self, now: float) -> LinkStatsSnapshot:
         """The statistics, with what the link dropped as foreign since the last snapshot."""
@@ -342,10 +348,21 @@ class Station:
             channel.sync_errors()
 
     def _refused(self, channel: _Channel, t: float) -> None:
-        """One ``invalid`` LinkEvent per message the decoder refused for its values."""
+        """An ``invalid`` LinkEvent for a message the decoder refused for its values.
+
+        At most one a second per link (``INVALID_EVENT_PERIOD_S``): a flood of forged frames is
+        counted in full (``invalid_values``) but told once a second, with how many it stands
+        for, so it cannot flood the events table or the log.
+        """
         assert channel.platform is not None
         for detail in channel.platform.take_invalid():
-            self._publish(LinkEvent(channel.spec.name, t, "invalid", detail))
+            if t - channel.invalid_told_s < INVALID_EVENT_PERIOD_S:
+                channel.invalid_held += 1
+                continue
+            held, channel.invalid_held = channel.invalid_held, 0
+            channel.invalid_told_s = t
+            more = f" (and {held} more refused since the last)" if held else ""
+            self._publish(LinkEvent(channel.spec.name, t, "invalid", detail + more))
 
     # --- state ------------------------------------------------------------------------------
 

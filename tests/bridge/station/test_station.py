@@ -83,14 +83,29 @@ async def test_platform_values_refused_are_counted_and_told_not_published() -> N
         tx.close()
         assert [e.msg.seq for e in events if isinstance(e, PlatformMessage)] == [0, 3]
         refused = [e for e in events if isinstance(e, LinkEvent) and e.kind == "invalid"]
+        # Within a second of the first, the second refusal is counted but not told again.
         assert [(e.link, e.detail) for e in refused] == [
             ("platform", "TARGETS seq 1: points[1].lat is inf (not finite)"),
-            ("platform", "TARGETS seq 2: points[1].lat is 91.0 (outside [-90, 90])"),
         ]
         assert b"".join(e.data for e in events if isinstance(e, RawChunk)) == b"".join(wire)
         snap = station.link_stats("platform")
         assert snap.invalid_values == 2 and snap.messages == 2 and snap.lost == 0
         assert "invalid 2" in snap.line()
+
+
+async def test_a_flood_of_refused_frames_is_counted_in_full_and_told_once_a_second() -> None:
+    station = Station([LinkSpec("platform", "memory:flood", "platform")])
+    async with station:
+        sub = station.subscribe("t", kinds=[LinkEvent])
+        t0 = station.now()
+        for i in range(300):  # 150 Hz of forged frames for two seconds
+            station.feed("platform", forged_targets(i & 0xFF, float("nan")), t0 + i / 150)
+        told = [e for e in sub.drain() if e.kind == "invalid"]
+        assert station.link_stats("platform").invalid_values == 300
+        assert [round(e.t - t0, 2) for e in told] == [0.0, 1.0, 2.0][: len(told)]
+        assert len(told) == 2
+        assert told[0].detail == "TARGETS seq 0: points[1].lat is nan (not finite)"
+        assert told[1].detail.endswith("(and 149 more refused since the last)")
 
 
 async def test_mavlink_bytes_arrive_as_vehicle_messages() -> None:
