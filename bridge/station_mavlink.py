@@ -8,8 +8,11 @@ good message inside it). Boot text and other non-MAVLink bytes are counted as di
 
 ``require_signing(key)`` turns MAVLink 2 signing on (``bridge.signing``): from then on unsigned
 and wrongly signed frames are counted and dropped whole, and so are MAVLink 1 frames (they
-cannot carry a signature: a downgrade is refused). ``signing_counts()`` feeds a
-``bridge.signing.SigningWatch``.
+cannot carry a signature: a downgrade is refused). The parser is a
+``bridge.signing.VerifyingMAVLink``: a frame's timestamp counts for its stream only once its
+signature verified, so a forged frame cannot push the stream's timestamp ahead of the
+vehicle's; frames with the wrong key and replayed frames are counted apart.
+``signing_counts()`` feeds a ``bridge.signing.SigningWatch``.
 """
 
 from __future__ import annotations
@@ -19,7 +22,7 @@ from typing import Any
 
 from pymavlink.dialects.v20 import ardupilotmega as mavlink2
 
-from bridge.signing import SigningCounts, sign_outgoing
+from bridge.signing import SigningCounts, VerifyingMAVLink, sign_outgoing
 
 SIGNED_FLAG = 0x01  # MAVLINK_IFLAG_SIGNED
 
@@ -35,7 +38,8 @@ class MavlinkStats:
     bytes_in: int = 0
     signed: int = 0
     unsigned_rejected: int = 0
-    badsig_rejected: int = 0
+    badsig_rejected: int = 0  # signed and refused: wrong key or replayed
+    replay_rejected: int = 0  # of those, a good signature on a timestamp already seen
     mavlink1_rejected: int = 0
     acks: int = 0
 
@@ -44,7 +48,7 @@ class MavlinkParser:
     """Feed MAVLink bytes in any chunks; get the messages they complete."""
 
     def __init__(self) -> None:
-        self.mav = mavlink2.MAVLink(None)
+        self.mav = VerifyingMAVLink(None)
         self.mav.robust_parsing = True
         self.stats = MavlinkStats()
         self.signing = False
@@ -58,7 +62,8 @@ class MavlinkParser:
     def signing_counts(self) -> SigningCounts:
         s = self.stats
         return SigningCounts(s.signed, self.mav.signing.goodsig_count, s.unsigned_rejected,
-                             s.badsig_rejected, s.mavlink1_rejected, s.acks)  # fmt: skip
+                             s.badsig_rejected, s.mavlink1_rejected, s.acks,
+                             s.replay_rejected)  # fmt: skip
 
     def feed(self, data: bytes) -> list[Any]:
         self.stats.bytes_in += len(data)
@@ -121,5 +126,7 @@ class MavlinkParser:
         elif frame[2] & SIGNED_FLAG:
             stats.signed += 1
             stats.badsig_rejected += 1
+            if self.mav.last_refusal == "replay":
+                stats.replay_rejected += 1
         else:
             stats.unsigned_rejected += 1

@@ -14,6 +14,7 @@ from typing import Any
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
 from bridge.mavlink_wire import pack_next
+from bridge.signing import VerifyingMAVLink
 from sim_vehicle.deck import Deck
 from sim_vehicle.heli import mavlink_commands, mavlink_services, mavlink_setpoints, modes
 from sim_vehicle.heli.airframe import Airframe
@@ -60,12 +61,15 @@ class SimVehicle:
         self.failsafes = Failsafes(self)
         self.failsafe = ""
         self.cargo = Cargo(deck, home) if deck is not None else None
-        self.mav = M.MAVLink(None, int(p["SYSID_THISMAV"]), M.MAV_COMP_ID_AUTOPILOT1)
+        # Verifies a signature before its timestamp counts (pymavlink's own check does not).
+        self.mav = VerifyingMAVLink(None, int(p["SYSID_THISMAV"]), M.MAV_COMP_ID_AUTOPILOT1)
         self.mav.robust_parsing = True
         if signing_key is not None:
             self._setup_signing(signing_key, signing_timestamp)
         self._outbox: list[Any] = []
-        self.rejected = 0  # messages refused for their signature (or lack of one)
+        # messages refused for their signature or lack of one (of those, self.mav.wrong_key
+        # were signed with another key and self.mav.replayed were replays)
+        self.rejected = 0
         self.errors = 0  # messages whose fields could not be used
         self.statustexts: list[str] = []
         self.last_gcs_heartbeat: float | None = None

@@ -18,10 +18,11 @@ from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import pytest
+from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
 from bridge.mission import Record
 from bridge.pilot import Pilot, PilotConfig
-from bridge.signing import load_key
+from bridge.signing import REFUSED_LINE, load_key, sign_outgoing
 from bridge.station import LinkSpec, Station
 from bridge.station_mavlink import MavlinkParser
 
@@ -113,6 +114,47 @@ async def test_no_key_is_ignored_and_said_so(signing_sim: int) -> None:
     )
     parser = pilot.vehicle.parser
     assert parser is not None and parser.signing_counts().acks == 0
+
+
+def forged_heartbeat() -> bytes:
+    """An armed helicopter HEARTBEAT on the vehicle's own stream (link 0, system 1, component
+    1), signed with another key and stamped 2^48-1, the largest timestamp there is."""
+    mav = mavlink.MAVLink(None, 1, 1)
+    sign_outgoing(mav, bytes(range(32)), link_id=0, timestamp=2**48 - 1)
+    hb = mav.heartbeat_encode(mavlink.MAV_TYPE_HELICOPTER, mavlink.MAV_AUTOPILOT_ARDUPILOTMEGA,
+                              mavlink.MAV_MODE_FLAG_SAFETY_ARMED, 4, 4)  # fmt: skip
+    return bytes(hb.pack(mav))
+
+
+async def test_forged_timestamp_does_not_cut_the_vehicle_off(
+    signing_sim: int, key_file: Path
+) -> None:
+    """Once the vehicle is heard, a forged frame on its stream arrives (``station.feed``: as if
+    from the vehicle's own address, which a pinned UDP peer would not stop); the vehicle's
+    genuine frames go on being accepted and one ``signing`` alarm says what was refused."""
+    seen: dict[str, float] = {}
+
+    def forge_then_wait(pilot: Pilot) -> bool:
+        parser = pilot.vehicle.parser
+        assert parser is not None
+        world = pilot.mission.world
+        if "t" not in seen:
+            if world.heartbeat_s is not None:
+                pilot.station.feed("vehicle", forged_heartbeat())
+                seen["t"], seen["accepted"] = pilot.station.now(), parser.signing_counts().accepted
+            return False
+        heard_after = world.heartbeat_s is not None and world.heartbeat_s > seen["t"] + 2.0
+        return heard_after and bool(signing_alarms(pilot))
+
+    pilot = await fly(signing_sim, load_key(str(key_file)), forge_then_wait)
+    parser = pilot.vehicle.parser
+    assert parser is not None and "t" in seen
+    c = parser.signing_counts()
+    assert c.accepted > seen["accepted"] and (c.wrong_key_rejected, c.replay_rejected) == (1, 0)
+    assert pilot.mission.world.heartbeat_s is not None
+    assert pilot.mission.world.heartbeat_s > seen["t"] + 2.0  # still heard, seconds later
+    assert not pilot.mission.world.armed  # the forged armed heartbeat was not believed
+    assert [a.detail for a in signing_alarms(pilot)] == [REFUSED_LINE]
 
 
 def test_bridge_refuses_mavsdk_with_a_key(key_file: Path) -> None:

@@ -20,6 +20,7 @@ from pymavlink.dialects.v10 import ardupilotmega as mavlink1
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
 from bridge.signing import (
+    REFUSED_LINE,
     KeyError_,
     SigningCounts,
     SigningWatch,
@@ -35,6 +36,7 @@ from sim_vehicle.heli import signing as sim_signing
 KEY = bytes(range(32))
 OTHER = bytes(range(1, 33))
 M = mavlink
+LAST_TIMESTAMP = 2**48 - 1  # the largest a signature block can carry
 
 
 def heartbeat(mav: mavlink.MAVLink) -> bytes:
@@ -120,6 +122,44 @@ def test_replayed_frame_refused() -> None:
     assert parser.signing_counts().badsig_rejected == 1
 
 
+def test_replay_and_wrong_key_counted_apart() -> None:
+    parser = MavlinkParser()
+    parser.require_signing(KEY)
+    frame = heartbeat(signed_mav(KEY))
+    parser.feed(frame + frame + heartbeat(signed_mav(OTHER)))
+    c = parser.signing_counts()
+    assert (c.accepted, c.replay_rejected, c.wrong_key_rejected, c.badsig_rejected) == (1, 1, 1, 2)
+
+
+def forged(sysid: int = 1, component: int = 1, link_id: int = 3) -> bytes:
+    """A heartbeat on the stream (link_id, sysid, component), signed with another key and
+    stamped with the last timestamp there is."""
+    mav = mavlink.MAVLink(None, sysid, component)
+    sign_outgoing(mav, OTHER, link_id=link_id, timestamp=LAST_TIMESTAMP)
+    return heartbeat(mav)
+
+
+def test_forged_timestamp_does_not_lock_the_stream_out() -> None:
+    """pymavlink stores a frame's timestamp before it checks the signature: one forged frame
+    stamped 2^48-1 would make every genuine frame of that stream after it a replay."""
+    parser = MavlinkParser()
+    parser.require_signing(KEY)
+    genuine = signed_mav(KEY)  # link 3, system 1, component 1: the forged frame's stream
+    assert len(parser.feed(heartbeat(genuine))) == 1
+    assert parser.feed(forged()) == []
+    assert len(parser.feed(b"".join(heartbeat(genuine) for _ in range(5)))) == 5
+    c = parser.signing_counts()
+    assert (c.accepted, c.wrong_key_rejected, c.replay_rejected) == (6, 1, 0)
+    assert parser.mav.signing.timestamp < LAST_TIMESTAMP  # ours was not pushed ahead either
+
+
+def test_forged_frame_first_on_a_new_stream() -> None:
+    parser = MavlinkParser()
+    parser.require_signing(KEY)
+    assert parser.feed(forged()) == []
+    assert len(parser.feed(heartbeat(signed_mav(KEY)))) == 1
+
+
 def test_without_signing_mavlink1_and_unsigned_pass() -> None:
     parser = MavlinkParser()
     mav1 = mavlink1.MAVLink(None, 4, 1)
@@ -142,6 +182,12 @@ def test_watch_lines() -> None:
     assert "does not match" in (w2.observe(SigningCounts(signed=3, badsig_rejected=3), 1.0) or "")
     w3 = SigningWatch(signing=True)
     assert "does not sign" in (w3.observe(SigningCounts(unsigned_rejected=3), 1.0) or "")
+    w5 = SigningWatch(signing=True)
+    assert "behind ours" in (w5.observe(SigningCounts(3, 0, 0, 3, replay_rejected=3), 1.0) or "")
+    w6 = SigningWatch(signing=True)  # the vehicle verifies, someone else's frames do not
+    assert w6.observe(SigningCounts(signed=9, accepted=9), 1.0) is None
+    assert w6.observe(SigningCounts(signed=10, accepted=9, badsig_rejected=1), 2.0) == REFUSED_LINE
+    assert w6.observe(SigningCounts(20, 15, 0, 5, replay_rejected=2), 3.0) == REFUSED_LINE
     w4 = SigningWatch(signing=False)
     w4.command_sent(0.0)
     assert w4.observe(SigningCounts(signed=3), 1.0) is None
@@ -172,10 +218,11 @@ def vehicle(tmp_path: Path) -> Iterator[socket.socket]:
 
 
 def talk(
-    sock: socket.socket, key: bytes | None, seconds: float = 15.0
+    sock: socket.socket, key: bytes | None, seconds: float = 15.0, first: bytes = b""
 ) -> tuple[MavlinkParser, str | None]:
     """Ask for AUTOPILOT_VERSION every 0.5 s; stop at the first ACK, once the watch has a
-    verdict, or after ``seconds`` (the simulator may be slow to start on a busy machine)."""
+    verdict, or after ``seconds`` (the simulator may be slow to start on a busy machine).
+    ``first`` is sent once, before anything else, when the vehicle is first heard."""
     parser = MavlinkParser()
     if key is not None:
         parser.require_signing(key, timestamp=0)
@@ -192,6 +239,9 @@ def talk(
             parser.feed(data)
         except TimeoutError:
             pass
+        if peer is not None and first:
+            sock.sendto(first, peer)
+            first = b""
         if peer is not None and now - last_sent >= 0.5:
             req = gcs.command_long_encode(1, 1, M.MAV_CMD_REQUEST_MESSAGE, 0, 148, 0, 0, 0, 0, 0, 0)
             sock.sendto(heartbeat(gcs) + bytes(req.pack(gcs)), peer)
@@ -221,3 +271,11 @@ def test_other_key_refused(vehicle: socket.socket) -> None:
     assert c.acks == 0 and c.accepted == 0 and c.badsig_rejected > 0
     assert parser.stats.messages == 0
     assert problem is not None and "does not match" in problem
+
+
+def test_forged_timestamp_does_not_lock_the_vehicle_out(vehicle: socket.socket) -> None:
+    """A frame on our stream (link 3, system 255, component 1) with another key and timestamp
+    2^48-1 reaches the simulated helicopter first; our signed command is still answered."""
+    parser, problem = talk(vehicle, KEY, first=forged(sysid=255))
+    c = parser.signing_counts()
+    assert c.acks >= 1 and problem is None
