@@ -9,7 +9,7 @@ good message inside it). Boot text and other non-MAVLink bytes are counted as di
 ``require_signing(key)`` turns MAVLink 2 signing on (``bridge.signing``): from then on unsigned
 and wrongly signed frames are counted and dropped whole, and so are MAVLink 1 frames (they
 cannot carry a signature: a downgrade is refused). The parser is a
-``bridge.signing.VerifyingMAVLink``: a frame's timestamp counts for its stream only once its
+``bridge.signing_check.VerifyingMAVLink``: a frame's timestamp counts for its stream only once its
 signature verified, so a forged frame cannot push the stream's timestamp ahead of the
 vehicle's; frames with the wrong key and replayed frames are counted apart.
 ``signing_counts()`` feeds a ``bridge.signing.SigningWatch``.
@@ -22,7 +22,8 @@ from typing import Any
 
 from pymavlink.dialects.v20 import ardupilotmega as mavlink2
 
-from bridge.signing import SigningCounts, VerifyingMAVLink, sign_outgoing
+from bridge.signing import SigningCounts, sign_outgoing
+from bridge.signing_check import VerifyingMAVLink
 
 SIGNED_FLAG = 0x01  # MAVLINK_IFLAG_SIGNED
 
