@@ -265,8 +265,11 @@ class Pilot:
         if isinstance(event, PlatformMessage):
             self._apply(self._platform_events(event), now)
         elif isinstance(event, VehicleMessage):
+            if not event.trusted:
+                return  # not the pinned vehicle's, or bad values: the station counted it
             self._note_vehicle(event.msg)
-            self._apply(events_from_mavlink(event.msg, self.flavor), now)
+            ours = (self.config.system_id, self.config.component_id)
+            self._apply(events_from_mavlink(event.msg, self.flavor, ours), now)
         elif isinstance(event, LinkEvent) and event.kind in ALARM_KINDS:
             self._link_alarm(event)
 
@@ -295,11 +298,14 @@ class Pilot:
         return []
 
     def _note_vehicle(self, msg: Any) -> None:
+        """Address our commands to the vehicle the station pinned (its first autopilot
+        HEARTBEAT, or ``vehicle_system``): only its trusted messages reach here."""
         if self._vehicle_system is not None or msg.get_type() != "HEARTBEAT":
             return
-        if events_from_mavlink(msg, self.flavor):  # an autopilot, not another ground station
-            self._vehicle_system = msg.get_srcSystem()
-            self.vehicle.target(msg.get_srcSystem(), msg.get_srcComponent())
+        pin = self.station.vehicle(self.config.vehicle_link).pinned
+        if pin is not None:
+            self._vehicle_system = pin[0]
+            self.vehicle.target(*pin)
 
     # --- stepping -------------------------------------------------------------------------
 

@@ -16,7 +16,17 @@ Queues are bounded and never block a link: a slow consumer loses its oldest even
 ``sub.dropped`` counts them. ``station.stats()`` gives per-link ``LinkStatsSnapshot``s,
 ``station.vehicle()`` the vehicle state, ``station.wall_time(t)`` epoch seconds for a stamp,
 ``station.send(name, data)`` writes to a link without blocking, ``station.feed(name, data, t)``
-injects bytes as if they had arrived (replay, tests). A link without bytes for ``silence_s``
+injects bytes as if they had arrived (replay, tests).
+
+A vehicle link checks what it decodes, values first, then identity: a message with a
+non-finite or out-of-range value (``bridge.vehicle_checks``) is counted in the link's
+``invalid_values`` and published as a ``LinkEvent`` ``invalid``; the link's ``VehicleState``
+pins the one vehicle it follows (system and component, from the first autopilot HEARTBEAT or
+``vehicle_system``), and a message from any other system is counted in ``foreign``, with one
+``LinkEvent`` ``foreign`` per system ("another system N on the vehicle link"). Every message is
+still published as a ``VehicleMessage`` (the recorder keeps them all), but only the pinned
+vehicle's valid ones have ``trusted`` set and reach the vehicle state; the pilot and the
+recorder's typed tables take only those. A link without bytes for ``silence_s``
 (default 2 s) gets a ``silent`` LinkEvent, and ``active`` when bytes come back: that is how a
 gap shows on a UDP link, which has no connection to lose.
 """
@@ -27,6 +37,7 @@ import asyncio
 import time
 from collections.abc import Iterable, Mapping
 from types import MappingProxyType, TracebackType
+from typing import Any
 
 from bridge.links import Backoff, Link, LinkEvent, LinkOpenError, make_link
 from bridge.linkstats import LinkStats, LinkStatsSnapshot
@@ -34,6 +45,7 @@ from bridge.station_events import PlatformMessage, RawChunk, StationEvent, Vehic
 from bridge.station_mavlink import MavlinkParser
 from bridge.station_queue import DropPolicy, Subscription
 from bridge.station_spec import ROLES, LinkSpec, Role
+from bridge.vehicle_checks import invalid_reason
 from bridge.vehicle_state import VehicleState
 from protocol import Decoder
 
@@ -58,13 +70,24 @@ __all__ = [
 class _Channel:
     """One link with its decoder, statistics and (vehicle links) state."""
 
-    def __init__(self, spec: LinkSpec, link: Link, stats_window_s: float, hb_s: float) -> None:
+    def __init__(
+        self,
+        spec: LinkSpec,
+        link: Link,
+        stats_window_s: float,
+        hb_s: float,
+        vehicle_system: int | None = None,
+    ) -> None:
         self.spec = spec
         self.link = link
         self.stats = LinkStats(spec.name, spec.role, stats_window_s)
         self.platform = Decoder() if spec.role == "platform" else None
         self.mavlink = MavlinkParser() if spec.role == "vehicle" else None
-        self.vehicle = VehicleState(heartbeat_timeout_s=hb_s) if self.mavlink else None
+        self.vehicle = (
+            VehicleState(vehicle_system, heartbeat_timeout_s=hb_s) if self.mavlink else None
+        )
+        self.invalid_values = 0  # vehicle messages refused for their values
+        self.foreign_systems: set[int] = set()  # each raised its one ``foreign`` event
         self.last_rx: float | None = None
         self.silent = False
 
@@ -83,6 +106,7 @@ class _Channel:
                 crc_errors=m.crc_errors,
                 bad_headers=m.bad_headers + m.unknown,
                 bytes_discarded=m.bytes_discarded,
+                invalid_values=self.invalid_values,
             )
 
 
@@ -98,8 +122,10 @@ class Station:
         heartbeat_timeout_s: float = 3.0,
         serial_watch_s: float = 1.0,
         silence_s: float | None = 2.0,
+        vehicle_system: int | None = None,
     ) -> None:
         self._backoff = backoff
+        self._vehicle_system = vehicle_system
         self._silence_s = silence_s
         self._watch: asyncio.TimerHandle | None = None
         self._window_s = stats_window_s
@@ -128,7 +154,7 @@ class Station:
             backoff=self._backoff,
             serial_watch_s=self._serial_watch_s,
         )
-        channel = _Channel(spec, link, self._window_s, self._hb_s)
+        channel = _Channel(spec, link, self._window_s, self._hb_s, self._vehicle_system)
         link.on_data = lambda data, now: self._received(channel, data, now)
         link.on_event = lambda event: self._link_event(channel, event)
         self._channels[spec.name] = channel
@@ -318,14 +344,35 @@ class Station:
                 publish(PlatformMessage(name, t, msg))
             channel.sync_errors()
         elif channel.mavlink is not None:
-            vehicle = channel.vehicle
-            assert vehicle is not None
             for m in channel.mavlink.feed(data):
                 src = (m.get_srcSystem(), m.get_srcComponent())
                 channel.stats.on_message(m.get_type(), t, src, m.get_seq())
-                vehicle.update(m, t)
-                publish(VehicleMessage(name, t, m))
+                publish(VehicleMessage(name, t, m, self._take_vehicle(channel, m, t)))
             channel.sync_errors()
+
+    def _take_vehicle(self, channel: _Channel, m: Any, t: float) -> bool:
+        """Values, then identity: True if ``m`` is the pinned vehicle's and was taken as data."""
+        vehicle = channel.vehicle
+        assert vehicle is not None
+        name = channel.spec.name
+        bad = invalid_reason(m)
+        if bad is not None:
+            channel.invalid_values += 1
+            self._publish(LinkEvent(name, t, "invalid", bad))
+            return False
+        origin = vehicle.origin(m)
+        if origin == "foreign":
+            channel.stats.on_foreign()
+            system = int(m.get_srcSystem())
+            if system not in channel.foreign_systems:
+                channel.foreign_systems.add(system)
+                detail = f"another system {system} on the vehicle link"
+                self._publish(LinkEvent(name, t, "foreign", detail))
+            return False
+        if origin != "vehicle":
+            return False
+        vehicle.update(m, t)
+        return True
 
     # --- state ------------------------------------------------------------------------------
 

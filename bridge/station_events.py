@@ -35,11 +35,17 @@ class PlatformMessage:
 
 @dataclass(frozen=True, slots=True)
 class VehicleMessage:
-    """A MAVLink message from the vehicle link: a pymavlink ``MAVLink_message`` object."""
+    """A MAVLink message from the vehicle link: a pymavlink ``MAVLink_message`` object.
+
+    ``trusted`` is True only for a message from the pinned vehicle whose values passed the
+    checks; the others (another system, another component, bad values, anything before the
+    vehicle is pinned) are published for the record and must not be taken as data.
+    """
 
     link: str
     t: float
     msg: Any
+    trusted: bool = True
 
     @property
     def type(self) -> str:

@@ -1,8 +1,12 @@
 """The helicopter's state from its MAVLink messages, sans-IO: ``update(msg, now)``.
 
-One ``VehicleState`` follows one vehicle: the first system whose HEARTBEAT comes from a real
-autopilot (not a ground station, not MAV_AUTOPILOT_INVALID), or the ``system_id`` given.
-Messages from anything else are ignored. Each part is a frozen value stamped with the arrival
+One ``VehicleState`` follows one vehicle, pinned by (system, component): the first HEARTBEAT
+from a real autopilot (not a ground station, gimbal, ADS-B receiver or companion computer,
+not MAV_AUTOPILOT_INVALID) pins both, or the ``system_id`` given pins the system and its first
+autopilot HEARTBEAT the component. ``origin(msg)`` says where a message stands: ``vehicle``
+(the pinned one; a HEARTBEAT that pins is one), ``foreign`` (another system, once the system
+is pinned), or ``unpinned`` (nothing pinned yet, or another component of the pinned system).
+Only the vehicle's messages change the state. Each part is a frozen value stamped with the arrival
 time of the message it came from; ``snapshot(now)`` adds the heartbeat's age and whether it is
 lost (older than ``heartbeat_timeout_s``, default 3 s: three missed 1 Hz heartbeats, the
 ArduPilot and QGroundControl convention). Wire units become SI and degrees here, once.
@@ -13,12 +17,14 @@ from __future__ import annotations
 import math
 from collections import deque
 from dataclasses import dataclass
-from typing import Any, Final
+from typing import Any, Final, Literal
 
 from bridge.modes import MAV_AUTOPILOT_PX4, mode_name
 
 MAV_TYPE_GCS: Final = 6
 MAV_AUTOPILOT_INVALID: Final = 8
+#: HEARTBEAT types that are not the vehicle itself, whatever autopilot they name.
+NOT_VEHICLES: Final = frozenset({MAV_TYPE_GCS, 18, 26, 27})  # + onboard controller, gimbal, ADS-B
 MAV_MODE_FLAG_SAFETY_ARMED: Final = 128
 #: Estimator flags (EKF_STATUS_REPORT and ESTIMATOR_STATUS share the bits).
 EKF_ATTITUDE: Final = 1
@@ -140,6 +146,18 @@ class VehicleSnapshot:
         return self.heartbeat is not None and self.heartbeat.armed
 
 
+Origin = Literal["vehicle", "foreign", "unpinned"]
+
+
+def is_autopilot_heartbeat(msg: Any) -> bool:
+    """A HEARTBEAT from a vehicle's autopilot (what may pin the vehicle)."""
+    return (
+        msg.get_type() == "HEARTBEAT"
+        and msg.type not in NOT_VEHICLES
+        and msg.autopilot != MAV_AUTOPILOT_INVALID
+    )
+
+
 def _opt(value: int, unknown: int, scale: float = 1.0) -> float | None:
     return None if value == unknown else value * scale
 
@@ -151,6 +169,7 @@ class VehicleState:
         self, system_id: int | None = None, heartbeat_timeout_s: float = 3.0, texts: int = 20
     ) -> None:
         self.system_id = system_id
+        self.component_id: int | None = None
         self.heartbeat_timeout_s = heartbeat_timeout_s
         self.heartbeat: Heartbeat | None = None
         self.position: Position | None = None
@@ -160,13 +179,32 @@ class VehicleState:
         self.estimator: Estimator | None = None
         self.status_texts: deque[StatusText] = deque(maxlen=texts)
 
+    @property
+    def pinned(self) -> tuple[int, int] | None:
+        """The (system, component) this state follows, once both are known."""
+        if self.system_id is None or self.component_id is None:
+            return None
+        return self.system_id, self.component_id
+
+    def origin(self, msg: Any) -> Origin:
+        """Where ``msg`` comes from; an autopilot HEARTBEAT pins what is not pinned yet."""
+        system, component = msg.get_srcSystem(), msg.get_srcComponent()
+        unpinned = self.component_id is None and self.system_id in (None, system)
+        if unpinned and is_autopilot_heartbeat(msg):
+            self.system_id, self.component_id = system, component
+        if self.system_id is None:
+            return "unpinned"
+        if system != self.system_id:
+            return "foreign"
+        return "vehicle" if component == self.component_id else "unpinned"
+
     def update(self, msg: Any, now: float) -> bool:
         """Take one pymavlink message; True if it changed this vehicle's state."""
+        if self.origin(msg) != "vehicle":
+            return False
         kind = msg.get_type()
         if kind == "HEARTBEAT":
             return self._heartbeat(msg, now)
-        if self.system_id is None or msg.get_srcSystem() != self.system_id:
-            return False
         handler = _HANDLERS.get(kind)
         if handler is None:
             return False
@@ -174,15 +212,10 @@ class VehicleState:
         return True
 
     def _heartbeat(self, msg: Any, now: float) -> bool:
-        if msg.type == MAV_TYPE_GCS or msg.autopilot == MAV_AUTOPILOT_INVALID:
-            return False
-        system = msg.get_srcSystem()
-        if self.system_id is None:
-            self.system_id = system
-        elif system != self.system_id:
+        if not is_autopilot_heartbeat(msg):
             return False
         self.heartbeat = Heartbeat(
-            system=system,
+            system=msg.get_srcSystem(),
             component=msg.get_srcComponent(),
             mav_type=msg.type,
             autopilot=msg.autopilot,

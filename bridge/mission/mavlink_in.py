@@ -3,7 +3,10 @@
 ``events_from_mavlink(msg, flavor)`` maps HEARTBEAT, GLOBAL_POSITION_INT, GPS_RAW_INT,
 EKF_STATUS_REPORT, COMMAND_ACK and STATUSTEXT; anything else gives no event. Only the
 autopilot's messages count (a ground station's or gimbal's HEARTBEAT says nothing of the
-helicopter).
+helicopter); which system is the vehicle, and whether the values are sane, the station has
+checked before (``VehicleMessage.trusted``). Given ``to`` (our system and component), a
+COMMAND_ACK addressed to another ground station (target not 0 and not ours) gives no event:
+it answers someone else's command.
 """
 
 from __future__ import annotations
@@ -73,7 +76,16 @@ def mode_name(flavor: str, custom_mode: int) -> str:
     return f"AUTO.{PX4_AUTO.get(sub, sub)}" if name == "AUTO" else name
 
 
-def events_from_mavlink(msg: Any, flavor: str) -> list[Event]:
+def addressed_to(msg: Any, to: tuple[int, int] | None) -> bool:
+    """Whether an addressed message (``target_system``, ``target_component``) is for ``to``
+    (0 is everyone); True without ``to``."""
+    if to is None:
+        return True
+    system, component = to
+    return msg.target_system in (0, system) and msg.target_component in (0, component)
+
+
+def events_from_mavlink(msg: Any, flavor: str, to: tuple[int, int] | None = None) -> list[Event]:
     """The mission events a pymavlink message carries (an empty list for the rest)."""
     kind = msg.get_type()
     if kind == "HEARTBEAT":
@@ -95,7 +107,7 @@ def events_from_mavlink(msg: Any, flavor: str) -> list[Event]:
         return [VehicleEkf(ok)]
     if kind == "COMMAND_ACK":
         acked = ACKED.get(msg.command)
-        if acked is None:
+        if acked is None or not addressed_to(msg, to):
             return []
         accepted = msg.result in _ACCEPTED
         return [CommandAck(acked, accepted, "" if accepted else f"MAV_RESULT {msg.result}")]

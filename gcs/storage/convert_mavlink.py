@@ -77,9 +77,14 @@ def attitude_row(session_id: int, link: str, t_s: float, msg: Any) -> Row:
     }
 
 
-def vehicle_rows(session_id: int, link: str, t_s: float, msg: MavMessage) -> list[tuple[str, Row]]:
-    """(table, row) pairs for one message: always vehicle_messages, plus a typed table."""
+def vehicle_rows(
+    session_id: int, link: str, t_s: float, msg: MavMessage, typed: bool = True
+) -> list[tuple[str, Row]]:
+    """(table, row) pairs for one message: always vehicle_messages, plus a typed table unless
+    ``typed`` is False (a message the station did not trust: ``VehicleMessage.trusted``)."""
     out = [("vehicle_messages", message_row(session_id, link, t_s, msg))]
+    if not typed:
+        return out
     kind = msg.get_type()
     if kind == "GLOBAL_POSITION_INT":
         out.append(("vehicle_positions", position_row(session_id, link, t_s, msg)))
