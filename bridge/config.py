@@ -14,6 +14,7 @@ value of the wrong type is a ``ConfigError`` whose one-line message names the ke
     [station]
     stats_window_s = 5.0
     heartbeat_timeout_s = 3.0
+    vehicle_sysid = 1          # optional: fly only this MAVLink system (else the first heard)
 
     [[links]]
     name = "platform"
@@ -29,9 +30,10 @@ value of the wrong type is a ``ConfigError`` whose one-line message names the ke
 Command-line options (``add_config_arguments``) win over the file: ``--platform URL`` (again
 for more links) replaces the file's platform links, ``--vehicle URL`` its vehicle links,
 ``--baud`` sets the rate of bare serial devices given on the command line, ``--db URL`` the
-database, ``--log-level`` the log level. ``to_toml(config)`` writes the effective
-configuration back (``deckhand config show``). This module imports neither Textual nor
-SQLAlchemy.
+database, ``--log-level`` the log level, ``--vehicle-sysid N`` (the bridge's and the
+console's, ``bridge.pilot_options``) the station's ``vehicle_sysid``. ``to_toml(config)``
+writes the effective configuration back (``deckhand config show``). This module imports
+neither Textual nor SQLAlchemy.
 """
 
 from __future__ import annotations
@@ -53,6 +55,7 @@ if typing.TYPE_CHECKING:
     from bridge.station import Station
 
 LOG_LEVELS: Final = ("debug", "info", "warning", "error")
+SYSID_MAX: Final = 255
 
 
 class ConfigError(ValueError):
@@ -90,6 +93,8 @@ class StationConfig:
     serial_watch_s: float = 1.0
     silence_s: float = 2.0
     status_interval_s: float = 5.0
+    #: The vehicle's MAVLink system id (1-255) to pin; None: the first autopilot heard.
+    vehicle_sysid: int | None = None
 
     def backoff(self) -> Backoff:
         from bridge.links.base import Backoff
@@ -123,6 +128,7 @@ class Config:
             heartbeat_timeout_s=s.heartbeat_timeout_s,
             serial_watch_s=s.serial_watch_s,
             silence_s=s.silence_s,
+            vehicle_system=s.vehicle_sysid,
         )
 
 
@@ -195,6 +201,9 @@ def _check(config: Config) -> Config:
             if isinstance(value, float | int) and not isinstance(value, bool) and value <= 0:
                 name = type(section).__name__.removesuffix("Config").lower()
                 raise ConfigError(f"{name}.{f.name}: must be positive, got {value}")
+    sysid = config.station.vehicle_sysid
+    if sysid is not None and not 1 <= sysid <= SYSID_MAX:
+        raise ConfigError(f"station.vehicle_sysid: a MAVLink system id is 1-255, got {sysid}")
     return config
 
 
@@ -279,8 +288,13 @@ def apply_overrides(config: Config, args: argparse.Namespace) -> Config:
     if getattr(args, "db", None):
         database = DatabaseConfig(args.db)
     level = getattr(args, "log_level", None) or config.log_level
+    station = config.station
+    if getattr(args, "vehicle_sysid", None) is not None:
+        station = dataclasses.replace(station, vehicle_sysid=args.vehicle_sysid)
     return _check(
-        dataclasses.replace(config, links=tuple(links), database=database, log_level=level)
+        dataclasses.replace(
+            config, links=tuple(links), database=database, log_level=level, station=station
+        )
     )
 
 

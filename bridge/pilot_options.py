@@ -1,11 +1,13 @@
 """How the pilot reaches the helicopter, from the command line: backend, mode, signing.
 
-``add_pilot_arguments(parser)`` adds ``--backend pymavlink|mavsdk``, ``--signing-key FILE`` and
-``--follow-beacon`` (``--mode`` itself, with ``follow`` among its values, is the mission's
-option); ``pilot_choice(args, flavor)`` checks them together and reads the key, raising
-``ChoiceError`` with one line for a combination that cannot work (MAVSDK's Python binding has
-no MAVLink signing, and no FOLLOW_TARGET sender); ``mavsdk_url(url)`` turns a deckhand link
-URL into MAVSDK's connection URL.
+``add_pilot_arguments(parser)`` adds ``--backend pymavlink|mavsdk``, ``--signing-key FILE``,
+``--follow-beacon`` and ``--vehicle-sysid N`` (the one MAVLink system to fly, else the first
+autopilot heard; ``bridge.config`` puts it in ``station.vehicle_sysid``). ``--mode`` itself,
+with ``follow`` among its values, is the mission's option. ``pilot_choice(args, flavor)``
+checks them together and reads the key, raising ``ChoiceError`` with one line for a
+combination that cannot work (MAVSDK's Python binding has no MAVLink signing, and no
+FOLLOW_TARGET sender); ``mavsdk_url(url)`` turns a deckhand link URL into MAVSDK's
+connection URL.
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ from dataclasses import dataclass
 from typing import Literal
 
 from bridge.backends.base import NO_SIGNING
+from bridge.config import SYSID_MAX
 from bridge.links.url import LinkUrlError, parse_link_url
 from bridge.signing import KeyError_, load_key
 
@@ -35,6 +38,17 @@ class PilotChoice:
     follow_beacon: bool = False
 
 
+def vehicle_sysid(text: str) -> int:
+    """``--vehicle-sysid``'s value: a MAVLink system id, 1-255."""
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if not 1 <= value <= SYSID_MAX:
+        raise argparse.ArgumentTypeError(f"a MAVLink system id is 1-255, got {text!r}")
+    return value
+
+
 def add_pilot_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--backend",
@@ -51,6 +65,13 @@ def add_pilot_arguments(p: argparse.ArgumentParser) -> None:
         "--follow-beacon",
         action="store_true",
         help="follow mode: also send GLOBAL_POSITION_INT as a target beacon",
+    )
+    p.add_argument(
+        "--vehicle-sysid",
+        type=vehicle_sysid,
+        metavar="N",
+        help="fly only MAVLink system N (default: the first autopilot heard); "
+        "others are counted and raise one alarm each",
     )
 
 

@@ -1,7 +1,8 @@
 """The station runtime on real links, shared by ``deckhand bridge`` and ``deckhand console``.
 
 ``add_mission_arguments`` adds the mission's options (mode, flavour, failsafe, geometry) and
-the pilot's (``--backend``, ``--signing-key``, ``--follow-beacon``: ``bridge.pilot_options``);
+the pilot's (``--backend``, ``--signing-key``, ``--follow-beacon``, ``--vehicle-sysid``:
+``bridge.pilot_options``; the last reaches the station through the configuration);
 ``open_runtime(config, engine, ...)`` opens the configured links on one station, starts the
 recorder (one session, mission events included) and builds the pilot with the newest survey
 saved in the database. The caller runs ``pilot.run()`` and closes with ``close_runtime``. No

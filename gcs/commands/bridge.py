@@ -2,7 +2,8 @@
 
     deckhand bridge --platform URL --vehicle URL [--mode guided|offboard|follow]
                     [--flavor ardupilot|px4] [--backend pymavlink|mavsdk]
-                    [--signing-key FILE] [--db URL] [--config FILE] [--start]
+                    [--signing-key FILE] [--vehicle-sysid N] [--db URL] [--config FILE]
+                    [--start]
 
 The station opens the platform link(s) and the vehicle link; the pilot flies the mission on
 them (GUIDED set-points for ArduPilot, OFFBOARD for PX4; ``--mode`` picks the flavour's mode,
@@ -16,7 +17,9 @@ failed or the links could not be opened.
 ``--backend mavsdk`` (PX4 only) flies the same mission through MAVSDK, which opens the vehicle
 URL itself; ``--mode follow`` flies the legs in the autopilot's own follow mode fed
 FOLLOW_TARGET; ``--signing-key FILE`` signs the vehicle link (pymavlink only) and prints the
-one-line reason when the vehicle refuses our signature. See docs/guidance.md.
+one-line reason when the vehicle refuses our signature. The bridge flies one vehicle: the
+first autopilot heard on the vehicle link, or system ``--vehicle-sysid N``; any other system
+changes nothing and raises one alarm. See docs/guidance.md.
 """
 
 from __future__ import annotations
