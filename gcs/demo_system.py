@@ -5,7 +5,8 @@ and a vehicle link, each listening on a free loopback UDP port; the simulated pl
 course, talking to the platform link through its radio model; the simulated helicopter (home
 at the platform's take-off point) talking MAVLink to the vehicle link; the pilot flying the
 cargo mission; the recorder writing the session. The faults the tests need (the platform link
-cut, a spoofed TARGETS frame, the platform's GPS degraded) are methods, so a test or a
+cut, a spoofed TARGETS frame, the platform's GPS degraded, the helicopter's transmitter
+silenced, other MAVLink senders on the helicopter's radio) are methods, so a test or a
 scripted run can call them at any moment. No Textual here (the console is added by
 ``gcs.commands.demo``).
 
@@ -63,6 +64,7 @@ class DemoOptions:
     backend: str = "pymavlink"  # or "mavsdk" (px4 only)
     control: Control = "setpoints"  # or "follow": the autopilot's follow mode
     follow_beacon: bool = False
+    vehicle_sysid: int | None = None  # pin this system (else the first autopilot heard)
 
 
 class DemoSystem:
@@ -74,7 +76,9 @@ class DemoSystem:
         links = [LinkSpec("platform", "udp:127.0.0.1:0", "platform")]
         if self.backend is None:
             links.append(LinkSpec("vehicle", "udp:127.0.0.1:0", "vehicle"))
-        self.station = Station(links, silence_s=options.silence_s)
+        self.station = Station(
+            links, silence_s=options.silence_s, vehicle_system=options.vehicle_sysid
+        )
         self.mavsdk_port = 0
         pconf = PlatformConfig(speed_m_s=options.speed_m_s, gps=options.gps, seed=options.seed)
         self.platform_cfg = pconf
@@ -200,6 +204,18 @@ class DemoSystem:
         hdg = (sim.true_heading_deg() + 180.0) % 360.0 - 180.0
         if self._platform_link is not None:
             self._platform_link.send(encode(Targets(points, vn, ve, hdg), seq))
+
+    # --- the helicopter's side of its link -------------------------------------------------
+
+    def mute_vehicle(self, mute: bool = True) -> None:
+        """Silence (True) or restore (False) everything the helicopter sends to the station."""
+        self.heli.muted = mute
+
+    def inject_vehicle_link(self, data: bytes) -> None:
+        """Send MAVLink bytes to the station from the helicopter's own socket: another sender
+        on the same radio, indistinguishable by address."""
+        for link in self.heli.links:
+            link.send(data)
 
     def set_platform_gps(self, quality: str) -> None:
         """Change the platform's GPS fix quality (rtk, float, dgps, gps) from now on."""

@@ -3,7 +3,8 @@
 Physics and control step at ``physics_hz`` (250 by default) with ``bridge.clock.every``, which
 catches up missed steps, so the flight is the same at any speed-up. Every ``tick_every`` steps
 the vehicle's ``tick`` runs (streams, heartbeat, failsafes). Whatever the vehicle sends goes to
-every link, as SITL does; what arrives on any link is fed to it.
+every link, as SITL does; what arrives on any link is fed to it. ``muted`` silences the
+vehicle's transmitter (a fault for tests: the helicopter goes on flying, unheard).
 """
 
 from __future__ import annotations
@@ -30,12 +31,13 @@ class HeliRunner:
         self.tick_every = tick_every
         self.links: list[Link] = []
         self.steps = 0
+        self.muted = False
 
     def _received(self, data: bytes, now: float) -> None:
         self.broadcast(self.vehicle.feed(data, now))
 
     def broadcast(self, data: bytes) -> None:
-        if data:
+        if data and not self.muted:
             for link in self.links:
                 link.send(data)
 

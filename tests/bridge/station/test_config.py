@@ -172,3 +172,49 @@ def test_config_show_stays_headless(tmp_path: Path) -> None:
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert result.returncode == 0, result.stderr
     assert "[database]" in result.stdout
+
+
+def test_vehicle_sysid_from_the_file_and_the_option(tmp_path: Path) -> None:
+    """``[station] vehicle_sysid`` pins the vehicle's system; ``--vehicle-sysid`` wins."""
+    from bridge.pilot_options import add_pilot_arguments
+
+    path = write(tmp_path, GOOD.replace("[station]\n", "[station]\nvehicle_sysid = 3\n"))
+    config = load_config(path)
+    assert config.station.vehicle_sysid == 3
+    assert load_config(write(tmp_path, to_toml(config))) == config
+    p = argparse.ArgumentParser()
+    add_config_arguments(p)
+    add_pilot_arguments(p)
+    given = config_from_args(p.parse_args(["--config", str(path), "--vehicle-sysid", "7"]))
+    assert given.station.vehicle_sysid == 7
+    vehicle_link = [{"name": "v", "role": "vehicle", "url": "udp:127.0.0.1:0"}]
+    station = config_from_dict({"links": vehicle_link, "station": {"vehicle_sysid": 9}})
+    assert station.make_station().vehicle("v").system_id == 9
+    for bad in (0, 256):
+        with pytest.raises(ConfigError, match=r"station\.vehicle_sysid") as info:
+            load_config(write(tmp_path, f"[station]\nvehicle_sysid = {bad}\n"))
+        assert "\n" not in str(info.value)
+
+
+@pytest.mark.parametrize("value", ["0", "256", "one"])
+def test_bad_vehicle_sysid_is_a_one_line_usage_error(
+    value: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    argv = ["bridge", "--platform", "udp:127.0.0.1:0", "--vehicle", "udp:127.0.0.1:0",
+            "--vehicle-sysid", value]  # fmt: skip
+    with pytest.raises(SystemExit) as info:
+        main(argv)
+    assert info.value.code == 2
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 1 and "--vehicle-sysid" in lines[0] and "1-255" in lines[0], lines
+
+
+def test_bad_vehicle_sysid_in_the_file_is_a_usage_error(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    path = write(tmp_path, "[station]\nvehicle_sysid = 300\n")
+    argv = ["console", "--config", str(path), "--platform", "udp:127.0.0.1:0",
+            "--vehicle", "udp:127.0.0.1:0"]  # fmt: skip
+    assert main(argv) == 2
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 1 and "station.vehicle_sysid" in lines[0], lines
