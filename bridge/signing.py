@@ -6,9 +6,11 @@ file serves deckhand, the simulator, pymavlink and MAVProxy alike.
 
 ``sign_outgoing(mav, key)`` makes a pymavlink ``MAVLink`` object sign what it packs, with a
 link id and a timestamp in 10 us units since 2015-01-01 that starts at the wall clock and
-only grows (MAVLink's replay rule). ``SigningWatch`` turns what the parser saw into the one
-line an operator needs when the vehicle refuses our signature: a signing vehicle drops what
-it cannot verify without a word, so silence to our commands is the symptom.
+only grows (MAVLink's replay rule); ``bridge.signing_check.VerifyingMAVLink`` checks what
+arrives (signature first, then timestamp). ``SigningWatch`` turns what the
+parser saw into the one line an operator needs: when the vehicle refuses our signature (a
+signing vehicle drops what it cannot verify without a word, so silence to our commands is the
+symptom), or when frames that do not verify arrive beside the vehicle's own.
 """
 
 from __future__ import annotations
@@ -91,9 +93,22 @@ class SigningCounts:
     signed: int = 0  # well-formed frames that carried a signature (ours to check or not)
     accepted: int = 0  # signatures that verified
     unsigned_rejected: int = 0
-    badsig_rejected: int = 0
+    badsig_rejected: int = 0  # signed frames refused: wrong key or replayed
     mavlink1_rejected: int = 0
     acks: int = 0  # COMMAND_ACKs received from the vehicle
+    replay_rejected: int = 0  # of badsig_rejected: good signature, timestamp already seen
+
+    @property
+    def wrong_key_rejected(self) -> int:
+        """Of ``badsig_rejected``: the signature did not verify with our key."""
+        return self.badsig_rejected - self.replay_rejected
+
+
+#: The one line for frames refused while the vehicle's own verify: someone else is sending.
+REFUSED_LINE = (
+    "frames with a bad signature or a replayed timestamp were refused: another sender on "
+    "the vehicle link (the vehicle's own frames still verify)"
+)
 
 
 class SigningWatch:
@@ -134,13 +149,25 @@ class SigningWatch:
                 return "the vehicle signs its MAVLink and ignores our unsigned commands: "\
                     "give --signing-key"  # fmt: skip
             return None
-        if c.badsig_rejected and not c.accepted:
-            return "the vehicle's signature does not match our key: check --signing-key"
-        if c.unsigned_rejected and not c.accepted:
-            return "the vehicle does not sign its MAVLink: set up signing on it (same key)"
+        refused = None if c.accepted else self._nothing_verified()
+        if refused is not None:
+            return refused
         if self._unanswered(now):
             return "the vehicle does not answer our signed commands: it refuses our signature "\
                 "(another key, or a timestamp it has seen)"  # fmt: skip
+        if c.badsig_rejected:
+            return REFUSED_LINE
+        return None
+
+    def _nothing_verified(self) -> str | None:
+        c = self._counts
+        if c.wrong_key_rejected:
+            return "the vehicle's signature does not match our key: check --signing-key"
+        if c.replay_rejected:
+            return "the vehicle's signing timestamps are more than a minute behind ours "\
+                "(or replayed): check its clock"  # fmt: skip
+        if c.unsigned_rejected:
+            return "the vehicle does not sign its MAVLink: set up signing on it (same key)"
         return None
 
     def _unanswered(self, now: float) -> bool:

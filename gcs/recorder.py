@@ -159,10 +159,12 @@ class Recorder:
         table, row = platform_rows(self.session_id, link, t_s, msg)
         self.backlog.put(table, row)
 
-    def vehicle(self, link: str, t_s: float, msg: MavMessage) -> None:
+    def vehicle(self, link: str, t_s: float, msg: MavMessage, trusted: bool = True) -> None:
+        """A MAVLink message: always in vehicle_messages; in the typed tables only when the
+        station trusted it (the pinned vehicle's, with valid values)."""
         if msg.get_type() == "BAD_DATA":
             return  # its bytes are in raw_chunks; there is nothing decoded to keep
-        for table, row in vehicle_rows(self.session_id, link, t_s, msg):
+        for table, row in vehicle_rows(self.session_id, link, t_s, msg, typed=trusted):
             self.backlog.put(table, row)
 
     def event(
@@ -182,7 +184,7 @@ class Recorder:
             if isinstance(msg, Targets | Status | Survey | Ack):
                 self.platform(link, t_s, msg)
             else:
-                self.vehicle(link, t_s, msg)
+                self.vehicle(link, t_s, msg, bool(getattr(item, "trusted", True)))
         elif hasattr(item, "kind"):
             kind = item.kind.value if isinstance(item.kind, Enum) else str(item.kind)
             detail = getattr(item, "detail", None)

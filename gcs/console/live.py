@@ -126,6 +126,8 @@ class StationBackend:
             for fn in self._listeners:
                 fn(msg, event.t)
         elif isinstance(event, VehicleMessage):
+            if not event.trusted:
+                return  # another system's, or values refused: not the helicopter's track
             if event.msg.get_type() == "GLOBAL_POSITION_INT" and event.t - self._track_t >= (
                 TRACK_PERIOD_S
             ):

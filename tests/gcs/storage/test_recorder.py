@@ -249,3 +249,21 @@ async def test_rows_unwritten_at_close_are_a_loss(tmp_path: Path) -> None:
     assert line is not None and "21 unwritten at close" in line and "not marked ended" in line
     assert "locked" in line
     engine.dispose()
+
+
+async def test_untrusted_vehicle_messages_are_kept_but_not_typed(tmp_path: Path) -> None:
+    from pymavlink.dialects.v20 import ardupilotmega as mavlink
+
+    from bridge.station_events import VehicleMessage as StationVehicleMessage
+
+    mav = mavlink.MAVLink(None, 1, 1)
+    pos = mav.global_position_int_encode(0, 473977000, 85456000, 500000, 10000, 0, 0, 0, 0)
+    engine = await asyncio.to_thread(open_database, str(tmp_path / "trust.sqlite"))
+    rec = Recorder(engine, LINKS, commit_interval_s=3600)
+    await rec.start()
+    rec.add(StationVehicleMessage("heli", 1.0, pos), lambda t: T0 + t)
+    rec.add(StationVehicleMessage("heli", 2.0, pos, trusted=False), lambda t: T0 + t)
+    await rec.close()
+    assert count(engine, "vehicle_messages") == 2  # everything heard, for the record
+    assert count(engine, "vehicle_positions") == 1  # only the pinned vehicle's, as data
+    engine.dispose()
