@@ -15,6 +15,9 @@ value of the wrong type is a ``ConfigError`` whose one-line message names the ke
     stats_window_s = 5.0
     heartbeat_timeout_s = 3.0
 
+    [pilot]                    # deckhand bridge and console
+    fault_action = "hold"      # safe state after an internal fault: hold | return | land
+
     [[links]]
     name = "platform"
     role = "platform"          # platform | vehicle | raw
@@ -29,7 +32,8 @@ value of the wrong type is a ``ConfigError`` whose one-line message names the ke
 Command-line options (``add_config_arguments``) win over the file: ``--platform URL`` (again
 for more links) replaces the file's platform links, ``--vehicle URL`` its vehicle links,
 ``--baud`` sets the rate of bare serial devices given on the command line, ``--db URL`` the
-database, ``--log-level`` the log level. ``to_toml(config)`` writes the effective
+database, ``--log-level`` the log level, ``--fault-action`` (the bridge's and the console's
+option) the pilot's ``fault_action``. ``to_toml(config)`` writes the effective
 configuration back (``deckhand config show``). This module imports neither Textual nor
 SQLAlchemy.
 """
@@ -53,6 +57,7 @@ if typing.TYPE_CHECKING:
     from bridge.station import Station
 
 LOG_LEVELS: Final = ("debug", "info", "warning", "error")
+FaultAction = typing.Literal["hold", "return", "land"]
 
 
 class ConfigError(ValueError):
@@ -98,11 +103,19 @@ class StationConfig:
 
 
 @dataclass(frozen=True, slots=True)
+class PilotSettings:
+    """The pilot's: ``fault_action`` is the safe state after an internal fault."""
+
+    fault_action: FaultAction = "hold"
+
+
+@dataclass(frozen=True, slots=True)
 class Config:
     links: tuple[LinkConfig, ...] = ()
     database: DatabaseConfig = field(default_factory=DatabaseConfig)
     recorder: RecorderConfig = field(default_factory=RecorderConfig)
     station: StationConfig = field(default_factory=StationConfig)
+    pilot: PilotSettings = field(default_factory=PilotSettings)
     log_level: str = "info"
 
     def links_with_role(self, role: Role) -> tuple[LinkConfig, ...]:
@@ -279,8 +292,13 @@ def apply_overrides(config: Config, args: argparse.Namespace) -> Config:
     if getattr(args, "db", None):
         database = DatabaseConfig(args.db)
     level = getattr(args, "log_level", None) or config.log_level
+    pilot = config.pilot
+    if getattr(args, "fault_action", None):
+        pilot = PilotSettings(args.fault_action)  # argparse has checked the choice
     return _check(
-        dataclasses.replace(config, links=tuple(links), database=database, log_level=level)
+        dataclasses.replace(
+            config, links=tuple(links), database=database, log_level=level, pilot=pilot
+        )
     )
 
 
@@ -312,7 +330,7 @@ def _toml_table(obj: Any) -> list[str]:
 def to_toml(config: Config) -> str:
     """The configuration as a TOML document that ``load_config`` reads back equal."""
     lines = [f"log_level = {_toml_value(config.log_level)}"]
-    for name in ("database", "recorder", "station"):
+    for name in ("database", "recorder", "station", "pilot"):
         lines += ["", f"[{name}]", *_toml_table(getattr(config, name))]
     for link in config.links:
         lines += ["", "[[links]]", *_toml_table(link)]
@@ -326,6 +344,7 @@ __all__ = [
     "ConfigError",
     "DatabaseConfig",
     "LinkConfig",
+    "PilotSettings",
     "RecorderConfig",
     "StationConfig",
     "add_config_arguments",

@@ -15,6 +15,14 @@ when the mission's ``control`` is ``"follow"``; optionally signed); with ``backe
 ``VehicleBackend`` such as MAVSDK (``bridge.pilot_backend``: commands executed through the
 library, its events converted for the mission). The same mission runs on either.
 
+A supervisor (``bridge.supervisor``) runs all of it: whatever raises while the pilot handles a
+station event, steps the mission, sends, or in any of its tasks, is one ``internal fault`` alarm
+(its traceback in the ``deckhand.pilot`` log) and the helicopter is put in the configured safe
+state (``PilotConfig.fault_action``: hold, return or land) while the heartbeat goes on; the
+task that raised is started again. The last step before a set-point leaves is an output guard
+(``bridge.guidance.output_guard``): one not finite or outside the geofence is not sent but
+counted (``setpoints_refused``), raises one ``set-point refused`` alarm and the safe state.
+
 Operator actions are methods (``start``, ``pause``, ``resume``, ``skip``, ``abort``, ``arm``,
 ``disarm``; ``act(name)`` takes the console's action names). Every state change, alarm, note
 and operator action is a ``Record`` handed to the listeners (``add_listener``): the recorder
@@ -34,6 +42,7 @@ from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
 from bridge.backends.base import OffboardLost, VehicleBackend
 from bridge.clock import every
+from bridge.guidance.output_guard import setpoint_problem
 from bridge.guidance.prediction import TARGETS_WIRE_BYTES
 from bridge.guidance.setpoint import SetPoint
 from bridge.links.events import ALARM_KINDS, LinkEvent
@@ -59,6 +68,7 @@ from bridge.pilot_backend import BackendDriver
 from bridge.pilot_mavlink import MavlinkSide
 from bridge.pilot_state import PilotSnapshot, mission_snapshot
 from bridge.station import PlatformMessage, Station, VehicleMessage
+from bridge.supervisor import Supervisor
 from protocol import Status, Survey, Targets, encode
 
 Listener = Callable[[Record], None]
@@ -80,6 +90,14 @@ class PilotConfig:
     component_id: int = 190
     follow_beacon: bool = False  # follow mode: GLOBAL_POSITION_INT as well as FOLLOW_TARGET
     signing_key: bytes | None = None  # sign the vehicle link (pymavlink path only)
+    #: The safe state after an internal fault or a refused set-point.
+    fault_action: FailsafeAction = "hold"
+
+    def __post_init__(self) -> None:
+        if self.fault_action not in ("hold", "return", "land"):
+            raise ValueError(
+                f"fault_action must be hold, return or land, got {self.fault_action!r}"
+            )
 
 
 class Pilot:
@@ -105,9 +123,12 @@ class Pilot:
         )  # fmt: skip
         self.encoder = self.vehicle.encoder
         self.backend = backend
+        self.supervisor = Supervisor(self._on_fault)
+        self.setpoints_refused = 0
         self.driver = (
             None if backend is None
-            else BackendDriver(backend, self._apply, station.now, self._offboard_lost)
+            else BackendDriver(backend, self._apply, station.now, self._offboard_lost,
+                               on_fault=self.supervisor.fault)
         )  # fmt: skip
         self._offboard_was_lost = False
         self.survey = survey
@@ -140,29 +161,41 @@ class Pilot:
         self._listeners.append(fn)
 
     async def run(self) -> None:
-        """Consume the station's events and keep the timers, until cancelled."""
+        """Consume the station's events and keep the timers, until cancelled or ``stop()``.
+
+        Every task runs under the supervisor (started again after a fault); ``run`` returns when
+        the subscription ends (``stop``, or the station stopping), and may be called again
+        after it was cancelled.
+        """
         self.vehicle.start(self.station.now())
         loop = asyncio.get_running_loop()
+        keep = self.supervisor.keep
+        tick_s, beat_s = 1.0 / self.config.rate_hz, 1.0 / self.config.heartbeat_hz
         self._tasks = [
-            loop.create_task(self._consume(), name="pilot-events"),
-            loop.create_task(every(1.0 / self.config.rate_hz, self._tick), name="pilot-tick"),
-            loop.create_task(
-                every(1.0 / self.config.heartbeat_hz, self._heartbeat, catch_up=False),
-                name="pilot-heartbeat",
-            ),
-        ]
+            loop.create_task(keep("station events", self._consume, may_end=True),
+                             name="pilot-events"),
+            loop.create_task(keep("mission tick", lambda: every(tick_s, self._tick)),
+                             name="pilot-tick"),
+            loop.create_task(keep("heartbeat", lambda: every(beat_s, self._heartbeat,
+                                                             catch_up=False)),
+                             name="pilot-heartbeat"),
+        ]  # fmt: skip
         if self.driver is not None:
-            self._tasks.append(loop.create_task(self.driver.run(), name="pilot-backend"))
+            self._tasks.append(loop.create_task(keep("backend", self.driver.run),
+                                                name="pilot-backend"))  # fmt: skip
         try:
             done, _ = await asyncio.wait(self._tasks, return_when=asyncio.FIRST_COMPLETED)
             for task in done:
                 task.result()
         finally:
-            await self.stop()
+            await self._end_tasks()
 
     async def stop(self) -> None:
         """Cancel the timers and close the subscription."""
         self._sub.close()
+        await self._end_tasks()
+
+    async def _end_tasks(self) -> None:
         for task in self._tasks:
             task.cancel()
         for task in self._tasks:
@@ -228,6 +261,15 @@ class Pilot:
         )
         self._send(command, now)
 
+    def fault(self, where: str, exc: BaseException) -> None:
+        """An exception from inside the pilot (or around it): see ``bridge.supervisor``."""
+        self.supervisor.fault(where, exc)
+
+    def _on_fault(self, where: str, text: str) -> None:
+        self._emit(Record(self.station.now(), "alarm", "internal fault", f"{where}: {text}"))
+        if self.handed_over is None:
+            self.safe_state(self.config.fault_action, f"internal fault in {where}")
+
     def _operator(self, kind: OperatorKind) -> None:
         self._apply([OperatorAction(kind)], self.station.now())
 
@@ -258,7 +300,7 @@ class Pilot:
             except StopAsyncIteration:
                 return
             for event in (first, *self._sub.drain()):
-                self._on_station_event(event)
+                self.supervisor.call("station event", self._on_station_event, event)
 
     def _on_station_event(self, event: object) -> None:
         now = self.station.now()
@@ -304,14 +346,20 @@ class Pilot:
     # --- stepping -------------------------------------------------------------------------
 
     def _apply(self, events: list[Event], now: float) -> None:
+        self.supervisor.call("mission", self._step, events, now)
+
+    def _step(self, events: list[Event], now: float) -> None:
         out: list[Command] = []
         for ev in events:
             out += self.mission.handle(ev, now)
         self._carry_out(out, now)
 
     def _tick(self, now: float) -> None:
+        self.supervisor.call("mission tick", self._step_tick, now)
+        self.supervisor.call("survey upload", self._upload_survey, now)
+
+    def _step_tick(self, now: float) -> None:
         self._carry_out(self.mission.tick(now), now)
-        self._upload_survey(now)
 
     def _carry_out(self, commands: list[Command], now: float) -> None:
         if self.handed_over is not None:
@@ -320,8 +368,6 @@ class Pilot:
             if isinstance(cmd, Record):
                 self._emit(cmd)
             else:
-                if isinstance(cmd, SendSetPoint):
-                    self.setpoint = cmd.setpoint
                 self._send(cmd, now)
 
     def _emit(self, record: Record) -> None:
@@ -329,9 +375,28 @@ class Pilot:
         if record.kind == "alarm":
             self.alarms.append(f"{record.name}: {record.detail}" if record.detail else record.name)
         for fn in self._listeners:
-            fn(record)
+            self.supervisor.call("a record's listener", fn, record)
 
     def _send(self, cmd: Command, now: float) -> None:
+        """Send one command; a set-point only past the output guard."""
+        if isinstance(cmd, SendSetPoint):
+            if not self._setpoint_allowed(cmd.setpoint, now):
+                return
+            self.setpoint = cmd.setpoint
+        self.supervisor.call(f"sending {type(cmd).__name__}", self._transmit, cmd, now)
+
+    def _setpoint_allowed(self, sp: SetPoint, now: float) -> bool:
+        problem = setpoint_problem(sp, self.mission.geofence())
+        if not problem:
+            return True
+        self.setpoints_refused += 1
+        if self.setpoints_refused == 1:
+            self._emit(Record(now, "alarm", "set-point refused", f"{problem}: not sent"))
+        if self.handed_over is None:
+            self.safe_state(self.config.fault_action, f"set-point refused ({problem})")
+        return False
+
+    def _transmit(self, cmd: Command, now: float) -> None:
         if self.driver is not None:
             self.driver.submit(cmd)
             return
@@ -350,7 +415,10 @@ class Pilot:
     def _heartbeat(self, now: float) -> None:
         if self.driver is not None:
             return  # the backend's library sends its own
-        self.vehicle.heartbeat(now)
+        self.supervisor.call("heartbeat", self.vehicle.heartbeat, now)
+        self.supervisor.call("signing watch", self._watch_signing, now)
+
+    def _watch_signing(self, now: float) -> None:
         line = self.vehicle.tick(now)
         if line is not None:
             self._emit(Record(now, "alarm", "signing", line))

@@ -1,6 +1,7 @@
 """How the pilot reaches the helicopter, from the command line: backend, mode, signing.
 
-``add_pilot_arguments(parser)`` adds ``--backend pymavlink|mavsdk``, ``--signing-key FILE`` and
+``add_pilot_arguments(parser)`` adds ``--backend pymavlink|mavsdk``, ``--signing-key FILE``,
+``--fault-action hold|return|land`` (read with the config file: ``bridge.config``) and
 ``--follow-beacon`` (``--mode`` itself, with ``follow`` among its values, is the mission's
 option); ``pilot_choice(args, flavor)`` checks them together and reads the key, raising
 ``ChoiceError`` with one line for a combination that cannot work (MAVSDK's Python binding has
@@ -46,6 +47,12 @@ def add_pilot_arguments(p: argparse.ArgumentParser) -> None:
         "--signing-key",
         metavar="FILE",
         help="sign the vehicle link with this MAVLink 2 key (pymavlink only)",
+    )
+    p.add_argument(
+        "--fault-action",
+        choices=("hold", "return", "land"),
+        help="the safe state after an internal fault or a refused set-point "
+        "(default hold, or the config file's pilot.fault_action)",
     )
     p.add_argument(
         "--follow-beacon",

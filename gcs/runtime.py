@@ -1,11 +1,11 @@
 """The station runtime on real links, shared by ``deckhand bridge`` and ``deckhand console``.
 
 ``add_mission_arguments`` adds the mission's options (mode, flavour, failsafe, geometry) and
-the pilot's (``--backend``, ``--signing-key``, ``--follow-beacon``: ``bridge.pilot_options``);
-``open_runtime(config, engine, ...)`` opens the configured links on one station, starts the
-recorder (one session, mission events included) and builds the pilot with the newest survey
-saved in the database. The caller runs ``pilot.run()`` and closes with ``close_runtime``. No
-Textual here: the daemon and the bridge import this module.
+the pilot's (``--backend``, ``--signing-key``, ``--fault-action``, ``--follow-beacon``:
+``bridge.pilot_options``); ``open_runtime(config, engine, ...)`` opens the configured links
+on one station, starts the recorder (one session, mission events included) and builds the
+pilot with the newest survey saved in the database. The caller runs ``pilot.run()`` and
+closes with ``close_runtime``. No Textual here: the daemon and the bridge import this module.
 """
 
 from __future__ import annotations
@@ -140,7 +140,8 @@ async def open_runtime(
         mission_config(args, flavor_of(args), baud),
         latest_survey(engine),
         PilotConfig(platform_link=platform.name, vehicle_link=vehicle.name,
-                    follow_beacon=choice.follow_beacon, signing_key=choice.signing_key),
+                    follow_beacon=choice.follow_beacon, signing_key=choice.signing_key,
+                    fault_action=config.pilot.fault_action),
         backend=backend,
     )  # fmt: skip
     await recording.start()

@@ -5,7 +5,9 @@
   frame must not throw the helicopter across the field. The allowance grows with the time since
   the last accepted frame, so a genuine change (a new survey) is accepted once it is plausible.
 - ``Geofence``: no set-point leaves a cylinder around the take-off point (a radius and a
-  maximum height above the take-off altitude); one that would is clamped to its edge.
+  maximum height above the take-off altitude); one that would is clamped to its edge
+  (``clamp``, the mission's), and ``outside`` says why one is not inside (the pilot's output
+  guard, the last check before a set-point is sent).
 """
 
 from __future__ import annotations
@@ -16,6 +18,10 @@ from dataclasses import dataclass, replace
 from bridge.guidance.setpoint import SetPoint
 from protocol.geodesy import local_offset, local_point
 from protocol.messages import Targets
+
+#: What ``Geofence.outside`` allows past the edge: a clamped set-point sits on it, and the wire
+#: rounds a latitude to 1e-7 degrees (1.1 cm).
+FENCE_SLACK_M = 0.05
 
 
 @dataclass(frozen=True, slots=True)
@@ -93,3 +99,22 @@ class Geofence:
         if not problems:
             return sp, ""
         return sp, "set-point clamped to the geofence: " + ", ".join(problems)
+
+    def outside(self, sp: SetPoint, slack_m: float = FENCE_SLACK_M) -> str:
+        """Why ``sp`` is not inside the fence ("" when it is), allowing ``slack_m`` of rounding.
+
+        A fence whose own values are not finite contains nothing.
+        """
+        edges = (self.lat_deg, self.lon_deg, self.alt_m, self.radius_m, self.max_height_m)
+        if not all(math.isfinite(v) for v in edges):
+            return "the geofence is not finite"
+        if not (abs(sp.lat_deg) <= 90.0 and abs(sp.lon_deg) <= 180.0 and abs(sp.alt_m) < 1e9):
+            return "not a position"
+        dn, de = local_offset(self.lat_deg, self.lon_deg, sp.lat_deg, sp.lon_deg)
+        dist = math.hypot(dn, de)
+        if not dist <= self.radius_m + slack_m:
+            return f"{dist:.1f} m from take-off (fence {self.radius_m:.0f} m)"
+        height = sp.alt_m - self.alt_m
+        if not height <= self.max_height_m + slack_m:
+            return f"{height:.1f} m high (fence {self.max_height_m:.0f} m)"
+        return ""

@@ -234,13 +234,19 @@ class Mission(Flight):
         self._last_sp_s = now
         self.out.append(SendSetPoint(sp))
 
-    def _fence(self, sp: SetPoint) -> SetPoint:
+    def geofence(self) -> Geofence | None:
+        """The fence around the take-off point (None before the take-off point is known)."""
         home = self.home
         if home is None:
-            return sp
-        fence = Geofence(
+            return None
+        return Geofence(
             home.lat_deg, home.lon_deg, home.alt_m, self.cfg.fence_radius_m, self.cfg.fence_height_m
         )
+
+    def _fence(self, sp: SetPoint) -> SetPoint:
+        fence = self.geofence()
+        if fence is None:
+            return sp
         sp, alarm = fence.clamp(sp)
         if alarm and not self._fence_alarmed:
             self.alarm("geofence", alarm)

@@ -2,7 +2,8 @@
 
     deckhand bridge --platform URL --vehicle URL [--mode guided|offboard|follow]
                     [--flavor ardupilot|px4] [--backend pymavlink|mavsdk]
-                    [--signing-key FILE] [--db URL] [--config FILE] [--start]
+                    [--signing-key FILE] [--fault-action hold|return|land]
+                    [--db URL] [--config FILE] [--start]
 
 The station opens the platform link(s) and the vehicle link; the pilot flies the mission on
 them (GUIDED set-points for ArduPilot, OFFBOARD for PX4; ``--mode`` picks the flavour's mode,
@@ -10,8 +11,11 @@ them (GUIDED set-points for ArduPilot, OFFBOARD for PX4; ``--mode`` picks the fl
 in the database, and everything (links, messages, the mission's states, alarms and operator
 actions) is recorded into one session. ``--start`` starts the mission at once; otherwise the
 pilot waits, streaming the GCS heartbeat, until SIGUSR1 starts it. SIGTERM and SIGINT stop the
-run cleanly. The run also ends when the mission does; the exit status is 0 unless the mission
-failed or the links could not be opened.
+run cleanly. The run also ends when the mission has ended with the helicopter disarmed; the
+exit status is 0 unless the mission failed or the links could not be opened. Nothing else
+ends it: an internal fault (anything that raises inside the pilot, even its run ending) puts
+the helicopter in the ``--fault-action`` safe state with the heartbeat going on, until a
+signal stops the bridge.
 
 ``--backend mavsdk`` (PX4 only) flies the same mission through MAVSDK, which opens the vehicle
 URL itself; ``--mode follow`` flies the legs in the autopilot's own follow mode fed
@@ -78,7 +82,9 @@ async def _fly(args: argparse.Namespace, station: Any, pilot: Any, recording: An
     task = loop.create_task(pilot.run())
     if args.start:
         pilot.start()
-    while not stop.is_set() and not pilot.snapshot().finished and not task.done():
+    while not stop.is_set() and not _ended_on_the_ground(pilot):
+        if task.done():
+            task = _run_again(pilot, task)
         with contextlib.suppress(TimeoutError):
             await asyncio.wait_for(stop.wait(), timeout=0.5)
     snap = pilot.snapshot()
@@ -88,6 +94,18 @@ async def _fly(args: argparse.Namespace, station: Any, pilot: Any, recording: An
     await recording.close()
     log.info("stopped phase=%s delivered=%d attempts=%d", snap.phase, snap.delivered, snap.attempts)
     return 1 if snap.phase == "failed" else 0
+
+
+def _ended_on_the_ground(pilot: Any) -> bool:
+    """The mission is over and the helicopter disarmed: the bridge may stop on its own."""
+    return bool(pilot.snapshot().finished and not pilot.mission.world.armed)
+
+
+def _run_again(pilot: Any, task: asyncio.Task[None]) -> asyncio.Task[None]:
+    """The pilot's run ended by itself: a fault (the safe state), and it runs again."""
+    exc = None if task.cancelled() else task.exception()
+    pilot.fault("the pilot's run", exc or RuntimeError("it ended on its own"))
+    return asyncio.get_running_loop().create_task(pilot.run())
 
 
 def run(args: argparse.Namespace) -> int:

@@ -1,4 +1,8 @@
-"""Structured logging for the daemon: ``key=value`` lines or JSON objects on stderr."""
+"""Structured logging for the daemon: ``key=value`` lines or JSON objects on stderr.
+
+A record logged with an exception (``log.exception``) carries its traceback: after the line in
+the ``key=value`` format, as an ``exc`` field in JSON.
+"""
 
 from __future__ import annotations
 
@@ -15,19 +19,21 @@ class KeyValueFormatter(logging.Formatter):
         ts = time.strftime("%Y-%m-%dT%H:%M:%S", time.gmtime(record.created))
         ms = int(record.msecs)
         head = f"ts={ts}.{ms:03d}Z level={record.levelname.lower()} logger={record.name}"
-        return f"{head} {record.getMessage()}"
+        line = f"{head} {record.getMessage()}"
+        return f"{line}\n{self.formatException(record.exc_info)}" if record.exc_info else line
 
 
 class JsonFormatter(logging.Formatter):
     def format(self, record: logging.LogRecord) -> str:
-        return json.dumps(
-            {
-                "ts": record.created,
-                "level": record.levelname.lower(),
-                "logger": record.name,
-                "msg": record.getMessage(),
-            }
-        )
+        out = {
+            "ts": record.created,
+            "level": record.levelname.lower(),
+            "logger": record.name,
+            "msg": record.getMessage(),
+        }
+        if record.exc_info:
+            out["exc"] = self.formatException(record.exc_info)
+        return json.dumps(out)
 
 
 def setup_logging(level: str, fmt: str = "kv") -> None:
