@@ -103,12 +103,14 @@ class Geofence:
     def outside(self, sp: SetPoint, slack_m: float = FENCE_SLACK_M) -> str:
         """Why ``sp`` is not inside the fence ("" when it is), allowing ``slack_m`` of rounding.
 
-        A fence whose own values are not finite contains nothing.
+        The fence has a floor here, as far below the take-off point as its ceiling is above (the
+        mission never asks for one so low; a bad altitude would). A fence whose own values are
+        not finite contains nothing.
         """
         edges = (self.lat_deg, self.lon_deg, self.alt_m, self.radius_m, self.max_height_m)
         if not all(math.isfinite(v) for v in edges):
             return "the geofence is not finite"
-        if not (abs(sp.lat_deg) <= 90.0 and abs(sp.lon_deg) <= 180.0 and abs(sp.alt_m) < 1e9):
+        if not (abs(sp.lat_deg) <= 90.0 and abs(sp.lon_deg) <= 180.0):
             return "not a position"
         dn, de = local_offset(self.lat_deg, self.lon_deg, sp.lat_deg, sp.lon_deg)
         dist = math.hypot(dn, de)
@@ -117,4 +119,6 @@ class Geofence:
         height = sp.alt_m - self.alt_m
         if not height <= self.max_height_m + slack_m:
             return f"{height:.1f} m high (fence {self.max_height_m:.0f} m)"
+        if not height >= -self.max_height_m - slack_m:
+            return f"{-height:.1f} m below take-off (fence {self.max_height_m:.0f} m)"
         return ""
