@@ -89,3 +89,52 @@ def test_the_fuzzer_runs_from_one_command(tmp_path: Path) -> None:
     )
     assert run.returncode == 0, run.stderr[-2000:]
     assert "Done 300 runs" in run.stderr
+
+
+# --- the running station and pilot (fuzz_station.py) ---------------------------------------
+
+STATION_TARGET = Path(__file__).resolve().parent / "fuzz_station.py"
+
+
+def test_station_inputs_split_into_chunks() -> None:
+    from fuzz_station import mavlink_frame, split_input
+
+    chunks = split_input(b"\x05\x02ab" + b"\xc1\x04\x00\x02\x01\x07" + b"\x01")
+    assert [(c.delay_s, c.link) for c in chunks] == [(0.1, "platform"), (0.02, "vehicle")]
+    assert chunks[0].data == b"ab"
+    from bridge.station_mavlink import MavlinkParser
+
+    (msg,) = MavlinkParser().feed(mavlink_frame(b"\x00\x02\x01\x07"))  # a valid CRC
+    assert msg.get_type() == "HEARTBEAT" and msg.get_srcSystem() == 2 and msg.custom_mode == 7
+
+
+@pytest.mark.slow
+def test_station_seed_inputs() -> None:
+    from fuzz_station import check_one_input, seed_inputs
+
+    for seed in seed_inputs():
+        check_one_input(seed)
+
+
+@pytest.mark.slow
+@settings(max_examples=15, deadline=None)
+@given(st.binary(max_size=400))
+def test_station_raw_fuzzer_inputs(data: bytes) -> None:
+    from fuzz_station import check_one_input
+
+    check_one_input(data)
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(sys.platform != "linux", reason="atheris runs on Linux")
+def test_the_station_fuzzer_runs_from_one_command(tmp_path: Path) -> None:
+    pytest.importorskip("atheris")
+    run = subprocess.run(
+        [sys.executable, str(STATION_TARGET), "-runs=200", "-seed=1"],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+        timeout=280,
+    )
+    assert run.returncode == 0, run.stderr[-2000:]
+    assert "Done 200 runs" in run.stderr

@@ -172,3 +172,33 @@ def test_config_show_stays_headless(tmp_path: Path) -> None:
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert result.returncode == 0, result.stderr
     assert "[database]" in result.stdout
+
+
+def test_fault_action_from_the_file_and_the_option(tmp_path: Path) -> None:
+    from bridge.pilot_options import add_pilot_arguments
+
+    p = argparse.ArgumentParser()
+    add_config_arguments(p)
+    add_pilot_arguments(p)
+    path = str(write(tmp_path, '[pilot]\nfault_action = "land"\n'))
+    assert config_from_args(p.parse_args([])).pilot.fault_action == "hold"
+    assert config_from_args(p.parse_args(["--config", path])).pilot.fault_action == "land"
+    over = p.parse_args(["--config", path, "--fault-action", "return"])
+    assert config_from_args(over).pilot.fault_action == "return"
+    assert 'fault_action = "land"' in to_toml(load_config(path))
+    with pytest.raises(ConfigError) as info:
+        load_config(write(tmp_path, '[pilot]\nfault_action = "fly"\n'))
+    assert str(info.value).endswith(
+        "pilot.fault_action: expected one of hold, return, land, got 'fly'"
+    )
+
+
+@pytest.mark.parametrize("command", ["bridge", "console"])
+def test_a_bad_fault_action_is_a_one_line_usage_error(
+    command: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    with pytest.raises(SystemExit) as info:
+        main([command, "--platform", "udp::1", "--vehicle", "udp::2", "--fault-action", "fly"])
+    assert info.value.code == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--fault-action" in err and "'fly'" in err
