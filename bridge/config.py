@@ -18,6 +18,9 @@ value of the wrong type is a ``ConfigError`` whose one-line message names the ke
     heartbeat_timeout_s = 3.0
     vehicle_sysid = 1          # optional: fly only this MAVLink system (else the first heard)
 
+    [pilot]                    # deckhand bridge and console
+    fault_action = "hold"      # safe state after an internal fault: hold | return | land
+
     [[links]]
     name = "platform"
     role = "platform"          # platform | vehicle | raw
@@ -35,7 +38,8 @@ for more links) replaces the file's platform links, ``--vehicle URL`` its vehicl
 database, ``--log-level`` the log level; ``--max-backlog-rows`` and ``--max-backlog-s``
 (``add_recorder_arguments``, for the commands that record) the recorder's limits;
 ``--vehicle-sysid N`` (the bridge's and the console's, ``bridge.pilot_options``) the station's
-``vehicle_sysid``. ``to_toml(config)`` writes the effective configuration back (``deckhand
+``vehicle_sysid``; ``--fault-action`` (the bridge's and the console's option) the pilot's
+``fault_action``. ``to_toml(config)`` writes the effective configuration back (``deckhand
 config show``). This module imports neither Textual nor SQLAlchemy.
 """
 
@@ -59,6 +63,7 @@ if typing.TYPE_CHECKING:
 
 LOG_LEVELS: Final = ("debug", "info", "warning", "error")
 SYSID_MAX: Final = 255
+FaultAction = typing.Literal["hold", "return", "land"]
 
 
 class ConfigError(ValueError):
@@ -112,11 +117,19 @@ class StationConfig:
 
 
 @dataclass(frozen=True, slots=True)
+class PilotSettings:
+    """The pilot's: ``fault_action`` is the safe state after an internal fault."""
+
+    fault_action: FaultAction = "hold"
+
+
+@dataclass(frozen=True, slots=True)
 class Config:
     links: tuple[LinkConfig, ...] = ()
     database: DatabaseConfig = field(default_factory=DatabaseConfig)
     recorder: RecorderConfig = field(default_factory=RecorderConfig)
     station: StationConfig = field(default_factory=StationConfig)
+    pilot: PilotSettings = field(default_factory=PilotSettings)
     log_level: str = "info"
 
     def links_with_role(self, role: Role) -> tuple[LinkConfig, ...]:
@@ -329,6 +342,9 @@ def apply_overrides(config: Config, args: argparse.Namespace) -> Config:
     station = config.station
     if getattr(args, "vehicle_sysid", None) is not None:
         station = dataclasses.replace(station, vehicle_sysid=args.vehicle_sysid)
+    pilot = config.pilot
+    if getattr(args, "fault_action", None):
+        pilot = PilotSettings(args.fault_action)  # argparse has checked the choice
     return _check(
         dataclasses.replace(
             config,
@@ -337,6 +353,7 @@ def apply_overrides(config: Config, args: argparse.Namespace) -> Config:
             log_level=level,
             recorder=recorder,
             station=station,
+            pilot=pilot,
         )
     )
 
@@ -369,7 +386,7 @@ def _toml_table(obj: Any) -> list[str]:
 def to_toml(config: Config) -> str:
     """The configuration as a TOML document that ``load_config`` reads back equal."""
     lines = [f"log_level = {_toml_value(config.log_level)}"]
-    for name in ("database", "recorder", "station"):
+    for name in ("database", "recorder", "station", "pilot"):
         lines += ["", f"[{name}]", *_toml_table(getattr(config, name))]
     for link in config.links:
         lines += ["", "[[links]]", *_toml_table(link)]
@@ -383,6 +400,7 @@ __all__ = [
     "ConfigError",
     "DatabaseConfig",
     "LinkConfig",
+    "PilotSettings",
     "RecorderConfig",
     "StationConfig",
     "add_config_arguments",
