@@ -164,8 +164,8 @@ async def test_bad_values_change_nothing_and_are_counted(tx: socket.socket) -> N
         refused = [e.type for e in events if isinstance(e, VehicleMessage) and not e.trusted]
         assert refused == ["ATTITUDE", "GLOBAL_POSITION_INT"]
         invalid = [e.detail for e in events if isinstance(e, LinkEvent) and e.kind == "invalid"]
-        assert invalid == ["ATTITUDE from 1: roll nan is not finite",
-                           "GLOBAL_POSITION_INT from 1: latitude 95 out of range"]  # fmt: skip
+        # Both are counted; the second, within a second of the first, is not told again.
+        assert invalid == ["ATTITUDE from 1: roll nan is not finite"]
         snap = station.vehicle().snapshot(station.now())
         assert snap.attitude is not None and snap.attitude.roll_deg == pytest.approx(
             math.degrees(0.2)
