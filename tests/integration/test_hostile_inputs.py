@@ -4,10 +4,11 @@ inside the geofence, with the heartbeat going on (hypothesis, virtual clock).
 
 Values are arbitrary (NaN, infinities, huge, off the spec's scale, any sequence number), and
 a TARGETS frame may also be placed a few metres off the platform's true points, where the jump
-gate lets it through. ``internal fault`` alarms are allowed here (the supervisor catching is
-what keeps the bridge up); with ``DECKHAND_HOSTILE_REPORT=FILE`` each input that caused one (or
-a refused set-point) is written to FILE, a line each. ``DECKHAND_HOSTILE_EXAMPLES`` (25) sets
-how many inputs are tried.
+gate lets it through. The input checks (values, identity, the gate) must take all of it: no
+``internal fault`` alarm (the supervisor is the last line, not the defence) and no set-point
+refused by the output guard. With ``DECKHAND_HOSTILE_REPORT=FILE`` each input that caused one
+is also written to FILE, a line each. ``DECKHAND_HOSTILE_EXAMPLES`` (25) sets how many inputs
+are tried.
 """
 
 from __future__ import annotations
@@ -128,6 +129,7 @@ def test_hostile_input_never_stops_the_bridge_nor_moves_a_setpoint_out(
     if REPORT and faults:
         with open(REPORT, "a") as fh:
             fh.write(f"{faults!r} <- {[(i.link, _shown(i.data)) for i in items]!r}\n")
+    assert faults == [], f"the input checks let through what the supervisor had to catch: {faults}"
 
 
 def _shown(data: Any) -> str:
