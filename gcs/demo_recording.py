@@ -2,7 +2,7 @@
 
 Shared by ``deckhand bridge`` and ``deckhand demo``. ``MissionRecording`` starts a ``Recorder``
 session on an engine, records every station event the way ``deckhand log`` does
-(``gcs.storage.live.record``), and stores each of the pilot's records (state changes, alarms,
+(``gcs.live_recording.record``), and stores each of the pilot's records (state changes, alarms,
 notes, operator actions) in the events table as ``mission.<kind>`` from source ``mission``.
 """
 
@@ -18,9 +18,9 @@ from sqlalchemy import Engine, select
 from bridge.mission import Record
 from bridge.pilot import Pilot
 from bridge.station import Station
+from gcs.live_recording import Recording, loss_line, record
 from gcs.recorder import Recorder
 from gcs.storage.backlog import MAX_BACKLOG_ROWS, MAX_BACKLOG_S
-from gcs.storage.live import Recording, loss_line, record
 from gcs.storage.models_vehicle import SurveyPointRow, SurveyRow
 from gcs.storage.sessions import LinkSpec
 from protocol import Survey

@@ -77,7 +77,7 @@ class Recorder:
         self._task: asyncio.Task[None] | None = None
         self._closing = False
         #: Called at the start of every flush: a feeder hands over what it has queued, so a
-        #: commit holds everything that arrived up to it (gcs.storage.live uses this).
+        #: commit holds everything that arrived up to it (gcs.live_recording uses this).
         self.pre_flush: Callable[[], None] | None = None
         self._wake: asyncio.Future[None] | None = None
         self._tables: dict[str, Table] = dict(Base.metadata.tables)

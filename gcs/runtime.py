@@ -191,7 +191,7 @@ async def run_headless(rt: Runtime, command: str, safe_action: FailsafeAction = 
     first (unless it was handed over already), and says what happened on one line.
     """
     from gcs.handover import Flight
-    from gcs.storage.live import log
+    from gcs.live_recording import log
 
     loop = asyncio.get_running_loop()
     stop = asyncio.Event()

@@ -50,9 +50,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 async def _run(args: argparse.Namespace, config: Any, engine: Any) -> int:
     from bridge.links import LinkOpenError
+    from gcs.commands.common import error
+    from gcs.live_recording import log
     from gcs.runtime import open_runtime
-    from gcs.storage.cmdutil import error
-    from gcs.storage.live import log
 
     try:
         rt = await open_runtime(
@@ -75,7 +75,7 @@ def _tell_operator(record: Any) -> None:
 
 
 async def _fly(args: argparse.Namespace, station: Any, pilot: Any, recording: Any) -> int:
-    from gcs.storage.live import log
+    from gcs.live_recording import log
 
     loop = asyncio.get_running_loop()
     stop = asyncio.Event()
@@ -98,7 +98,7 @@ async def _fly(args: argparse.Namespace, station: Any, pilot: Any, recording: An
     log.info("stopped phase=%s delivered=%d attempts=%d", snap.phase, snap.delivered, snap.attempts)
     lost = recording.loss_line()
     if lost:
-        from gcs.storage.cmdutil import error
+        from gcs.commands.common import error
 
         return error("bridge", lost)
     return 1 if snap.phase == "failed" else 0
@@ -120,8 +120,8 @@ def run(args: argparse.Namespace) -> int:
     from bridge.config import ConfigError, config_from_args
     from bridge.pilot_options import ChoiceError, pilot_choice
     from gcs.cli import UsageError
-    from gcs.storage.cmdutil import run_on_database
-    from gcs.storage.logsetup import setup_logging
+    from gcs.commands.common import run_on_database
+    from gcs.logsetup import setup_logging
 
     try:
         pilot_choice(args, flavor_of(args))

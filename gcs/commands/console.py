@@ -36,10 +36,10 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 async def _run(args: argparse.Namespace, config: Any, engine: Any, db_url: str) -> int:
     from bridge.links import LinkOpenError
+    from gcs.commands.common import error
     from gcs.console.app import make_app
     from gcs.console.pilot_backend import pilot_backend
     from gcs.runtime import close_runtime, open_runtime, start_pilot
-    from gcs.storage.cmdutil import error
 
     try:
         rt = await open_runtime(args, config, engine, source="console")
@@ -70,8 +70,8 @@ async def _run(args: argparse.Namespace, config: Any, engine: Any, db_url: str) 
 
 async def _headless(args: argparse.Namespace, config: Any, rt: Any) -> None:
     """The console is gone; the same runtime flies on, logging as the bridge does."""
+    from gcs.logsetup import setup_logging
     from gcs.runtime import run_headless
-    from gcs.storage.logsetup import setup_logging
 
     setup_logging(config.log_level)
     await run_headless(rt, "console", args.missing_action)
@@ -80,7 +80,7 @@ async def _headless(args: argparse.Namespace, config: Any, rt: Any) -> None:
 def run(args: argparse.Namespace) -> int:
     from bridge.config import ConfigError, config_from_args
     from gcs.cli import UsageError
-    from gcs.storage.cmdutil import error, run_on_database
+    from gcs.commands.common import error, run_on_database
     from gcs.storage.db import safe_url
 
     flavor_of(args)

@@ -26,8 +26,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from sqlalchemy import exc
 
+    from gcs.commands.common import error
     from gcs.storage import migrate
-    from gcs.storage.cmdutil import error
     from gcs.storage.db import (
         StorageError,
         check_integrity,

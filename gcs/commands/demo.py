@@ -94,9 +94,9 @@ def run(args: argparse.Namespace) -> int:
     from sqlalchemy import exc
 
     from bridge import clock
+    from gcs.commands.common import error
     from gcs.demo_run import DemoRun, run_demo
     from gcs.demo_system import DemoOptions
-    from gcs.storage.cmdutil import error
     from gcs.storage.db import StorageError, describe_error, open_database
 
     _check(args)

@@ -26,8 +26,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 def _export(args: argparse.Namespace, conn: object, out: object) -> int:
     from sqlalchemy import Connection
 
+    from gcs.commands.common import progress
     from gcs.storage import export
-    from gcs.storage.cmdutil import progress
     from gcs.storage.sessions import summary
 
     assert isinstance(conn, Connection)
@@ -46,7 +46,7 @@ def _export(args: argparse.Namespace, conn: object, out: object) -> int:
 def run(args: argparse.Namespace) -> int:
     from sqlalchemy import exc
 
-    from gcs.storage.cmdutil import error
+    from gcs.commands.common import error
     from gcs.storage.db import StorageError, describe_error, open_database
 
     try:

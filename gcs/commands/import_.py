@@ -28,7 +28,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from sqlalchemy import exc
 
-    from gcs.storage.cmdutil import error, progress
+    from gcs.commands.common import error, progress
     from gcs.storage.db import StorageError, describe_error, open_database
     from gcs.storage.ingest import NOMINAL_BYTE_RATE, import_capture
 

@@ -53,8 +53,8 @@ def _positive(args: argparse.Namespace) -> None:
 
 async def _daemon(args: argparse.Namespace, config: Any, engine: Any) -> int:
     from bridge.links import LinkOpenError
-    from gcs.storage.cmdutil import error
-    from gcs.storage.live import log, record
+    from gcs.commands.common import error
+    from gcs.live_recording import log, record
 
     loop = asyncio.get_running_loop()
     signalled, stop = asyncio.Event(), asyncio.Event()
@@ -118,8 +118,8 @@ def _links_text(config: Any) -> str:
 def run(args: argparse.Namespace) -> int:
     from bridge.config import ConfigError, config_from_args
     from gcs.cli import UsageError
-    from gcs.storage.cmdutil import run_on_database
-    from gcs.storage.logsetup import setup_logging
+    from gcs.commands.common import run_on_database
+    from gcs.logsetup import setup_logging
 
     _positive(args)
     try:

@@ -60,7 +60,7 @@ async def _open_links(outputs: dict[str, str]) -> dict[str, Any]:
 
 
 async def _run(args: argparse.Namespace, conn: Any, outputs: dict[str, str], s: Any) -> int:
-    from gcs.storage.cmdutil import progress
+    from gcs.commands.common import progress
     from gcs.storage.replay import replay
     from gcs.storage.sessions import raw_chunks
 
@@ -92,7 +92,7 @@ def run(args: argparse.Namespace) -> int:
     from sqlalchemy import exc
 
     from bridge.links import LinkUrlError
-    from gcs.storage.cmdutil import error
+    from gcs.commands.common import error
     from gcs.storage.db import StorageError, describe_error, open_database
     from gcs.storage.replay import ReplayError, parse_outputs
     from gcs.storage.sessions import summary

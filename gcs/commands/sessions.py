@@ -23,7 +23,7 @@ def _when(t_s: float) -> str:
 def run(args: argparse.Namespace) -> int:
     from sqlalchemy import exc
 
-    from gcs.storage.cmdutil import error
+    from gcs.commands.common import error
     from gcs.storage.db import StorageError, describe_error, open_database
     from gcs.storage.sessions import list_sessions
 

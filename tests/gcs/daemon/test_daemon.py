@@ -107,7 +107,7 @@ def test_sigterm_writes_everything_still_buffered(tmp_path: Path) -> None:
 
 def test_the_daemon_never_loads_textual() -> None:
     code = (
-        "import sys, gcs.commands.log, gcs.recorder, gcs.storage.live, gcs.storage.export, "
+        "import sys, gcs.commands.log, gcs.recorder, gcs.live_recording, gcs.storage.export, "
         "gcs.commands.replay, gcs.commands.import_, gcs.commands.export, gcs.commands.sessions; "
         "import bridge.station; print('textual' in sys.modules)"
     )

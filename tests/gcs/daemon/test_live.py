@@ -9,8 +9,8 @@ from collections.abc import Iterator
 
 import pytest
 
-from gcs.storage.live import SilenceWatch
-from gcs.storage.logsetup import setup_logging
+from gcs.live_recording import SilenceWatch
+from gcs.logsetup import setup_logging
 
 
 def test_a_silence_is_reported_once_and_its_gap_measured() -> None:
@@ -68,7 +68,7 @@ def test_refused_input_is_logged_as_a_warning(
     caplog: pytest.LogCaptureFixture, kind: str, detail: str, level: int
 ) -> None:
     from bridge.links.events import LinkEvent
-    from gcs.storage.live import _note
+    from gcs.live_recording import _note
 
     with caplog.at_level(logging.INFO, logger="deckhand"):
         _note(None, LinkEvent("platform", 1.0, kind, detail), float)  # type: ignore[arg-type]

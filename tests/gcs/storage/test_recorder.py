@@ -16,10 +16,10 @@ import pytest
 from sqlalchemy import Engine, event, func, select, text
 
 from bridge.clock import run
+from gcs.live_recording import loss_line
 from gcs.recorder import Recorder
 from gcs.storage.convert import status_from_row, targets_from_row
 from gcs.storage.db import open_database
-from gcs.storage.live import loss_line
 from gcs.storage.models import Base
 from gcs.storage.sessions import LinkSpec, summary
 from protocol import Ack, encode

@@ -1,4 +1,4 @@
-"""What the storage commands share: one-line errors and a progress bar only on a terminal."""
+"""What the commands share: one-line errors, a run on a database, a progress bar on a tty."""
 
 from __future__ import annotations
 
