@@ -16,6 +16,7 @@ value of the wrong type is a ``ConfigError`` whose one-line message names the ke
     [station]
     stats_window_s = 5.0
     heartbeat_timeout_s = 3.0
+    silence_s = 2.0            # a link without bytes this long is silent (deckhand log --silence)
     vehicle_sysid = 1          # optional: fly only this MAVLink system (else the first heard)
 
     [pilot]                    # deckhand bridge and console
@@ -38,7 +39,8 @@ for more links) replaces the file's platform links, ``--vehicle URL`` its vehicl
 database, ``--log-level`` the log level; ``--max-backlog-rows`` and ``--max-backlog-s``
 (``add_recorder_arguments``, for the commands that record) the recorder's limits;
 ``--vehicle-sysid N`` (the bridge's and the console's, ``bridge.pilot_options``) the station's
-``vehicle_sysid``; ``--fault-action`` (the bridge's and the console's option) the pilot's
+``vehicle_sysid``; ``--silence S`` (``deckhand log``'s) the station's ``silence_s``, the one
+silence detector's; ``--fault-action`` (the bridge's and the console's option) the pilot's
 ``fault_action``. ``to_toml(config)`` writes the effective configuration back (``deckhand
 config show``). This module imports neither Textual nor SQLAlchemy.
 """
@@ -342,6 +344,8 @@ def apply_overrides(config: Config, args: argparse.Namespace) -> Config:
     station = config.station
     if getattr(args, "vehicle_sysid", None) is not None:
         station = dataclasses.replace(station, vehicle_sysid=args.vehicle_sysid)
+    if getattr(args, "silence", None) is not None:
+        station = dataclasses.replace(station, silence_s=args.silence)
     pilot = config.pilot
     if getattr(args, "fault_action", None):
         pilot = PilotSettings(args.fault_action)  # argparse has checked the choice

@@ -30,8 +30,10 @@ in ``foreign``, with one ``LinkEvent`` ``foreign`` per system ("another system N
 link"). Every message is still published as a ``VehicleMessage`` (the recorder keeps them all),
 but only the pinned vehicle's valid ones have ``trusted`` set and reach the vehicle state; the
 pilot and the recorder's typed tables take only those. A link without bytes for ``silence_s``
-(default 2 s) gets a ``silent`` LinkEvent, and ``active`` when bytes come back: that is how a
-gap shows on a UDP link, which has no connection to lose.
+(default 2 s) gets a ``silent`` LinkEvent, and ``active`` when bytes come back (both with
+``gap_s``): that is how a gap shows on a UDP link, which has no connection to lose. This is the
+one silence detector: it sees every chunk with its arrival stamp and checks on the same clock,
+so a virtual clock that jumps while a consumer is busy does not fake a gap.
 """
 
 from __future__ import annotations
@@ -345,7 +347,8 @@ class Station:
             last = ch.last_rx
             if not ch.silent and last is not None and now - last > self._silence_s:
                 ch.silent = True
-                self._publish(LinkEvent(name, now, "silent", f"no data for {now - last:.1f} s"))
+                quiet = now - last
+                self._publish(LinkEvent(name, now, "silent", f"no data for {quiet:.1f} s", quiet))
         self._schedule_watch()
 
     def _received(self, channel: _Channel, data: bytes, t: float) -> None:
@@ -353,7 +356,7 @@ class Station:
         if channel.silent:
             channel.silent = False
             gap = t - channel.last_rx if channel.last_rx is not None else 0.0
-            self._publish(LinkEvent(name, t, "active", f"data again after {gap:.1f} s"))
+            self._publish(LinkEvent(name, t, "active", f"data again after {gap:.1f} s", gap))
         channel.last_rx = t
         channel.stats.on_bytes(len(data), t)
         publish = self._publish

@@ -70,7 +70,6 @@ class MissionRecording:
         commit_interval_s: float = 0.2,
         record_raw: bool = True,
         queue_size: int = 100_000,
-        silence_s: float = 2.0,
         status_interval_s: float = 5.0,
         max_backlog_rows: int = MAX_BACKLOG_ROWS,
         max_backlog_s: float = MAX_BACKLOG_S,
@@ -87,7 +86,6 @@ class MissionRecording:
             max_backlog_s=max_backlog_s,
         )
         self._queue_size = queue_size
-        self._silence_s = silence_s
         self._status_s = status_interval_s
         self._sub = _Gate(station.subscribe("recorder", maxsize=queue_size))
         self._stop = asyncio.Event()
@@ -126,7 +124,6 @@ class MissionRecording:
                 self.recorder,
                 self._stop,
                 queue_size=self._queue_size,
-                silence_s=self._silence_s,
                 status_interval_s=self._status_s,
                 subscription=self._sub,
             ),

@@ -83,9 +83,7 @@ async def run_demo(options: DemoOptions, run: DemoRun) -> dict[str, Any]:
     try:
         if run.engine is not None:
             specs = _link_specs(system.station.specs)
-            recording = MissionRecording(
-                run.engine, system.station, specs, source="demo", silence_s=options.silence_s or 2.0
-            )
+            recording = MissionRecording(run.engine, system.station, specs, source="demo")
             await recording.start()
             recording.attach(system.pilot)
         ctx = DemoContext(system, recording, run.db_url)

@@ -189,6 +189,9 @@ class Recorder:
             kind = item.kind.value if isinstance(item.kind, Enum) else str(item.kind)
             detail = getattr(item, "detail", None)
             detail = detail if isinstance(detail, Mapping) or detail is None else {"text": detail}
+            gap_s = getattr(item, "gap_s", None)
+            if gap_s is not None:  # a station's silent / active: the gap's length as a number
+                detail = {**(detail or {}), "gap_s": gap_s}
             self.event(t_s, f"link.{kind}", link, detail)
 
     async def consume(

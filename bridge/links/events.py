@@ -13,8 +13,9 @@ from typing import Literal
 #: scheduled (detail says when); ``error``: a failed open or a send/receive error;
 #: ``peer_up``/``peer_down``: a client of a TCP server came or went, or a UDP listener pinned
 #: a peer (the first heard, or a new one after the pinned peer's silence). The station adds
-#: ``silent`` (no bytes for its ``silence_s``) and ``active`` (bytes again, the detail gives
-#: the gap), which is how a gap shows on a UDP link.
+#: ``silent`` (no bytes for its ``silence_s``) and ``active`` (bytes again), which is how a gap
+#: shows on a UDP link; both carry ``gap_s``, the seconds without bytes so far (``silent``) or
+#: in all (``active``).
 #: Untrusted input that was checked and refused: ``invalid`` (a message whose CRC is good but
 #: whose values are not: non-finite, out of the spec's range) and ``foreign`` (bytes from a
 #: peer or a system other than the pinned one). The pilot raises these as alarms.
@@ -36,12 +37,16 @@ ALARM_KINDS: frozenset[str] = frozenset({"invalid", "foreign"})
 
 @dataclass(frozen=True, slots=True)
 class LinkEvent:
-    """A change of a link's state at loop time ``t``; ``detail`` is one line."""
+    """A change of a link's state at loop time ``t``; ``detail`` is one line.
+
+    ``gap_s`` is set on ``silent`` and ``active`` only: seconds without bytes on the link.
+    """
 
     link: str
     t: float
     kind: LinkEventKind
     detail: str = ""
+    gap_s: float | None = None
 
 
 class LinkOpenError(OSError):

@@ -117,7 +117,7 @@ def run(args: argparse.Namespace) -> int:
         console = run_console
     run_opts = DemoRun(duration_s=args.duration, engine=engine, db_url=db_url, console=console)
     options = DemoOptions(
-        flavor=args.flavor, seed=args.seed, silence_s=None if speedup == 0 else 2.0,
+        flavor=args.flavor, seed=args.seed,
         backend=args.backend, control="follow" if args.mode == "follow" else "setpoints",
     )  # fmt: skip
     try:

@@ -34,9 +34,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--silence",
         type=float,
-        default=2.0,
         metavar="S",
-        help="a link quiet this long is logged as silent (default 2 s)",
+        help="a link quiet this long is logged as silent ([station] silence_s, default 2 s)",
     )
     p.add_argument("--log-format", choices=("kv", "json"), default="kv", help="log line format")
     p.add_argument("--notes", metavar="TEXT", help="notes stored with the session")
@@ -74,9 +73,8 @@ async def _daemon(args: argparse.Namespace, config: Any, engine: Any) -> int:
     status_s = args.status_interval or config.station.status_interval_s
     log.info("started session=%d links=%s", recorder.session_id, _links_text(config))
     task = asyncio.create_task(
-        record(station, recorder, stop, silence_s=args.silence, status_interval_s=status_s,
-               subscription=sub)
-    )  # fmt: skip
+        record(station, recorder, stop, status_interval_s=status_s, subscription=sub)
+    )
     await signalled.wait()
     log.info("stopping session=%d", recorder.session_id)
     await station.stop()  # first, so the links' last events are recorded too

@@ -17,7 +17,7 @@ Script = Callable[[DemoContext], Coroutine[Any, Any, None]]
 def run_virtual(
     options: DemoOptions, run: DemoRun, records: list[Record] | None = None
 ) -> dict[str, Any]:
-    """The demo on the virtual clock (silence watch off: loop time jumps); returns the report."""
+    """The demo on the virtual clock; returns the report."""
     if records is not None:
         inner = run.script
 
@@ -27,12 +27,7 @@ def run_virtual(
                 await inner(ctx)
 
         run.script = script
-    options = DemoOptions(**{**_fields(options), "silence_s": None})
     return clock.run(run_demo(options, run), speedup=None)
-
-
-def _fields(options: DemoOptions) -> dict[str, Any]:
-    return {name: getattr(options, name) for name in options.__dataclass_fields__}
 
 
 async def wait_for(ctx: DemoContext, cond: Callable[[], bool], max_s: float = 400.0) -> None:

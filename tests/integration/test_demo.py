@@ -3,12 +3,15 @@
 from __future__ import annotations
 
 import json
+import logging
 import sqlite3
 import subprocess
+import time
 from pathlib import Path
 
 import pytest
 from demo_helpers import run_virtual
+from sqlalchemy import event
 
 from bridge.mission import Record
 from gcs.demo_run import DemoContext, DemoRun
@@ -57,6 +60,37 @@ def test_full_demo_delivers_four_buckets_and_records_them(flavor: str, tmp_path:
         # the report is taken as the run ends, so a few more may arrive before the teardown
         assert link["received"] <= targets[0] + statuses[0] + 1 <= link["received"] + 10
     assert [r.name for r in records if r.kind == "state"] == states
+
+
+@pytest.mark.timeout(120)
+def test_the_demo_on_the_virtual_clock_reports_no_silence(
+    tmp_path: Path, caplog: pytest.LogCaptureFixture
+) -> None:
+    """Nothing is cut, so no link is silent, even on a disk whose commits take real time.
+
+    The virtual clock runs on while the recorder's worker commits; only a detector that
+    compares arrival stamps with the same clock (the station's) stays quiet through that.
+    """
+    url = f"sqlite:///{tmp_path / 'quiet.sqlite'}"
+    engine = open_database(url)
+
+    @event.listens_for(engine, "commit")
+    def slow_disk(conn: object) -> None:
+        time.sleep(0.25)
+
+    try:
+        with caplog.at_level(logging.INFO, logger="deckhand"):
+            report = run_virtual(DemoOptions(), DemoRun(duration_s=60, engine=engine, db_url=url))
+    finally:
+        engine.dispose()
+    assert report["ended"] == "duration" and report["phase"] not in ("idle", "preflight")
+    said = [r.getMessage() for r in caplog.records]
+    assert [m for m in said if m.startswith(("link silent", "link active", "link resumed"))] == []
+    with sqlite3.connect(tmp_path / "quiet.sqlite") as db:
+        kinds = [k for (k,) in db.execute("select distinct kind from events")]
+        (targets,) = db.execute("select count(*) from targets").fetchone()
+    assert "link.peer_up" in kinds and targets > 20 * 50  # recorded, and the links were watched
+    assert not {"link.silent", "link.active", "link.resumed"} & set(kinds)
 
 
 @pytest.mark.timeout(120)

@@ -248,3 +248,16 @@ def test_a_bad_fault_action_is_a_one_line_usage_error(
     assert info.value.code == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "--fault-action" in err and "'fly'" in err
+
+
+def test_the_log_commands_silence_option_is_the_stations_one_knob(tmp_path: Path) -> None:
+    from gcs.commands import log
+
+    p = argparse.ArgumentParser()
+    log.add_arguments(p)
+    path = tmp_path / "deckhand.toml"
+    path.write_text("[station]\nsilence_s = 4.0\n")
+    from_file = config_from_args(p.parse_args(["--config", str(path)]))
+    assert from_file.station.silence_s == 4.0
+    config = config_from_args(p.parse_args(["--config", str(path), "--silence", "0.5"]))
+    assert config.station.silence_s == 0.5

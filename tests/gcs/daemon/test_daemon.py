@@ -41,8 +41,8 @@ def test_records_three_links_through_a_silence_and_a_device_swap(tmp_path: Path)
         senders.paused.set()
         time.sleep(5.0)  # the scenario itself: every sender quiet for 5 s
         senders.paused.clear()
-        wait_until(lambda: count(db, "events", "kind = 'link.resumed'") >= 3, 20, "3 resumes")
-        gaps = query(db, "SELECT source, detail FROM events WHERE kind = 'link.resumed'")
+        wait_until(lambda: count(db, "events", "kind = 'link.active'") >= 3, 20, "3 actives")
+        gaps = query(db, "SELECT source, detail FROM events WHERE kind = 'link.active'")
         assert {src for src, _ in gaps} == {"platform", "platform2", "vehicle"}
         assert all(4.5 <= float(_gap(detail)) < 30 for _, detail in gaps)
         assert count(db, "events", "kind = 'link.silent'") >= 3
