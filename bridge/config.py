@@ -73,14 +73,6 @@ class ConfigError(ValueError):
 
 
 @dataclass(frozen=True, slots=True)
-class LinkConfig:
-    name: str
-    role: Role
-    url: str
-    baud: int | None = None
-
-
-@dataclass(frozen=True, slots=True)
 class DatabaseConfig:
     url: str = "sqlite:///deckhand.db"
 
@@ -127,18 +119,18 @@ class PilotSettings:
 
 @dataclass(frozen=True, slots=True)
 class Config:
-    links: tuple[LinkConfig, ...] = ()
+    links: tuple[LinkSpec, ...] = ()  # the [[links]] tables, as the station opens them
     database: DatabaseConfig = field(default_factory=DatabaseConfig)
     recorder: RecorderConfig = field(default_factory=RecorderConfig)
     station: StationConfig = field(default_factory=StationConfig)
     pilot: PilotSettings = field(default_factory=PilotSettings)
     log_level: str = "info"
 
-    def links_with_role(self, role: Role) -> tuple[LinkConfig, ...]:
+    def links_with_role(self, role: Role) -> tuple[LinkSpec, ...]:
         return tuple(link for link in self.links if link.role == role)
 
     def link_specs(self) -> tuple[LinkSpec, ...]:
-        return tuple(LinkSpec(lk.name, lk.url, lk.role, lk.baud) for lk in self.links)
+        return self.links
 
     def make_station(self) -> Station:
         """A Station with these links and settings (not started)."""
@@ -312,7 +304,7 @@ def _cli_recorder(config: RecorderConfig, args: argparse.Namespace) -> RecorderC
     return dataclasses.replace(config, **limits)
 
 
-def _cli_links(role: Role, urls: list[str], baud: int | None) -> list[LinkConfig]:
+def _cli_links(role: Role, urls: list[str], baud: int | None) -> list[LinkSpec]:
     out = []
     for i, url in enumerate(urls):
         name = role if i == 0 else f"{role}{i + 1}"
@@ -320,7 +312,7 @@ def _cli_links(role: Role, urls: list[str], baud: int | None) -> list[LinkConfig
             parsed = parse_link_url(url, baud)
         except LinkUrlError as exc:
             raise ConfigError(f"--{role}: {exc}") from None
-        out.append(LinkConfig(name, role, url, baud if parsed.kind == "serial" else None))
+        out.append(LinkSpec(name, url, role, baud if parsed.kind == "serial" else None))
     return out
 
 
@@ -403,7 +395,7 @@ __all__ = [
     "Config",
     "ConfigError",
     "DatabaseConfig",
-    "LinkConfig",
+    "LinkSpec",
     "PilotSettings",
     "RecorderConfig",
     "StationConfig",

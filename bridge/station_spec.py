@@ -1,14 +1,15 @@
 """What a station link is, without importing the runtime: a name, a URL, a role, a baud.
 
-Kept apart so the configuration and the command line can name links cheaply.
+The one ``LinkSpec``: the station opens it, the configuration's ``[[links]]`` tables are it,
+and the recorder stores it as a session's link (``gcs.storage.sessions``: name, role, URL;
+read back with ``baud`` None). Kept apart (importing nothing) so the configuration, the
+command line and storage can name links cheaply.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 from typing import Final, Literal
-
-from bridge.links.url import LinkUrl
 
 #: ``platform``: the platform protocol's Decoder; ``vehicle``: MAVLink (pymavlink dialect)
 #: and the vehicle state; ``raw``: bytes recorded, nothing decoded.
@@ -21,6 +22,6 @@ class LinkSpec:
     """A link the station opens: a unique name, a URL, a role, a baud for bare devices."""
 
     name: str
-    url: str | LinkUrl
+    url: str
     role: Role
     baud: int | None = None

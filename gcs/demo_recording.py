@@ -18,11 +18,11 @@ from sqlalchemy import Engine, select
 from bridge.mission import Record
 from bridge.pilot import Pilot
 from bridge.station import Station
+from bridge.station_spec import LinkSpec
 from gcs.live_recording import Recording, loss_line, record
 from gcs.recorder import Recorder
 from gcs.storage.backlog import MAX_BACKLOG_ROWS, MAX_BACKLOG_S
 from gcs.storage.models_vehicle import SurveyPointRow, SurveyRow
-from gcs.storage.sessions import LinkSpec
 from protocol import Survey
 
 

@@ -14,10 +14,8 @@ from collections.abc import Callable, Coroutine
 from dataclasses import dataclass
 from typing import Any
 
-from bridge.station import LinkSpec as StationLinkSpec
 from gcs.demo_recording import MissionRecording
 from gcs.demo_system import DemoOptions, DemoSystem
-from gcs.storage.sessions import LinkSpec
 
 POLL_S = 0.25
 
@@ -48,12 +46,6 @@ class DemoRun:
     until: Callable[[DemoContext], bool] | None = None  # end early when this holds
 
 
-def _link_specs(specs: tuple[StationLinkSpec, ...]) -> list[LinkSpec]:
-    return [
-        LinkSpec(s.name, s.role, s.url if isinstance(s.url, str) else s.url.text) for s in specs
-    ]
-
-
 async def _wait_for_end(ctx: DemoContext, run: DemoRun, console: asyncio.Task[None] | None) -> str:
     """Why the run ended: finished, duration, console or a component's failure."""
     loop = asyncio.get_running_loop()
@@ -82,7 +74,7 @@ async def run_demo(options: DemoOptions, run: DemoRun) -> dict[str, Any]:
     tasks: list[asyncio.Task[None]] = []
     try:
         if run.engine is not None:
-            specs = _link_specs(system.station.specs)
+            specs = system.station.specs
             recording = MissionRecording(run.engine, system.station, specs, source="demo")
             await recording.start()
             recording.attach(system.pilot)

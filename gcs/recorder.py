@@ -26,13 +26,14 @@ from typing import Any
 
 from sqlalchemy import Connection, Engine, Table, exc, insert
 
+from bridge.station_spec import LinkSpec
 from gcs.storage.backlog import MAX_BACKLOG_ROWS, MAX_BACKLOG_S, Backlog, Episode, Tables
 from gcs.storage.bulk import bulk_insert
 from gcs.storage.convert import Row, event_row, platform_rows
 from gcs.storage.convert_mavlink import MavMessage, vehicle_rows
 from gcs.storage.db import describe_error
 from gcs.storage.models import Base
-from gcs.storage.sessions import LinkSpec, create_session, end_session
+from gcs.storage.sessions import create_session, end_session
 from protocol import Ack, Status, Survey, Targets
 
 log = logging.getLogger("deckhand.recorder")

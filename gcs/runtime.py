@@ -123,7 +123,6 @@ async def open_runtime(
     from bridge.pilot import Pilot, PilotConfig
     from bridge.pilot_options import ChoiceError, pilot_choice
     from gcs.demo_recording import MissionRecording, latest_survey
-    from gcs.storage.sessions import LinkSpec
 
     platform, vehicle = links_of(config, source)
     try:
@@ -137,9 +136,8 @@ async def open_runtime(
         backend = await _mavsdk(vehicle)
         config = replace(config, links=tuple(lk for lk in config.links if lk is not vehicle))
     station = config.make_station()
-    specs = [LinkSpec(lk.name, lk.role, lk.url) for lk in config.links]
     recording = MissionRecording(
-        engine, station, specs, source=source, record_raw=config.recorder.record_raw,
+        engine, station, config.links, source=source, record_raw=config.recorder.record_raw,
         commit_interval_s=config.recorder.commit_interval_s,
         queue_size=config.recorder.queue_size, status_interval_s=status_interval_s,
         max_backlog_rows=config.recorder.max_backlog_rows,

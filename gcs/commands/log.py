@@ -88,12 +88,10 @@ async def _daemon(args: argparse.Namespace, config: Any, engine: Any) -> int:
 
 async def _start_recorder(args: argparse.Namespace, config: Any, engine: Any, station: Any) -> Any:
     from gcs.recorder import Recorder
-    from gcs.storage.sessions import LinkSpec
 
-    links = [LinkSpec(lk.name, lk.role, lk.url) for lk in config.links]
     recorder = Recorder(
         engine,
-        links,
+        config.links,
         source="log",
         notes=args.notes,
         commit_interval_s=config.recorder.commit_interval_s,

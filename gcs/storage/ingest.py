@@ -19,10 +19,11 @@ from typing import Any
 import numpy as np
 from sqlalchemy import Connection, Engine, insert
 
+from bridge.station_spec import LinkSpec
 from gcs.storage.bulk import bulk_insert, bulk_insert_values
 from gcs.storage.convert import TARGETS_KEYS, Row, event_row, other_platform_event
 from gcs.storage.models import Base
-from gcs.storage.sessions import LinkSpec, create_session, end_session
+from gcs.storage.sessions import create_session, end_session
 from protocol import Ack, DecoderStats, Survey
 from protocol.capture import decode_capture_columns
 from protocol.capture_columns import CaptureColumns
@@ -134,7 +135,7 @@ def import_capture(
     stats = cols.stats
     span_s = len(data) / byte_rate
     with engine.begin() as conn:
-        spec = LinkSpec(link, "platform", f"file:{source_name}")
+        spec = LinkSpec(link, f"file:{source_name}", "platform")
         sid = create_session(
             conn, started_at_s, [spec], source="import", notes=f"imported {source_name}"
         )

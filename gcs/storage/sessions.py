@@ -9,6 +9,7 @@ from dataclasses import dataclass
 from sqlalchemy import Connection, Table, func, insert, select, update
 
 import gcs.storage.models_vehicle as mv
+from bridge.station_spec import LinkSpec
 from gcs import __version__
 from gcs.storage import models as m
 from gcs.storage.db import StorageError
@@ -24,15 +25,6 @@ COUNTED: dict[str, Table] = {
 SESSIONS: Table = m.SessionRow.__table__  # type: ignore[assignment]
 LINKS: Table = m.SessionLinkRow.__table__  # type: ignore[assignment]
 RAW: Table = COUNTED["raw_chunks"]
-
-
-@dataclass(frozen=True, slots=True)
-class LinkSpec:
-    """A link as a session records it: the name rows use, its role, the URL it was opened on."""
-
-    name: str
-    role: str  # "platform" or "vehicle"
-    url: str
 
 
 @dataclass(frozen=True, slots=True)
@@ -61,7 +53,7 @@ def create_session(
     source: str,
     notes: str | None = None,
 ) -> int:
-    """Insert a session and its links; the caller commits."""
+    """Insert a session and its links (name, role, URL: a baud is not kept); the caller commits."""
     row = {
         "started_at_s": started_at_s,
         "source": source,
@@ -93,7 +85,7 @@ def session_links(conn: Connection, session_id: int) -> tuple[LinkSpec, ...]:
         .where(LINKS.c.session_id == session_id)
         .order_by(LINKS.c.id)
     )
-    return tuple(LinkSpec(r.name, r.role, r.url) for r in rows)
+    return tuple(LinkSpec(r.name, r.url, r.role) for r in rows)
 
 
 def _counts(conn: Connection, session_id: int) -> dict[str, int]:

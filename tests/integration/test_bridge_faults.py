@@ -27,7 +27,6 @@ from bridge.station import LinkSpec, Station
 from gcs.commands.bridge import _fly
 from gcs.demo_recording import MissionRecording
 from gcs.storage.db import open_database
-from gcs.storage.sessions import LinkSpec as SessionLink
 from protocol import Targets, encode
 from protocol.codec import TARGETS_LAYOUT
 
@@ -131,8 +130,7 @@ def test_a_pilot_run_that_raises_is_run_again_until_a_signal(tmp_path: Path) -> 
                  LinkSpec("vehicle", f"udpout:127.0.0.1:{port}", "vehicle")]  # fmt: skip
         station = Station(links, silence_s=None)
         engine = open_database(str(tmp_path / "fly.sqlite"))
-        specs = [SessionLink(s.name, s.role, str(s.url)) for s in links]
-        recording = MissionRecording(engine, station, specs, source="bridge")
+        recording = MissionRecording(engine, station, links, source="bridge")
         await station.start()
         await recording.start()
         pilot = Pilot(station, config=PilotConfig(fault_action="return"))

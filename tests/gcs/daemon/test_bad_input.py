@@ -138,14 +138,14 @@ def record_one(db: str) -> None:
     import gcs_test_data as data
 
     from bridge.clock import run
+    from bridge.station_spec import LinkSpec
     from gcs.recorder import Recorder
-    from gcs.storage.sessions import LinkSpec
     from protocol import encode
 
     engine = open_database(db)
 
     async def go() -> None:
-        async with Recorder(engine, [LinkSpec("p0", "platform", "udp::1")]) as rec:
+        async with Recorder(engine, [LinkSpec("p0", "udp::1", "platform")]) as rec:
             for k in range(10):
                 rec.raw("p0", 1.8e9 + k, encode(data.targets(k), k))
 

@@ -21,9 +21,9 @@ import pytest
 from daemon_helpers import free_udp_port
 
 from bridge.clock import run
+from bridge.station_spec import LinkSpec
 from gcs.recorder import Recorder
 from gcs.storage.db import open_database
-from gcs.storage.sessions import LinkSpec
 from protocol import Decoder, encode
 
 N = 2000
@@ -34,7 +34,7 @@ PAGE = 4096
 def record(path: Path, n: int = N) -> None:
     """A real session: platform frames (raw and decoded) and the helicopter's MAVLink bytes."""
     engine = open_database(str(path))
-    links = [LinkSpec("p0", "platform", "udp::14600"), LinkSpec("heli", "vehicle", "udp::14550")]
+    links = [LinkSpec("p0", "udp::14600", "platform"), LinkSpec("heli", "udp::14550", "vehicle")]
     mav = data.mav()
 
     async def go() -> None:

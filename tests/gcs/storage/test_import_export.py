@@ -19,16 +19,17 @@ from pymavlink import mavutil
 from sqlalchemy import insert, select, text
 
 from bridge.clock import run
+from bridge.station_spec import LinkSpec
 from gcs.cli import main
 from gcs.recorder import Recorder
 from gcs.storage.db import open_database
 from gcs.storage.export import STATUS_COLS, TARGETS_COLS
 from gcs.storage.models import Base
-from gcs.storage.sessions import LinkSpec, summary
+from gcs.storage.sessions import summary
 from protocol import Decoder, Targets, encode
 from protocol.crc import CRC16
 
-LINKS = (LinkSpec("p0", "platform", "udp::14600"), LinkSpec("heli", "vehicle", "udp::14550"))
+LINKS = (LinkSpec("p0", "udp::14600", "platform"), LinkSpec("heli", "udp::14550", "vehicle"))
 T0 = 1.8e9
 
 

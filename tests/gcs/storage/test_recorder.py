@@ -16,16 +16,17 @@ import pytest
 from sqlalchemy import Engine, event, func, select, text
 
 from bridge.clock import run
+from bridge.station_spec import LinkSpec
 from gcs.live_recording import loss_line
 from gcs.recorder import Recorder
 from gcs.storage.convert import status_from_row, targets_from_row
 from gcs.storage.db import open_database
 from gcs.storage.models import Base
-from gcs.storage.sessions import LinkSpec, summary
+from gcs.storage.sessions import summary
 from protocol import Ack, encode
 
 T0 = 1.8e9
-LINKS = (LinkSpec("p0", "platform", "udp::14600"), LinkSpec("heli", "vehicle", "udp::14550"))
+LINKS = (LinkSpec("p0", "udp::14600", "platform"), LinkSpec("heli", "udp::14550", "vehicle"))
 
 
 @dataclass(frozen=True)
@@ -267,3 +268,27 @@ async def test_untrusted_vehicle_messages_are_kept_but_not_typed(tmp_path: Path)
     assert count(engine, "vehicle_messages") == 2  # everything heard, for the record
     assert count(engine, "vehicle_positions") == 1  # only the pinned vehicle's, as data
     engine.dispose()
+
+
+def test_a_sessions_links_are_the_configurations_link_specs(tmp_path: Path) -> None:
+    """One LinkSpec from the TOML file to the sessions table: no conversion between them."""
+    from bridge.config import config_from_dict
+
+    config = config_from_dict({"links": [
+        {"name": "p0", "role": "platform", "url": "udp::14600"},
+        {"name": "heli", "role": "vehicle", "url": "/dev/ttyUSB0", "baud": 115200},
+    ]})  # fmt: skip
+    assert all(type(lk) is LinkSpec for lk in config.links)
+    engine = open_database(f"sqlite:///{tmp_path / 'links.sqlite'}")
+
+    async def main() -> int:
+        async with Recorder(engine, config.links) as rec:
+            return rec.session_id
+
+    try:
+        session_id = run(main(), speedup=None)
+        with engine.connect() as conn:
+            links = summary(conn, session_id).links
+    finally:
+        engine.dispose()
+    assert links == (config.links[0], LinkSpec("heli", "/dev/ttyUSB0", "vehicle"))  # no baud kept
