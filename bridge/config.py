@@ -16,6 +16,7 @@ value of the wrong type is a ``ConfigError`` whose one-line message names the ke
     [station]
     stats_window_s = 5.0
     heartbeat_timeout_s = 3.0
+    silence_s = 2.0            # a link without bytes this long is silent (deckhand log --silence)
     vehicle_sysid = 1          # optional: fly only this MAVLink system (else the first heard)
 
     [pilot]                    # deckhand bridge and console
@@ -38,7 +39,8 @@ for more links) replaces the file's platform links, ``--vehicle URL`` its vehicl
 database, ``--log-level`` the log level; ``--max-backlog-rows`` and ``--max-backlog-s``
 (``add_recorder_arguments``, for the commands that record) the recorder's limits;
 ``--vehicle-sysid N`` (the bridge's and the console's, ``bridge.pilot_options``) the station's
-``vehicle_sysid``; ``--fault-action`` (the bridge's and the console's option) the pilot's
+``vehicle_sysid``; ``--silence S`` (``deckhand log``'s) the station's ``silence_s``, the one
+silence detector's; ``--fault-action`` (the bridge's and the console's option) the pilot's
 ``fault_action``. ``to_toml(config)`` writes the effective configuration back (``deckhand
 config show``). This module imports neither Textual nor SQLAlchemy.
 """
@@ -68,14 +70,6 @@ FaultAction = typing.Literal["hold", "return", "land"]
 
 class ConfigError(ValueError):
     """A configuration that cannot be used; the message is one line naming the key."""
-
-
-@dataclass(frozen=True, slots=True)
-class LinkConfig:
-    name: str
-    role: Role
-    url: str
-    baud: int | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -125,18 +119,18 @@ class PilotSettings:
 
 @dataclass(frozen=True, slots=True)
 class Config:
-    links: tuple[LinkConfig, ...] = ()
+    links: tuple[LinkSpec, ...] = ()  # the [[links]] tables, as the station opens them
     database: DatabaseConfig = field(default_factory=DatabaseConfig)
     recorder: RecorderConfig = field(default_factory=RecorderConfig)
     station: StationConfig = field(default_factory=StationConfig)
     pilot: PilotSettings = field(default_factory=PilotSettings)
     log_level: str = "info"
 
-    def links_with_role(self, role: Role) -> tuple[LinkConfig, ...]:
+    def links_with_role(self, role: Role) -> tuple[LinkSpec, ...]:
         return tuple(link for link in self.links if link.role == role)
 
     def link_specs(self) -> tuple[LinkSpec, ...]:
-        return tuple(LinkSpec(lk.name, lk.url, lk.role, lk.baud) for lk in self.links)
+        return self.links
 
     def make_station(self) -> Station:
         """A Station with these links and settings (not started)."""
@@ -310,7 +304,7 @@ def _cli_recorder(config: RecorderConfig, args: argparse.Namespace) -> RecorderC
     return dataclasses.replace(config, **limits)
 
 
-def _cli_links(role: Role, urls: list[str], baud: int | None) -> list[LinkConfig]:
+def _cli_links(role: Role, urls: list[str], baud: int | None) -> list[LinkSpec]:
     out = []
     for i, url in enumerate(urls):
         name = role if i == 0 else f"{role}{i + 1}"
@@ -318,7 +312,7 @@ def _cli_links(role: Role, urls: list[str], baud: int | None) -> list[LinkConfig
             parsed = parse_link_url(url, baud)
         except LinkUrlError as exc:
             raise ConfigError(f"--{role}: {exc}") from None
-        out.append(LinkConfig(name, role, url, baud if parsed.kind == "serial" else None))
+        out.append(LinkSpec(name, url, role, baud if parsed.kind == "serial" else None))
     return out
 
 
@@ -342,6 +336,8 @@ def apply_overrides(config: Config, args: argparse.Namespace) -> Config:
     station = config.station
     if getattr(args, "vehicle_sysid", None) is not None:
         station = dataclasses.replace(station, vehicle_sysid=args.vehicle_sysid)
+    if getattr(args, "silence", None) is not None:
+        station = dataclasses.replace(station, silence_s=args.silence)
     pilot = config.pilot
     if getattr(args, "fault_action", None):
         pilot = PilotSettings(args.fault_action)  # argparse has checked the choice
@@ -399,7 +395,7 @@ __all__ = [
     "Config",
     "ConfigError",
     "DatabaseConfig",
-    "LinkConfig",
+    "LinkSpec",
     "PilotSettings",
     "RecorderConfig",
     "StationConfig",

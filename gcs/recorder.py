@@ -26,13 +26,14 @@ from typing import Any
 
 from sqlalchemy import Connection, Engine, Table, exc, insert
 
+from bridge.station_spec import LinkSpec
 from gcs.storage.backlog import MAX_BACKLOG_ROWS, MAX_BACKLOG_S, Backlog, Episode, Tables
 from gcs.storage.bulk import bulk_insert
 from gcs.storage.convert import Row, event_row, platform_rows
 from gcs.storage.convert_mavlink import MavMessage, vehicle_rows
 from gcs.storage.db import describe_error
 from gcs.storage.models import Base
-from gcs.storage.sessions import LinkSpec, create_session, end_session
+from gcs.storage.sessions import create_session, end_session
 from protocol import Ack, Status, Survey, Targets
 
 log = logging.getLogger("deckhand.recorder")
@@ -77,7 +78,7 @@ class Recorder:
         self._task: asyncio.Task[None] | None = None
         self._closing = False
         #: Called at the start of every flush: a feeder hands over what it has queued, so a
-        #: commit holds everything that arrived up to it (gcs.storage.live uses this).
+        #: commit holds everything that arrived up to it (gcs.live_recording uses this).
         self.pre_flush: Callable[[], None] | None = None
         self._wake: asyncio.Future[None] | None = None
         self._tables: dict[str, Table] = dict(Base.metadata.tables)
@@ -189,6 +190,9 @@ class Recorder:
             kind = item.kind.value if isinstance(item.kind, Enum) else str(item.kind)
             detail = getattr(item, "detail", None)
             detail = detail if isinstance(detail, Mapping) or detail is None else {"text": detail}
+            gap_s = getattr(item, "gap_s", None)
+            if gap_s is not None:  # a station's silent / active: the gap's length as a number
+                detail = {**(detail or {}), "gap_s": gap_s}
             self.event(t_s, f"link.{kind}", link, detail)
 
     async def consume(

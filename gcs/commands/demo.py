@@ -94,9 +94,9 @@ def run(args: argparse.Namespace) -> int:
     from sqlalchemy import exc
 
     from bridge import clock
+    from gcs.commands.common import error
     from gcs.demo_run import DemoRun, run_demo
     from gcs.demo_system import DemoOptions
-    from gcs.storage.cmdutil import error
     from gcs.storage.db import StorageError, describe_error, open_database
 
     _check(args)
@@ -117,7 +117,7 @@ def run(args: argparse.Namespace) -> int:
         console = run_console
     run_opts = DemoRun(duration_s=args.duration, engine=engine, db_url=db_url, console=console)
     options = DemoOptions(
-        flavor=args.flavor, seed=args.seed, silence_s=None if speedup == 0 else 2.0,
+        flavor=args.flavor, seed=args.seed,
         backend=args.backend, control="follow" if args.mode == "follow" else "setpoints",
     )  # fmt: skip
     try:

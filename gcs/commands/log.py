@@ -34,9 +34,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--silence",
         type=float,
-        default=2.0,
         metavar="S",
-        help="a link quiet this long is logged as silent (default 2 s)",
+        help="a link quiet this long is logged as silent ([station] silence_s, default 2 s)",
     )
     p.add_argument("--log-format", choices=("kv", "json"), default="kv", help="log line format")
     p.add_argument("--notes", metavar="TEXT", help="notes stored with the session")
@@ -53,8 +52,8 @@ def _positive(args: argparse.Namespace) -> None:
 
 async def _daemon(args: argparse.Namespace, config: Any, engine: Any) -> int:
     from bridge.links import LinkOpenError
-    from gcs.storage.cmdutil import error
-    from gcs.storage.live import log, record
+    from gcs.commands.common import error
+    from gcs.live_recording import log, record
 
     loop = asyncio.get_running_loop()
     signalled, stop = asyncio.Event(), asyncio.Event()
@@ -74,9 +73,8 @@ async def _daemon(args: argparse.Namespace, config: Any, engine: Any) -> int:
     status_s = args.status_interval or config.station.status_interval_s
     log.info("started session=%d links=%s", recorder.session_id, _links_text(config))
     task = asyncio.create_task(
-        record(station, recorder, stop, silence_s=args.silence, status_interval_s=status_s,
-               subscription=sub)
-    )  # fmt: skip
+        record(station, recorder, stop, status_interval_s=status_s, subscription=sub)
+    )
     await signalled.wait()
     log.info("stopping session=%d", recorder.session_id)
     await station.stop()  # first, so the links' last events are recorded too
@@ -90,12 +88,10 @@ async def _daemon(args: argparse.Namespace, config: Any, engine: Any) -> int:
 
 async def _start_recorder(args: argparse.Namespace, config: Any, engine: Any, station: Any) -> Any:
     from gcs.recorder import Recorder
-    from gcs.storage.sessions import LinkSpec
 
-    links = [LinkSpec(lk.name, lk.role, lk.url) for lk in config.links]
     recorder = Recorder(
         engine,
-        links,
+        config.links,
         source="log",
         notes=args.notes,
         commit_interval_s=config.recorder.commit_interval_s,
@@ -118,8 +114,8 @@ def _links_text(config: Any) -> str:
 def run(args: argparse.Namespace) -> int:
     from bridge.config import ConfigError, config_from_args
     from gcs.cli import UsageError
-    from gcs.storage.cmdutil import run_on_database
-    from gcs.storage.logsetup import setup_logging
+    from gcs.commands.common import run_on_database
+    from gcs.logsetup import setup_logging
 
     _positive(args)
     try:
