@@ -4,6 +4,11 @@
 10 Hz or more), and ``step(now, events)`` does both. Each returns the commands to carry out,
 including ``Record`` values for every state change and alarm. Nothing here reads a clock or
 touches a link, so a whole mission runs in a test on plain ``now`` floats.
+
+``Mission`` holds no behaviour of its own beyond routing: the data is one ``MissionContext``,
+the phases follow ``bridge.mission.table``, each phase's guard and entry action are in
+``bridge.mission.phases.<phase>``, the failsafes in ``bridge.mission.failsafes``, the
+operator's actions in ``bridge.mission.operator``.
 """
 
 from __future__ import annotations
@@ -13,9 +18,10 @@ from collections.abc import Iterable
 from bridge.guidance.gates import Geofence
 from bridge.guidance.setpoint import SetPoint
 from bridge.guidance.targeting import Guidance
-from bridge.mission import state as st
+from bridge.mission import checks, failsafes, heights
 from bridge.mission.commands import Command, SendSetPoint
 from bridge.mission.config import MissionConfig
+from bridge.mission.context import MissionContext
 from bridge.mission.events import (
     CommandAck,
     Event,
@@ -30,29 +36,27 @@ from bridge.mission.events import (
     VehiclePosition,
     VehicleText,
 )
-from bridge.mission.flight import Flight
-from bridge.mission.phases import (
-    FINAL_PHASES,
-    GROUND_PHASES,
-    LEG_PHASES,
-    LOW_PHASES,
-    Phase,
-)
-from bridge.mission.text import gripper_outcome_from_text, runup_complete
+from bridge.mission.operator import on_operator
+from bridge.mission.phases import FINAL_PHASES, LEG_PHASES, Leg, MissionReport, Phase, cargo, runup
+from bridge.mission.state import World
+from bridge.mission.table import TICK, build_table, fire, fire_verdict
+from bridge.mission.text import gripper_outcome_from_text
+from bridge.mission.triggers import Trigger
+
+#: Acknowledgements that are triggers (the others confirm what the world shows anyway).
+_ACK_TRIGGERS: dict[str, tuple[Trigger, str]] = {
+    "interlock": (Trigger.INTERLOCK_RAISED, "interlock raised"),
+    "takeoff": (Trigger.TAKEOFF_ACCEPTED, "take-off accepted"),
+    "land": (Trigger.LAND_ACCEPTED, ""),
+}
 
 
-class Mission(Flight):
+class Mission:
     """The cargo run: preflight, take-off, four buckets, home and land, with failsafes."""
 
     def __init__(self, config: MissionConfig | None = None) -> None:
         cfg = config or MissionConfig()
-        super().__init__(cfg, Guidance(cfg.guidance))
-        self._stale_alarmed = False
-        self._missing_handled = False
-        self._gps_alarmed = False
-        self._turn_noted = False
-        self._fence_alarmed = False
-        self._last_sp_s = -1e9
+        self.ctx = MissionContext(cfg, Guidance(cfg.guidance), build_table(cfg))
 
     # --- the public face ----------------------------------------------------------------
 
@@ -65,34 +69,112 @@ class Mission(Flight):
 
     def handle(self, event: Event, now: float) -> list[Command]:
         """Take one event in; returns the commands it causes at once."""
-        self.out = []
+        self.ctx.out = []
         self._intake(event, now)
         return self._flush()
 
     def tick(self, now: float) -> list[Command]:
         """Advance time: failsafes, phase progress, and the set-point stream."""
-        self.out = []
-        self.now = now
-        if self.phase not in FINAL_PHASES and self.phase is not Phase.IDLE:
-            self._watch_vehicle(now)
-            if not self.vehicle_lost:
-                self._watch_platform(now)
-                self._advance(now)
-                if now - self._last_sp_s >= self.cfg.setpoint_period_s:
+        ctx = self.ctx
+        ctx.out = []
+        ctx.now = now
+        if ctx.phase not in FINAL_PHASES and ctx.phase is not Phase.IDLE:
+            failsafes.watch_vehicle(ctx, now)
+            if not ctx.vehicle_lost:
+                failsafes.watch_platform(ctx, now)
+                heights.ramp(ctx, now)
+                guard = TICK.get(ctx.phase)
+                if guard is not None:
+                    fire_verdict(ctx, guard(ctx))
+                if now - ctx.last_sp_s >= ctx.cfg.setpoint_period_s:
                     self._emit_setpoint(now)
         return self._flush()
+
+    # --- what other parts read (the context's fields, and a few of its questions) --------
+
+    @property
+    def cfg(self) -> MissionConfig:
+        return self.ctx.cfg
+
+    @property
+    def guidance(self) -> Guidance:
+        return self.ctx.guidance
+
+    @property
+    def world(self) -> World:
+        return self.ctx.world
+
+    @property
+    def phase(self) -> Phase:
+        return self.ctx.phase
+
+    @property
+    def report(self) -> MissionReport:
+        return self.ctx.report
+
+    @property
+    def home(self) -> VehiclePosition | None:
+        return self.ctx.home
+
+    @property
+    def legs(self) -> tuple[Leg, ...]:
+        return self.ctx.legs
+
+    @property
+    def leg_index(self) -> int:
+        return self.ctx.leg_index
+
+    @property
+    def leg(self) -> Leg | None:
+        """The leg being flown (None when all are done)."""
+        return self.ctx.leg
+
+    @property
+    def airborne(self) -> bool:
+        return self.ctx.airborne
+
+    @property
+    def vehicle_lost(self) -> bool:
+        return self.ctx.vehicle_lost
+
+    @property
+    def hook_cmd_m(self) -> float:
+        """The hook's commanded height above the deck (the ramp)."""
+        return self.ctx.hook_cmd_m
+
+    def track_point(self) -> int | None:
+        return heights.track_point(self.ctx)
+
+    def alt_for(self, hook_height_m: float) -> float:
+        return heights.alt_for(self.ctx, hook_height_m)
+
+    def at_height(self) -> bool:
+        return heights.at_height(self.ctx)
+
+    def descent_allowed(self, now: float) -> bool:
+        return checks.descent_allowed(self.ctx, now)
+
+    def geofence(self) -> Geofence | None:
+        """The fence around the take-off point (None before the take-off point is known)."""
+        home, cfg = self.ctx.home, self.ctx.cfg
+        if home is None:
+            return None
+        return Geofence(
+            home.lat_deg, home.lon_deg, home.alt_m, cfg.fence_radius_m, cfg.fence_height_m
+        )
 
     # --- events ---------------------------------------------------------------------------
 
     def _intake(self, event: Event, now: float) -> None:
-        self.now = now
-        w = self.world
+        ctx = self.ctx
+        ctx.now = now
+        w = ctx.world
         match event:
             case TargetsIn():
                 self._on_targets(event, now)
             case StatusIn():
                 w.status = event.status
-                self.guidance.set_fix_type(event.status.fix_type)
+                ctx.guidance.set_fix_type(event.status.fix_type)
             case SurveyIn():
                 self._on_survey(event)
             case VehicleHeartbeat():
@@ -104,162 +186,68 @@ class Mission(Flight):
             case VehicleEkf():
                 w.ekf_ready = event.ready
             case VehicleText():
-                self._on_text(event, now)
+                runup.on_text(ctx, event.text)
+                outcome = gripper_outcome_from_text(event.text)
+                if outcome is not None:
+                    fire_verdict(ctx, cargo.on_outcome(ctx, outcome))
             case CommandAck():
-                self.on_ack(event, now)
+                self._on_ack(event)
             case GripperOutcome():
-                self.on_gripper(event, now)
+                fire_verdict(ctx, cargo.on_outcome(ctx, event))
             case OperatorAction():
-                self._on_operator(event, now)
+                on_operator(ctx, event)
+
+    def _on_ack(self, ack: CommandAck) -> None:
+        ctx = self.ctx
+        if ack.command == "gripper":
+            fire_verdict(ctx, cargo.on_ack(ctx, ack))
+        elif not ack.accepted:
+            ctx.note(f"{ack.command} refused", ack.detail)
+        elif ack.command in _ACK_TRIGGERS:
+            fire(ctx, *_ACK_TRIGGERS[ack.command])
 
     def _on_targets(self, event: TargetsIn, now: float) -> None:
-        verdict = self.guidance.accept(event.targets, event.arrival_s, event.n_bytes)
+        ctx = self.ctx
+        verdict = ctx.guidance.accept(event.targets, event.arrival_s, event.n_bytes)
         if verdict.note:
-            self.note(verdict.note_name, verdict.note)
-        if verdict.alarm:  # the first rejection of an episode: one alarm, and off the deck
-            self.alarm("target jump", verdict.alarm)
-            if self.phase in LOW_PHASES:
-                self.go(Phase.ALIGN, "targets disagree with the platform's track")
+            ctx.note(verdict.note_name, verdict.note)
+        if verdict.alarm:
+            failsafes.target_jump(ctx, verdict.alarm)
         if not verdict.accepted:
             return
-        soon = now - self._last_sp_s < self.cfg.setpoint_min_interval_s
-        if self.phase in LEG_PHASES and not self.vehicle_lost and not soon:
+        soon = now - ctx.last_sp_s < ctx.cfg.setpoint_min_interval_s
+        if ctx.phase in LEG_PHASES and not ctx.vehicle_lost and not soon:
             self._emit_setpoint(now)
 
     def _on_survey(self, event: SurveyIn) -> None:
+        ctx = self.ctx
         try:
-            self.guidance.set_offsets(event.survey.offsets)
+            ctx.guidance.set_offsets(event.survey.offsets)
         except ValueError as exc:
-            self.alarm("survey refused", str(exc))
+            ctx.alarm("survey refused", str(exc))
             return
-        self.world.survey = event.survey
-
-    def _on_text(self, event: VehicleText, now: float) -> None:
-        if self.phase is Phase.RUNUP and runup_complete(event.text):
-            self.runup_done = True
-        outcome = gripper_outcome_from_text(event.text)
-        if outcome is not None:
-            self.on_gripper(outcome, now)
-
-    # --- operator -------------------------------------------------------------------------
-
-    def _on_operator(self, event: OperatorAction, now: float) -> None:
-        self.record("operator", event.kind, f"in {self.phase.value}")
-        kind = event.kind
-        if kind == "start":
-            if self.phase is Phase.IDLE:
-                self.report.started_s = now
-                self.go(Phase.PREFLIGHT, "operator start")
-            else:
-                self.note("start ignored", f"mission already {self.phase.value}")
-        elif self.phase in FINAL_PHASES or self.phase is Phase.IDLE:
-            self.note(f"{kind} ignored", f"mission {self.phase.value}")
-        elif kind == "pause":
-            self.hold("operator pause")
-        elif kind == "resume":
-            self.resume()
-        elif kind == "skip":
-            self.skip_bucket()
-        elif kind == "abort":
-            self.abort("operator abort")
-
-    def abort(self, why: str) -> None:
-        if self.phase in (Phase.LANDING, Phase.RETURNING):
-            self.note("abort ignored", f"already {self.phase.value}")
-        elif self.phase in GROUND_PHASES or (self.phase is Phase.HOLD and not self.airborne):
-            self.disarm_and_stop(why)
-        else:
-            self.start_return(why)
-
-    # --- failsafes ------------------------------------------------------------------------
-
-    def _watch_vehicle(self, now: float) -> None:
-        ok = st.heartbeat_ok(self.cfg, self.world, now)
-        if self.phase is Phase.PREFLIGHT:
-            return
-        if not ok and not self.vehicle_lost:
-            self.vehicle_lost = True
-            self.alarm("vehicle heartbeat lost", f"waiting in {self.phase.value}")
-        elif ok and self.vehicle_lost:
-            self.vehicle_lost = False
-            self.note("vehicle heartbeat back", f"resuming {self.phase.value}")
-            if self.phase in LOW_PHASES:
-                self.go(Phase.ALIGN, "realign after heartbeat loss")
-
-    def _watch_platform(self, now: float) -> None:
-        if self.phase not in LEG_PHASES:
-            return
-        self._watch_gps()
-        self._watch_turn()
-        age = self.guidance.age_s(now)
-        if age > self.cfg.target_missing_s:
-            if not self._missing_handled:
-                self._missing_handled = True
-                self.alarm("targets missing", f"{age:.1f} s: {self.cfg.missing_action}")
-                self.failsafe_action()
-            return
-        if age > self.cfg.target_stale_s:
-            if not self._stale_alarmed:
-                self._stale_alarmed = True
-                self.freeze_anchor()
-                self.alarm("targets stale", f"{age:.2f} s old: no descent, climbing to safety")
-            if self.phase in LOW_PHASES:
-                self.go(Phase.ALIGN, "targets stale")
-            return
-        if self._stale_alarmed:
-            self.note("targets fresh again", f"{age:.2f} s old")
-        self._stale_alarmed = self._missing_handled = False
-
-    def _watch_turn(self) -> None:
-        turning = self.turning()
-        if turning and not self._turn_noted:
-            rate = self.guidance.fix.motion.turn_rate_deg_s if self.guidance.fix else 0.0
-            self.note("platform turning", f"{rate:+.1f} deg/s: no descent until it straightens")
-        self._turn_noted = turning
-        if turning and self.phase in LOW_PHASES:
-            self.go(Phase.ALIGN, "platform turning")
-
-    def _watch_gps(self) -> None:
-        good = st.platform_gps_ok(self.cfg, self.world)
-        if not good and not self._gps_alarmed:
-            self._gps_alarmed = True
-            fix = self.world.status.fix_type if self.world.status else None
-            self.alarm("platform GPS degraded", f"fix {fix}: no descent until it recovers")
-        elif good and self._gps_alarmed:
-            self._gps_alarmed = False
-            self.note("platform GPS recovered")
-        if not good and self.phase in LOW_PHASES:
-            self.go(Phase.ALIGN, "platform GPS degraded")
+        ctx.world.survey = event.survey
 
     # --- set-points -----------------------------------------------------------------------
 
     def _emit_setpoint(self, now: float) -> None:
-        sp = self.desired_setpoint(now)
+        sp = heights.desired_setpoint(self.ctx, now)
         if sp is None:
             return
         sp = self._fence(sp)
-        self._last_sp_s = now
-        self.out.append(SendSetPoint(sp))
-
-    def geofence(self) -> Geofence | None:
-        """The fence around the take-off point (None before the take-off point is known)."""
-        home = self.home
-        if home is None:
-            return None
-        return Geofence(
-            home.lat_deg, home.lon_deg, home.alt_m, self.cfg.fence_radius_m, self.cfg.fence_height_m
-        )
+        self.ctx.last_sp_s = now
+        self.ctx.out.append(SendSetPoint(sp))
 
     def _fence(self, sp: SetPoint) -> SetPoint:
         fence = self.geofence()
         if fence is None:
             return sp
         sp, alarm = fence.clamp(sp)
-        if alarm and not self._fence_alarmed:
-            self.alarm("geofence", alarm)
-        self._fence_alarmed = bool(alarm)
+        if alarm and not self.ctx.fence_alarmed:
+            self.ctx.alarm("geofence", alarm)
+        self.ctx.fence_alarmed = bool(alarm)
         return sp
 
     def _flush(self) -> list[Command]:
-        out, self.out = self.out, []
+        out, self.ctx.out = self.ctx.out, []
         return out

@@ -1,4 +1,9 @@
-"""The mission's phases, the legs of the cargo run, and its report."""
+"""The mission's phases, the legs of the cargo run, and its report.
+
+Each phase's guard (``tick``) and entry action (``enter``) live in a module of this package
+named after it (``preflight.py``, ``align.py``, ``cargo.py`` for grab and release...); which
+phase follows which is in ``bridge.mission.table``.
+"""
 
 from __future__ import annotations
 

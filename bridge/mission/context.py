@@ -1,0 +1,115 @@
+"""Everything the mission knows and remembers, in one typed object the phase handlers share.
+
+``MissionContext`` replaces the attributes the old class chain spread over five classes: the
+phase and its timers, the world as heard, the legs, the hook's ramp, the anchors, the
+failsafes' latches and the output list. It carries only data and the few verbs every phase
+uses (record a note or an alarm, retry a command, time in phase); which phase follows which is
+in ``bridge.mission.table``, what each phase does in ``bridge.mission.phases.<phase>``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
+
+from bridge.guidance.targeting import Guidance
+from bridge.mission.commands import Command, Record, RecordKind
+from bridge.mission.config import MissionConfig
+from bridge.mission.events import VehiclePosition
+from bridge.mission.phases import Leg, MissionReport, Phase, legs_for
+from bridge.mission.state import World
+
+if TYPE_CHECKING:
+    from bridge.mission.triggers import Transition, Trigger
+
+
+@dataclass(slots=True)
+class MissionContext:
+    """The mission's data. Phase handlers read and change it; only ``table.go`` sets ``phase``."""
+
+    cfg: MissionConfig
+    guidance: Guidance
+    table: Mapping[tuple[Phase, Trigger], Transition]
+    world: World = field(default_factory=World)
+    # --- the phase
+    phase: Phase = Phase.IDLE
+    phase_since: float = 0.0
+    now: float = 0.0
+    out: list[Command] = field(default_factory=list)
+    report: MissionReport = field(default_factory=MissionReport)
+    legs: tuple[Leg, ...] = ()
+    leg_index: int = 0
+    airborne: bool = False
+    home: VehiclePosition | None = None
+    # --- command retries in the current phase
+    sent_at: float | None = None
+    tries: int = 0
+    # --- ground phases
+    runup_done: bool = False
+    autopilot_return: bool = False  # RETURNING flown by the autopilot's RTL, not set-points
+    preflight_seen: tuple[str, ...] = ()
+    streams_at: float | None = None
+    # --- heights and anchors
+    hook_cmd_m: float = 0.0
+    v_down_m_s: float = 0.0
+    ramp_at: float | None = None
+    anchor: tuple[float, float] | None = None
+    climb_first: bool = False
+    climb_point: int | None = None
+    # --- legs, hold, landing
+    align_since: float | None = None
+    resume_to: Phase = Phase.TRANSIT
+    attempts: dict[int, int] = field(default_factory=dict)
+    land_acked: bool = False
+    # --- failsafe latches (one alarm per episode)
+    vehicle_lost: bool = False
+    stale_alarmed: bool = False
+    missing_handled: bool = False
+    gps_alarmed: bool = False
+    turn_noted: bool = False
+    fence_alarmed: bool = False
+    last_sp_s: float = -1e9
+
+    def __post_init__(self) -> None:
+        if not self.legs:
+            self.legs = legs_for(self.cfg.buckets)
+
+    @property
+    def leg(self) -> Leg | None:
+        """The leg being flown (None when all are done)."""
+        return self.legs[self.leg_index] if self.leg_index < len(self.legs) else None
+
+    @property
+    def ardupilot(self) -> bool:
+        return self.cfg.flavor == "ardupilot"
+
+    @property
+    def follow(self) -> bool:
+        return self.cfg.control == "follow"
+
+    def record(self, kind: RecordKind, name: str, detail: str = "") -> None:
+        self.out.append(Record(self.now, kind, name, detail))
+        if kind == "alarm":
+            self.report.alarms += 1
+
+    def alarm(self, name: str, detail: str = "") -> None:
+        self.record("alarm", name, detail)
+
+    def note(self, name: str, detail: str = "") -> None:
+        self.record("info", name, detail)
+
+    def retry(self, *commands: Command) -> bool:
+        """Send ``commands`` now and again every retry period; False once attempts run out."""
+        if self.sent_at is not None and self.now - self.sent_at < self.cfg.command_retry_s:
+            return True
+        if self.tries >= self.cfg.command_attempts:
+            return False
+        self.tries += 1
+        self.sent_at = self.now
+        self.out.extend(commands)
+        return True
+
+    def since(self) -> float:
+        """Time spent in the current phase."""
+        return self.now - self.phase_since

@@ -1,0 +1,116 @@
+"""GRAB and RELEASE: send the gripper command on entry, wait for its outcome.
+
+A success climbs to the next leg. A failed grab is retried from ALIGN until the attempts run
+out, then the bucket is skipped; a failed release drops the bucket (it is not tried again).
+Drifting off the point or no report within ``gripper_timeout_s`` counts as a failure.
+"""
+
+from __future__ import annotations
+
+from bridge.mission.checks import lost_alignment
+from bridge.mission.commands import Gripper
+from bridge.mission.context import MissionContext
+from bridge.mission.events import CommandAck, GripperAction, GripperOutcome
+from bridge.mission.phases import Leg, Phase
+from bridge.mission.triggers import Fire, Trigger
+
+_ACTION: dict[Phase, GripperAction] = {Phase.GRAB: "grab", Phase.RELEASE: "release"}
+
+
+def enter_grab(ctx: MissionContext) -> None:
+    leg = ctx.leg
+    if leg is not None:
+        ctx.report.grab_attempts += 1
+        ctx.attempts[leg.bucket] = ctx.attempts.get(leg.bucket, 0) + 1
+    ctx.out.append(Gripper(True))
+
+
+def enter_release(ctx: MissionContext) -> None:
+    ctx.out.append(Gripper(False))
+
+
+def tick(ctx: MissionContext) -> Fire | None:
+    if lost_alignment(ctx):
+        return failed(ctx, "alignment lost")
+    if ctx.since() >= ctx.cfg.gripper_timeout_s:
+        return failed(ctx, "no gripper report")
+    return None
+
+
+def failed(ctx: MissionContext, why: str) -> Fire | None:
+    """A failed grab or release (alarmed): retry, give the bucket up, or drop it."""
+    leg = ctx.leg
+    if leg is None:
+        return None
+    if ctx.phase is Phase.RELEASE:
+        ctx.alarm("release failed", f"bucket {leg.bucket} at point {leg.point}: {why}")
+        return Trigger.RELEASE_FAILED, "release failed"
+    tries = ctx.attempts.get(leg.bucket, 0)
+    if tries < ctx.cfg.grab_attempts:
+        ctx.alarm("grab failed", f"bucket {leg.bucket} try {tries}: {why}; retrying")
+        return Trigger.GRAB_RETRY, "retry grab"
+    ctx.alarm("bucket skipped", f"bucket {leg.bucket} after {tries} failed grabs: {why}")
+    return Trigger.GRAB_GIVE_UP, "bucket skipped"
+
+
+def on_outcome(ctx: MissionContext, outcome: GripperOutcome) -> Fire | None:
+    """A gripper report: the one this phase waits for, or noted as ignored."""
+    if ctx.leg is None or outcome.action != _ACTION.get(ctx.phase):
+        ctx.note("gripper report ignored", f"{outcome.action} in {ctx.phase.value}")
+        return None
+    if not outcome.success:
+        return failed(ctx, outcome.detail or "failed")
+    return Trigger.GRIPPER_OK, f"{outcome.action} done"
+
+
+def on_ack(ctx: MissionContext, ack: CommandAck) -> Fire | None:
+    """DO_GRIPPER's acknowledgement: a refusal is a failure; with ``gripper_ack_confirms`` an
+    acceptance is the outcome. Outside GRAB and RELEASE it is a late answer, nothing to do."""
+    action = _ACTION.get(ctx.phase)
+    if action is None:
+        return None
+    if not ack.accepted:
+        return failed(ctx, f"gripper refused {ack.detail}".strip())
+    if ctx.cfg.gripper_ack_confirms:
+        return on_outcome(ctx, GripperOutcome(action, True, "acknowledged"))
+    return None
+
+
+def _leg(ctx: MissionContext) -> Leg:
+    leg = ctx.leg
+    assert leg is not None, "a cargo transition without a leg"
+    return leg
+
+
+def next_leg(ctx: MissionContext, legs: int = 1) -> None:
+    """Move past ``legs`` legs, climbing over the point just worked."""
+    leg = ctx.leg
+    if leg is not None:
+        ctx.climb_point = leg.point
+    ctx.leg_index += legs
+
+
+def done(ctx: MissionContext, why: str) -> None:
+    """The grab or release worked."""
+    leg, action = _leg(ctx), _ACTION[ctx.phase]
+    ctx.note(f"{action} ok", f"bucket {leg.bucket} at point {leg.point}")
+    if action == "release":
+        ctx.report.delivered.append(leg.bucket)
+    next_leg(ctx)
+
+
+def dropped(ctx: MissionContext, why: str) -> None:
+    ctx.report.dropped.append(_leg(ctx).bucket)
+    next_leg(ctx)
+
+
+def given_up(ctx: MissionContext, why: str) -> None:
+    ctx.report.skipped.append(_leg(ctx).bucket)
+    next_leg(ctx, 2)
+
+
+def skipped_by_operator(ctx: MissionContext, why: str) -> None:
+    leg = _leg(ctx)
+    ctx.report.skipped.append(leg.bucket)
+    ctx.alarm("bucket skipped", f"bucket {leg.bucket} by the operator")
+    next_leg(ctx, 2)
