@@ -1,4 +1,4 @@
-"""Fixtures for the guidance and mission tests; the closed test world is in mission_world.py."""
+"""Fixtures for the mission tests; the closed test world is in mission_world.py."""
 
 from __future__ import annotations
 
