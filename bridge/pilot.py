@@ -6,8 +6,10 @@ with ``now`` = loop time on every TARGETS and on a 20 Hz timer (each TARGETS car
 arrival stamp and size on the wire, so guidance predicts from the moment it was measured), and
 sends the mission's commands and set-points to the vehicle link through
 ``bridge.mission.mavlink_out``, plus the ground station's HEARTBEAT at 1 Hz (the autopilots'
-GCS failsafes watch for it). Until the platform reports the survey the pilot holds, it uploads
-it (SURVEY, re-sent every second until STATUS shows its id).
+GCS failsafes watch for it). The pilot flies with the survey it holds (``survey``,
+``set_survey``) but never sends on the platform link: the survey service
+(``gcs.survey.service``) uploads it, on the station's one sequence counter for that link, and
+notes its uploads in the pilot's records (``note``).
 
 The vehicle side is a seam: by default the pymavlink path (``bridge.pilot_mavlink``: commands
 encoded onto the station's vehicle link, set-points as SET_POSITION_TARGET, or as FOLLOW_TARGET
@@ -35,7 +37,7 @@ import asyncio
 import contextlib
 from collections import deque
 from collections.abc import Callable
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from typing import Any
 
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
@@ -69,7 +71,7 @@ from bridge.pilot_mavlink import MavlinkSide
 from bridge.pilot_state import PilotSnapshot, mission_snapshot
 from bridge.station import PlatformMessage, Station, VehicleMessage
 from bridge.supervisor import Supervisor
-from protocol import Status, Survey, Targets, encode
+from protocol import Status, Survey, Targets
 
 Listener = Callable[[Record], None]
 ALARM_LINES = 8
@@ -85,7 +87,6 @@ class PilotConfig:
     vehicle_link: str = "vehicle"
     rate_hz: float = 20.0  # the platform's fix rate
     heartbeat_hz: float = 1.0
-    survey_retry_s: float = 1.0
     system_id: int = 255
     component_id: int = 190
     follow_beacon: bool = False  # follow mode: GLOBAL_POSITION_INT as well as FOLLOW_TARGET
@@ -137,8 +138,6 @@ class Pilot:
         self.records: list[Record] = []
         self._listeners: list[Listener] = []
         self._status: Status | None = None
-        self._survey_sent_s = float("-inf")
-        self._survey_seq = 0
         self._tasks: list[asyncio.Task[None]] = []
         self._vehicle_system: int | None = None
         self._link_alarm_s: dict[tuple[str, str], float] = {}
@@ -362,7 +361,6 @@ class Pilot:
 
     def _tick(self, now: float) -> None:
         self.supervisor.call("mission tick", self._step_tick, now)
-        self.supervisor.call("survey upload", self._upload_survey, now)
 
     def _step_tick(self, now: float) -> None:
         self._carry_out(self.mission.tick(now), now)
@@ -375,6 +373,10 @@ class Pilot:
                 self._emit(cmd)
             else:
                 self._send(cmd, now)
+
+    def note(self, record: Record) -> None:
+        """A record from beside the pilot (the survey service's uploads), to the listeners."""
+        self._emit(record)
 
     def _emit(self, record: Record) -> None:
         self.records.append(record)
@@ -432,7 +434,7 @@ class Pilot:
     # --- the survey on the platform -------------------------------------------------------
 
     def set_survey(self, survey: Survey) -> None:
-        """Fly with these offsets from now on (and upload them unless the platform has them)."""
+        """Fly with these offsets from now on (the survey service keeps them on the platform)."""
         now = self.station.now()
         self.survey = survey
         self._emit(Record(now, "info", "survey", f"survey id {survey.survey_id} in use"))
@@ -447,14 +449,3 @@ class Pilot:
             and s.survey_loaded
             and s.survey_id == (v.survey_id & 0xFF)
         )
-
-    def _upload_survey(self, now: float) -> None:
-        if self.survey is None or self._status is None or self.survey_on_platform():
-            return
-        if now - self._survey_sent_s < self.config.survey_retry_s:
-            return
-        self._survey_sent_s = now
-        frame = replace(self.survey, seq=self._survey_seq)
-        self._survey_seq = (self._survey_seq + 1) & 0xFF
-        if self.station.send(self.config.platform_link, encode(frame, frame.seq)):
-            self._emit(Record(now, "info", "survey upload", f"survey id {self.survey.survey_id}"))

@@ -15,8 +15,9 @@ the link) and everything decoded from it carries that stamp. Consumers subscribe
 Queues are bounded and never block a link: a slow consumer loses its oldest events and
 ``sub.dropped`` counts them. ``station.stats()`` gives per-link ``LinkStatsSnapshot``s,
 ``station.vehicle()`` the vehicle state, ``station.wall_time(t)`` epoch seconds for a stamp,
-``station.send(name, data)`` writes to a link without blocking, ``station.feed(name, data, t)``
-injects bytes as if they had arrived (replay, tests).
+``station.send(name, data)`` writes to a link without blocking (``station.send_platform(name,
+message)`` encodes a platform message with that link's one sequence counter),
+``station.feed(name, data, t)`` injects bytes as if they had arrived (replay, tests).
 
 Values are checked where they enter. A platform message whose CRC is good but whose values are
 not (protocol.values) is never published: the link's ``invalid_values`` counts it and an
@@ -50,7 +51,7 @@ from bridge.station_queue import DropPolicy, Subscription
 from bridge.station_spec import ROLES, LinkSpec, Role
 from bridge.vehicle_checks import invalid_reason
 from bridge.vehicle_state import VehicleState
-from protocol import Decoder
+from protocol import Decoder, Message, encode
 
 __all__ = [
     "ROLES",
@@ -100,6 +101,7 @@ class _Channel:
         self.link_foreign = 0  # the link's foreign count already added to the statistics
         self.invalid_told_s = float("-inf")  # when the last ``invalid`` LinkEvent went out
         self.invalid_held = 0  # refusals since then, not told one by one
+        self.tx_seq = 0  # the platform protocol's seq of the next message sent on this link
 
     def snapshot(self, now: float) -> LinkStatsSnapshot:
         """The statistics, with what the link dropped as foreign since the last snapshot."""
@@ -307,6 +309,23 @@ class Station:
             return False
         self._publish(RawChunk(link_name, self.now(), bytes(data), outgoing=True))
         return True
+
+    def send_platform(self, link_name: str, message: Message) -> int | None:
+        """Encode ``message`` with the link's own sequence number and send it.
+
+        Every sender on a platform link (the survey service, a tool, a test) goes through
+        here, so the link has one counter, +1 for every message sent (SPEC: per sender and
+        link). Returns the seq used, or None (the counter unchanged) if the link could not take
+        the bytes now.
+        """
+        channel = self._channel(link_name)
+        if channel.spec.role != "platform":
+            raise ValueError(f"link {link_name!r} is not a platform link")
+        seq = channel.tx_seq
+        if not self.send(link_name, encode(message, seq)):
+            return None
+        channel.tx_seq = (seq + 1) & 0xFF
+        return seq
 
     def feed(self, link_name: str, data: bytes, t: float | None = None) -> None:
         """Handle bytes as if they had arrived on a link at loop time ``t`` (default now)."""

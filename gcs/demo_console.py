@@ -27,6 +27,7 @@ def demo_backend(ctx: DemoContext) -> StationBackend:
     return pilot_backend(
         system.station,
         system.pilot,
+        system.surveys,
         recording=ctx.recording,
         db_url=ctx.db_url,
         place_antenna=system.platform.sim.set_antenna_on,

@@ -88,6 +88,7 @@ async def run_demo(options: DemoOptions, run: DemoRun) -> dict[str, Any]:
             )
             await recording.start()
             recording.attach(system.pilot)
+            system.surveys.engine = run.engine
         ctx = DemoContext(system, recording, run.db_url)
         console: asyncio.Task[None] | None = None
         if run.console is not None:

@@ -33,6 +33,8 @@ from bridge.mission.config import Control, FailsafeAction
 from bridge.pilot import Pilot, PilotConfig
 from bridge.station import LinkSpec, Station
 from gcs.demo_tracking import TruthTracker
+from gcs.handover import Flight
+from gcs.survey.service import SurveyService
 from protocol import Survey, Targets, encode
 from sim_vehicle.heli.runner import HeliRunner
 from sim_vehicle.heli.vehicle import SimVehicle
@@ -102,6 +104,10 @@ class DemoSystem:
             self.station, self.mission_config(), self.survey, pilot_cfg, self.backend
         )
         self.tracker = TruthTracker(self.pilot, sim, self.vehicle)
+        # The survey service keeps the pilot's survey on the platform (its database, if any,
+        # is the run's: ``run_demo`` sets ``engine``).
+        flight = Flight(self.station, self.pilot)
+        self.surveys = SurveyService(self.station, None, "platform", flight, pilot=self.pilot)
         self._tasks: list[asyncio.Task[Any]] = []
 
     def mission_config(self) -> MissionConfig:
@@ -132,6 +138,7 @@ class DemoSystem:
     async def start(self) -> None:
         """Open the station and both simulators' links; start everything stepping."""
         await self.station.start()
+        self.surveys.start()
         loop = asyncio.get_running_loop()
         ports = {name: self._port(name) for name in self.station.links}
         link = make_link(
@@ -171,6 +178,7 @@ class DemoSystem:
             with contextlib.suppress(asyncio.CancelledError):
                 await task
         self._tasks = []
+        await self.surveys.stop()
         if self.backend is not None:
             await self.backend.close()
         await self.heli.close()

@@ -4,8 +4,9 @@
 the pilot's (``--backend``, ``--signing-key``, ``--fault-action``, ``--follow-beacon``,
 ``--vehicle-sysid``: ``bridge.pilot_options``; the last reaches the station through the
 configuration); ``open_runtime(config, engine, ...)`` opens the configured links on one
-station, starts the recorder (one session, mission events included) and builds the pilot with
-the newest survey saved in the database. The caller runs ``pilot.run()`` and closes with
+station, starts the recorder (one session, mission events included), builds the pilot with
+the newest survey saved in the database and starts the survey service (``gcs.survey``: it keeps
+that survey on the platform). The caller runs ``pilot.run()`` and closes with
 ``close_runtime``; ``run_headless(rt, ...)`` keeps a runtime going without a front end (the
 console's "keep running headless"). No Textual here: the daemon and the bridge import this
 module.
@@ -103,6 +104,7 @@ class Runtime:
     station: Any  # bridge.station.Station
     recording: Any  # gcs.demo_recording.MissionRecording
     pilot: Any  # bridge.pilot.Pilot
+    survey: Any  # gcs.survey.service.SurveyService
     platform_link: str
     vehicle_link: str
     tasks: list[asyncio.Task[Any]] = field(default_factory=list)
@@ -123,7 +125,9 @@ async def open_runtime(
     from bridge.pilot import Pilot, PilotConfig
     from bridge.pilot_options import ChoiceError, pilot_choice
     from gcs.demo_recording import MissionRecording, latest_survey
+    from gcs.handover import Flight
     from gcs.storage.sessions import LinkSpec
+    from gcs.survey.service import SurveyService
 
     platform, vehicle = links_of(config, source)
     try:
@@ -158,7 +162,9 @@ async def open_runtime(
     )  # fmt: skip
     await recording.start()
     recording.attach(pilot)
-    return Runtime(station, recording, pilot, platform.name, vehicle.name)
+    survey = SurveyService(station, engine, platform.name, Flight(station, pilot), pilot=pilot)
+    survey.start()
+    return Runtime(station, recording, pilot, survey, platform.name, vehicle.name)
 
 
 async def _mavsdk(vehicle: Any) -> Any:
@@ -217,7 +223,8 @@ def _ended(rt: Runtime) -> bool:
 
 
 async def close_runtime(rt: Runtime) -> None:
-    """Stop the pilot, the station and the recording, in that order."""
+    """Stop the survey service, the pilot, the station and the recording, in that order."""
+    await rt.survey.stop()
     await rt.pilot.stop()
     for task in rt.tasks:
         task.cancel()

@@ -64,7 +64,10 @@ async def _run(args: argparse.Namespace, config: Any, engine: Any) -> int:
     pilot.add_listener(lambda r: log.info("mission %s %s: %s", r.kind, r.name, r.detail))
     pilot.add_listener(_tell_operator)
     if pilot.survey is None:
-        log.warning("no survey saved in the database: the preflight waits for one")
+        log.warning(
+            "no survey saved in the database: the preflight waits for one "
+            "(save one with deckhand survey --import FILE, or the console's survey screen)"
+        )
     return await _fly(args, rt.station, pilot, rt.recording)
 
 

@@ -46,9 +46,7 @@ async def _run(args: argparse.Namespace, config: Any, engine: Any, db_url: str) 
     except LinkOpenError as e:
         return error("console", str(e))
     start_pilot(rt)
-    backend = pilot_backend(
-        rt.station, rt.pilot, recording=rt.recording, db_url=db_url, platform_link=rt.platform_link
-    )
+    backend = pilot_backend(rt.station, rt.pilot, rt.survey, recording=rt.recording, db_url=db_url)
     backend.start()
     app = make_app(backend, args.refresh_hz)
     loop = asyncio.get_running_loop()

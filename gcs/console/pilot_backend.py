@@ -16,9 +16,10 @@ from bridge.pilot import Pilot
 from bridge.pilot_state import PilotSnapshot
 from bridge.station import Station
 from gcs.console.live import StationBackend
-from gcs.console.survey_backend import PlaceAntenna, StationSurvey, next_survey_id
+from gcs.console.survey_backend import StationSurvey
 from gcs.console.views import MissionView
 from gcs.handover import Flight
+from gcs.survey.service import PlaceAntenna, SetMotion, SurveyService
 
 
 def mission_view(snap: PilotSnapshot) -> MissionView:
@@ -57,17 +58,18 @@ def _actions(pilot: Pilot, recording: Any) -> Callable[[str], str]:
 def pilot_backend(
     station: Station,
     pilot: Pilot,
+    surveys: SurveyService,
     *,
     recording: Any = None,
     db_url: str = "",
-    platform_link: str = "platform",
     place_antenna: PlaceAntenna | None = None,
-    set_motion: Callable[[bool], None] | None = None,
+    set_motion: SetMotion | None = None,
     clock: Callable[[], float] | None = None,
 ) -> StationBackend:
     """A ``StationBackend`` wired to ``pilot`` and ``recording`` (a ``MissionRecording``),
-    with its ``survey`` attribute (the survey screen's backend on ``platform_link``, refused
-    while the helicopter flies) and its ``flight`` attribute (a ``gcs.handover.Flight``)."""
+    with its ``survey`` attribute (the survey screen's backend: a guided survey of the
+    runtime's ``surveys`` service, refused while the helicopter flies) and its ``flight``
+    attribute (a ``gcs.handover.Flight``, the service's when it has one)."""
     backend = StationBackend(
         station,
         db_url=db_url,
@@ -83,18 +85,14 @@ def pilot_backend(
         backend.log(rec.time_s, f"mission {rec.kind} {rec.name}{detail}")
 
     pilot.add_listener(log_record)
-    backend.flight = flight = Flight(station, pilot)
+    if surveys.flight is None:
+        surveys.flight = Flight(station, pilot)
+    backend.flight = surveys.flight
     recorder = recording.recorder if recording is not None else None
     backend.survey = StationSurvey(
-        station,
-        backend,
-        survey_id=next_survey_id(pilot.survey.survey_id if pilot.survey else 0),
-        engine=recorder.engine if recorder is not None else None,
+        surveys,
         session_id=recorder.session_id if recorder is not None else None,
-        platform_link=platform_link,
         place_antenna=place_antenna,
-        on_uploaded=pilot.set_survey,
         set_motion=set_motion,
-        refusal=flight.survey_refusal,
     )
     return backend

@@ -1,9 +1,11 @@
 """Saved surveys: each save a new version, with its marks, spreads, offsets and upload outcome.
 
-The console's survey screen calls ``save_survey`` when the operator saves, ``mark_uploaded``
+The survey service (``gcs.survey.service``, behind the console's survey screen and ``deckhand
+survey``) calls ``save_survey`` when the operator saves a guided survey, ``save_offsets`` for
+offsets imported from a file (no marks: they are stored with ``n_fixes`` 0), ``mark_uploaded``
 when the SURVEY message goes out and ``mark_acked`` when the platform answers; ``load_survey``
-gives the newest (or a chosen) version back as plain values. The caller owns the transaction
-(``with engine.begin() as conn``), one per operator action.
+gives the newest (or a chosen) version back as plain values, ``list_surveys`` all of them. The
+caller owns the transaction (``with engine.begin() as conn``), one per operator action.
 """
 
 from __future__ import annotations
@@ -37,6 +39,31 @@ class SavedSurvey:
     ack_result: int | None = None
     session_id: int | None = None
     notes: str | None = None
+
+    @property
+    def source(self) -> str:
+        """Where the offsets came from: the notes an import left, else the guided survey."""
+        return self.notes or "guided survey"
+
+
+#: The mark an imported survey stores for its reference and points (none was measured).
+NO_MARK = Mark(0.0, 0.0, 0.0, 0, 0.0)
+
+
+def save_offsets(
+    conn: Connection,
+    *,
+    survey_id: int,
+    offsets: Sequence[tuple[float, float]],
+    created_at_s: float,
+    notes: str,
+    session_id: int | None = None,
+) -> SavedSurvey:
+    """Store offsets that were not measured here (imported) as a new version, without marks."""
+    return save_survey(
+        conn, survey_id=survey_id, reference=NO_MARK, heading0_deg=0.0, points=(NO_MARK,) * 8,
+        offsets=offsets, created_at_s=created_at_s, session_id=session_id, notes=notes,
+    )  # fmt: skip
 
 
 def save_survey(
@@ -136,6 +163,11 @@ def load_survey(conn: Connection, version: int | None = None) -> SavedSurvey | N
         s.session_id,
         s.notes,
     )
+
+
+def list_surveys(conn: Connection) -> list[SavedSurvey]:
+    """Every saved version, oldest first."""
+    return [s for v in list_versions(conn) if (s := load_survey(conn, v)) is not None]
 
 
 def list_versions(conn: Connection) -> list[int]:

@@ -16,7 +16,7 @@ from textual.widgets import Footer, ProgressBar, Static
 
 from gcs.console.braille import BrailleCanvas
 from gcs.console.views import ConsoleView
-from gcs.survey_workflow import STEPS, SurveyWorkflow
+from gcs.survey.workflow import STEPS, SurveyWorkflow
 
 
 class SurveyBackend(Protocol):

@@ -6,7 +6,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from gcs.console.views import ConsoleView, HeliView, LinkView, MissionView, PlatformView
-from gcs.survey_workflow import SurveyWorkflow
+from gcs.survey.workflow import SurveyWorkflow
 from protocol import Ack, Status, Targets
 from sim_vehicle.platform.config import PlatformConfig
 from sim_vehicle.platform.world import PlatformSim

@@ -8,7 +8,7 @@ from typing import Any
 
 import pytest
 
-from gcs.survey_workflow import SurveyWorkflow, circular_mean_deg
+from gcs.survey.workflow import SurveyWorkflow, circular_mean_deg
 from protocol import Ack, Decoder, Status, Targets
 from protocol.geodesy import local_offset
 from sim_vehicle.platform import PlatformConfig, PlatformSim

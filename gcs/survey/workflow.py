@@ -3,11 +3,13 @@ drives it, and tests drive it directly).
 
 Steps: check the platform is still; mark the reference (the antenna on its mount, with the
 heading psi0), averaging fixes for a chosen time; then each of the eight points the same way;
-review the computed body offsets; save; upload with the SURVEY message, re-sent until ACKed; and
-confirm that STATUS reports the new survey id. Fixes come from STATUS (the antenna's own fix),
-the heading from TARGETS. ``now`` is always an argument. A ``refusal`` callable (the console's:
-the helicopter airborne, a bucket on the hook) stops every step the operator takes while it
-gives a reason.
+review the computed body offsets; save; upload with the SURVEY message, re-sent until ACKed
+(an ``Upload``); and confirm that STATUS reports the new survey id. Fixes come from STATUS (the
+antenna's own fix), the heading from TARGETS. ``now`` is always an argument. A ``refusal``
+callable (the survey service's: the helicopter airborne, a bucket on the hook) stops every step
+the operator takes while it gives a reason. On a station the survey service
+(``gcs.survey.service``) feeds it and sends what it is due (``due``, ``sent``) with the link's
+one sequence counter; ``outgoing`` encodes the frames itself, for a bench without a station.
 """
 
 from __future__ import annotations
@@ -16,7 +18,8 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
-from protocol import MSG_SURVEY, Ack, Status, Survey, Targets, encode
+from gcs.survey.upload import Upload
+from protocol import Ack, Status, Survey, Targets, encode
 from protocol.messages import ACK_ACCEPTED
 from protocol.survey import Mark, body_offsets, mark_from_fixes, offsets_problems
 
@@ -74,10 +77,7 @@ class SurveyWorkflow:
         self.heading_deg: float | None = None
         self.last_status: Status | None = None
         self.offsets: tuple[tuple[float, float], ...] | None = None
-        self.upload_seq: int | None = None
-        self.upload_tries = 0
-        self.ack_result: int | None = None
-        self._next_send = 0.0
+        self.upload: Upload | None = None
         self._seq = 0
         self._antenna_on: int | None = None
 
@@ -98,19 +98,17 @@ class SurveyWorkflow:
             cur.fix_types.add(msg.fix_type)
             if now - cur.start >= cur.duration_s:
                 self._finish_mark(cur)
-        accepted = self.step == "upload" and self.ack_result == ACK_ACCEPTED
+        up = self.upload
+        if up is not None and self.step == "upload":
+            up.on_status(msg)
+        accepted = self.step == "upload" and up is not None and up.accepted
         if accepted and msg.survey_id == self.survey_id & 0xFF:
             self.step = "done"
             self.message = f"STATUS reports survey {msg.survey_id}: the platform uses it."
 
     def on_ack(self, msg: Ack, now: float) -> None:
-        if (
-            self.step != "upload"
-            or msg.acked_msg_id != MSG_SURVEY
-            or msg.acked_seq != self.upload_seq
-        ):
+        if self.step != "upload" or self.upload is None or not self.upload.on_ack(msg, now):
             return
-        self.ack_result = msg.result
         if msg.result == ACK_ACCEPTED:
             self.message = "ACK: accepted. Waiting for STATUS to report the new survey id."
         else:
@@ -187,22 +185,45 @@ class SurveyWorkflow:
         if problems:
             return problems
         self.step = "upload"
-        self.ack_result = None
-        self.upload_tries = 0
-        self._next_send = now
+        if self.upload is not None:
+            self.upload.cancelled = True
+        self.upload = Upload(Survey(self.survey_id, self.offsets), self.resend_s)
         return []
 
-    def outgoing(self, now: float, next_seq: Callable[[], int] | None = None) -> list[bytes]:
-        """SURVEY frames due now: re-sent every ``resend_s`` until an ACK arrives."""
-        if self.step != "upload" or self.ack_result is not None or now < self._next_send:
-            return []
-        assert self.offsets is not None
-        seq = next_seq() if next_seq is not None else self._own_seq()
-        self.upload_seq = seq
-        self.upload_tries += 1
-        self._next_send = now + self.resend_s
+    # --- the upload -------------------------------------------------------------------------
+
+    @property
+    def upload_seq(self) -> int | None:
+        return None if self.upload is None else self.upload.last_seq
+
+    @property
+    def upload_tries(self) -> int:
+        return 0 if self.upload is None else self.upload.tries
+
+    @property
+    def ack_result(self) -> int | None:
+        return None if self.upload is None else self.upload.ack_result
+
+    def due(self, now: float) -> Survey | None:
+        """The SURVEY to send now (re-sent every ``resend_s`` until answered), or None."""
+        if self.step != "upload" or self.upload is None:
+            return None
+        return self.upload.due(now)
+
+    def sent(self, seq: int, now: float) -> None:
+        """The SURVEY that ``due`` gave went out with ``seq``."""
+        assert self.upload is not None
+        self.upload.sent(seq, now)
         self.message = f"Uploading survey {self.survey_id} (try {self.upload_tries})..."
-        return [encode(Survey(self.survey_id, self.offsets), seq)]
+
+    def outgoing(self, now: float) -> list[bytes]:
+        """The frames due now, encoded with the workflow's own seq (a bench, no station)."""
+        msg = self.due(now)
+        if msg is None:
+            return []
+        seq = self._own_seq()
+        self.sent(seq, now)
+        return [encode(msg, seq)]
 
     def _own_seq(self) -> int:
         self._seq = (self._seq + 1) & 0xFF
