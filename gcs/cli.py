@@ -17,6 +17,7 @@ COMMANDS: list[tuple[str, str]] = [
     ("log", "log"),
     ("sessions", "sessions"),
     ("replay", "replay"),
+    ("survey", "survey"),
     ("export", "export"),
     ("import", "import_"),
     ("decode", "decode"),

@@ -30,6 +30,7 @@ from __future__ import annotations
 import asyncio
 import contextlib
 import logging
+import time
 from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING
 
@@ -194,7 +195,8 @@ class SurveyService:
         return saved
 
     def _wall(self) -> float:
-        return self.station.wall_time(self.station.now())
+        """Epoch seconds for a new row (storage works without a running station too)."""
+        return time.time()
 
     # --- upload ---------------------------------------------------------------------------
 

@@ -14,7 +14,8 @@ from textual.pilot import Pilot
 
 from gcs.console.app import DeckhandConsole
 from gcs.demo_run import DemoContext
-from protocol import Status, Targets
+from protocol import Decoder, Status, Survey, Targets
+from protocol.survey import Mark
 
 pytestmark = pytest.mark.timeout(120)
 
@@ -85,3 +86,51 @@ def test_survey_by_keys_is_uploaded_acked_and_the_platform_computes_the_true_poi
         for (f, r), (tf, tr) in zip(seen["offsets"], seen["true_offsets"], strict=True)
     )
     assert worst_offset_m < unturned_m  # the bias is really there, and turned the right way
+
+
+def test_an_upload_goes_on_being_resent_after_the_survey_screen_closes() -> None:
+    from gcs.console.screens.survey import SurveyScreen
+
+    seen: dict[str, Any] = {}
+
+    async def script(ctx: DemoContext, app: DeckhandConsole, keys: Pilot[int]) -> None:
+        system = ctx.system
+        sv = app.backend.survey  # type: ignore[attr-defined]
+        wf = sv.workflow
+        link = system._platform_link  # the simulated platform's end of the platform link
+        assert link is not None
+        heard = link.on_data
+        lost: list[int] = []
+        decoder = Decoder()
+
+        def radio(data: bytes, now: float) -> None:  # the uplink loses the new SURVEY 4 times
+            ours = [m for m in decoder.feed(data) if isinstance(m, Survey)]
+            if ours and ours[0].survey_id == wf.survey_id and len(lost) < 4:
+                lost.append(ours[0].seq)
+                return
+            assert heard is not None
+            heard(data, now)
+
+        link.on_data = radio
+        await keys.press("s")
+        await until(ctx, app, lambda: isinstance(app.screen, SurveyScreen))
+        # The review with offsets already measured (the marking is the other test's).
+        wf.offsets = tuple(system.platform_cfg.geometry.survey_offsets())
+        wf.marks = {i: Mark(0.0, 0.0, 0.01, 50) for i in range(9)}
+        wf.heading0_deg, wf.step = 0.0, "review"
+        await keys.press("u")
+        await until(ctx, app, lambda: wf.upload_tries >= 1)
+        await keys.press("escape")  # the operator leaves while the first try is lost
+        seen["left_after"] = wf.upload_tries
+        seen["screen_closed"] = not isinstance(app.screen, SurveyScreen)
+        await until(ctx, app, lambda: wf.step == "done", 60)
+        seen["tries"] = wf.upload_tries
+        seen["lost"] = len(lost)
+        seen["controller_id"] = system.platform.sim.controller.survey_id
+        seen["pilot_id"] = system.pilot.survey.survey_id if system.pilot.survey else None
+        seen["new_id"] = wf.survey_id
+
+    run_console(script)
+    assert seen["screen_closed"] and seen["left_after"] == 1
+    assert seen["lost"] == 4 and seen["tries"] == 5  # four lost, re-sent with no screen open
+    assert seen["controller_id"] == seen["new_id"] == seen["pilot_id"] == 2
