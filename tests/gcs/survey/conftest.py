@@ -1,0 +1,8 @@
+"""Survey fixtures: the platform-on-UDP helper on the path (import-mode=importlib)."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).parent))
