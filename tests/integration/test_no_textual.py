@@ -9,6 +9,7 @@ MODULES = (
     "bridge.pilot", "bridge.pilot_state", "gcs.demo_run", "gcs.demo_system",
     "gcs.demo_recording", "gcs.demo_tracking", "gcs.recorder", "sim_vehicle.heli.runner",
     "sim_vehicle.platform.runner", "sim_vehicle.heli.cli_run", "sim_vehicle.platform.cli_run",
+    "gcs.commands.survey", "gcs.survey.service", "gcs.survey.headless",
 )  # fmt: skip
 
 
