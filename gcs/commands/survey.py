@@ -38,7 +38,7 @@ HELP = "saved surveys: list, export or import offsets (CSV/JSON), upload to the 
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    what = p.add_mutually_exclusive_group(required=True)
+    what = p.add_mutually_exclusive_group()
     what.add_argument("--list", action="store_true", help="the saved surveys")
     what.add_argument("--export", metavar="ID|latest", help="write a saved survey's offsets")
     what.add_argument(
@@ -65,6 +65,8 @@ def run(args: argparse.Namespace) -> int:
     from gcs.survey.files import OffsetsFileError, file_format, read_offsets
 
     offsets = None
+    if not (args.list or args.guided or args.export or args.import_file or args.upload):
+        raise UsageError("give one of --list, --export ID, --import FILE, --upload, --guided")
     if args.export is not None:
         if not args.out:
             raise UsageError("--export needs --out FILE")
