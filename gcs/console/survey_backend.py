@@ -42,10 +42,6 @@ class StationSurvey:
         """Why the survey may not start or go on now, as one line, or None when it may."""
         return self.service.refusal()
 
-    @property
-    def sent(self) -> int:
-        return self.service.sent
-
     def pump(self) -> None:
         """The operator is on the survey screen (the service sends; it holds a sim platform)."""
         self.service.attend()

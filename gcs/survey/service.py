@@ -135,10 +135,6 @@ class SurveyService:
                 fut.set_result(False)
         self._hold(False)
 
-    @property
-    def running(self) -> bool:
-        return bool(self._tasks)
-
     def now(self) -> float:
         return self.station.now()
 

@@ -28,7 +28,6 @@ class Upload:
     version: int | None = None
     tries: int = 0
     seqs: list[int] = field(default_factory=list)
-    first_sent_s: float | None = None
     ack_result: int | None = None
     ack_at_s: float | None = None
     loaded: bool = False  # STATUS showed this survey loaded
@@ -62,8 +61,6 @@ class Upload:
         self.tries += 1
         self.seqs = [*self.seqs[-(KEPT_SEQS - 1) :], seq]
         self._next_s = now + self.resend_s
-        if self.first_sent_s is None:
-            self.first_sent_s = now
 
     def on_ack(self, msg: Ack, now: float) -> bool:
         """Take an ACK if it answers one of this upload's tries; True if it did."""
