@@ -78,6 +78,7 @@ async def run_demo(options: DemoOptions, run: DemoRun) -> dict[str, Any]:
             recording = MissionRecording(run.engine, system.station, specs, source="demo")
             await recording.start()
             recording.attach(system.pilot)
+            system.surveys.engine = run.engine
         ctx = DemoContext(system, recording, run.db_url)
         console: asyncio.Task[None] | None = None
         if run.console is not None:
