@@ -15,7 +15,7 @@ value of the wrong type is a ``ConfigError`` whose one-line message names the ke
 
     [station]
     stats_window_s = 5.0
-    heartbeat_timeout_s = 3.0
+    heartbeat_timeout_s = 5.0  # vehicle lost after this (default: bridge.vehicle_state's)
     vehicle_sysid = 1          # optional: fly only this MAVLink system (else the first heard)
 
     [pilot]                    # deckhand bridge and console
@@ -56,6 +56,7 @@ from typing import Any, Final, get_args, get_origin
 
 from bridge.links.url import LinkUrlError, parse_link_url
 from bridge.station_spec import ROLES, LinkSpec, Role
+from bridge.vehicle_state import HEARTBEAT_TIMEOUT_S
 
 if typing.TYPE_CHECKING:
     from bridge.links.base import Backoff
@@ -101,7 +102,7 @@ class RecorderConfig:
 @dataclass(frozen=True, slots=True)
 class StationConfig:
     stats_window_s: float = 5.0
-    heartbeat_timeout_s: float = 3.0
+    heartbeat_timeout_s: float = HEARTBEAT_TIMEOUT_S
     reconnect_initial_s: float = 0.25
     reconnect_max_s: float = 5.0
     serial_watch_s: float = 1.0

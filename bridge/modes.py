@@ -4,8 +4,13 @@ ArduPilot puts its mode number in HEARTBEAT.custom_mode (ArduCopter's ``Mode::Nu
 traditional helicopter, MAV_TYPE_HELICOPTER, runs ArduCopter and uses the same table). PX4
 packs ``custom_mode`` as ``px4_custom_mode``: main mode in bits 16-23, sub mode in bits 24-31.
 The tables are the ones pymavlink's mavutil uses (``mode_mapping_acm``, ``interpret_px4_mode``)
-plus the newer PX4 entries from its ``px4_custom_mode.h``; the names are mavutil's, so
-MAVProxy and pymavlink users see the same words.
+plus the newer PX4 entries from its ``px4_custom_mode.h``. ``mode_name`` gives mavutil's
+names (the vehicle state and the console: MAVProxy and pymavlink users see the same words);
+``flavor_mode_name`` each autopilot's own (PX4's ``AUTO.LOITER``; the mission's, the MAVSDK
+converter's and the simulator's). ``MISSION_MODES`` is the one place the mission's flight modes
+(guided, follow, hold, return, land) become each flavour's modes; ``mode_number`` turns any
+name back into the ``custom_mode`` word. This is the only mode table: the mission, its command
+encoder and the simulated helicopter all read it.
 """
 
 from __future__ import annotations
@@ -67,26 +72,35 @@ PX4_AUTO_RTGS: Final = 7
 PX4_AUTO_FOLLOW_TARGET: Final = 8
 PX4_AUTO_PRECLAND: Final = 9
 
-#: PX4 (main, sub) -> name; sub 0 for modes without sub modes. Names as mavutil's ``px4_map``.
-PX4_MODES: Final[dict[tuple[int, int], str]] = {
-    (PX4_MAIN_MANUAL, 0): "MANUAL",
-    (PX4_MAIN_ALTCTL, 0): "ALTCTL",
-    (PX4_MAIN_POSCTL, 0): "POSCTL",
-    (PX4_MAIN_ACRO, 0): "ACRO",
-    (PX4_MAIN_OFFBOARD, 0): "OFFBOARD",
-    (PX4_MAIN_STABILIZED, 0): "STABILIZED",
-    (PX4_MAIN_RATTITUDE, 0): "RATTITUDE",
-    (PX4_MAIN_AUTO, PX4_AUTO_READY): "READY",
-    (PX4_MAIN_AUTO, PX4_AUTO_TAKEOFF): "TAKEOFF",
-    (PX4_MAIN_AUTO, PX4_AUTO_LOITER): "LOITER",
-    (PX4_MAIN_AUTO, PX4_AUTO_MISSION): "MISSION",
-    (PX4_MAIN_AUTO, PX4_AUTO_RTL): "RTL",
-    (PX4_MAIN_AUTO, PX4_AUTO_LAND): "LAND",
-    (PX4_MAIN_AUTO, PX4_AUTO_RTGS): "RTGS",
-    (PX4_MAIN_AUTO, PX4_AUTO_FOLLOW_TARGET): "FOLLOWME",
-    (PX4_MAIN_AUTO, PX4_AUTO_PRECLAND): "PRECLAND",
+#: PX4's modes, one row each: (main, sub), mavutil's name (``px4_map``: what the vehicle state
+#: and the console show), PX4's own name (px4_custom_mode.h, ``AUTO.`` before a sub mode: what
+#: the mission, MAVSDK's converter and the simulator use). Sub 0 for modes without sub modes.
+PX4_TABLE: Final[tuple[tuple[tuple[int, int], str, str], ...]] = (
+    ((PX4_MAIN_MANUAL, 0), "MANUAL", "MANUAL"),
+    ((PX4_MAIN_ALTCTL, 0), "ALTCTL", "ALTCTL"),
+    ((PX4_MAIN_POSCTL, 0), "POSCTL", "POSCTL"),
+    ((PX4_MAIN_ACRO, 0), "ACRO", "ACRO"),
+    ((PX4_MAIN_OFFBOARD, 0), "OFFBOARD", "OFFBOARD"),
+    ((PX4_MAIN_STABILIZED, 0), "STABILIZED", "STABILIZED"),
+    ((PX4_MAIN_RATTITUDE, 0), "RATTITUDE", "RATTITUDE"),
+    ((PX4_MAIN_AUTO, PX4_AUTO_READY), "READY", "AUTO.READY"),
+    ((PX4_MAIN_AUTO, PX4_AUTO_TAKEOFF), "TAKEOFF", "AUTO.TAKEOFF"),
+    ((PX4_MAIN_AUTO, PX4_AUTO_LOITER), "LOITER", "AUTO.LOITER"),
+    ((PX4_MAIN_AUTO, PX4_AUTO_MISSION), "MISSION", "AUTO.MISSION"),
+    ((PX4_MAIN_AUTO, PX4_AUTO_RTL), "RTL", "AUTO.RTL"),
+    ((PX4_MAIN_AUTO, PX4_AUTO_LAND), "LAND", "AUTO.LAND"),
+    ((PX4_MAIN_AUTO, PX4_AUTO_RTGS), "RTGS", "AUTO.RTGS"),
+    ((PX4_MAIN_AUTO, PX4_AUTO_FOLLOW_TARGET), "FOLLOWME", "AUTO.FOLLOW_TARGET"),
+    ((PX4_MAIN_AUTO, PX4_AUTO_PRECLAND), "PRECLAND", "AUTO.PRECLAND"),
+)
+#: PX4 (main, sub) -> mavutil's name.
+PX4_MODES: Final[dict[tuple[int, int], str]] = {key: name for key, name, _ in PX4_TABLE}
+#: PX4 (main, sub) -> PX4's own name (``AUTO.LOITER``).
+PX4_NAMES: Final[dict[tuple[int, int], str]] = {key: name for key, _, name in PX4_TABLE}
+#: PX4 mode names, in either spelling (``LOITER`` or ``AUTO.LOITER``) -> (main, sub).
+PX4_NUMBERS: Final[dict[str, tuple[int, int]]] = {
+    name: key for key, *names in PX4_TABLE for name in names
 }
-PX4_NUMBERS: Final[dict[str, tuple[int, int]]] = {v: k for k, v in PX4_MODES.items()}
 
 MAV_AUTOPILOT_ARDUPILOTMEGA: Final = 3
 MAV_AUTOPILOT_PX4: Final = 12
@@ -134,3 +148,40 @@ def mode_number(autopilot: int, name: str) -> int:
     if key not in ARDUCOPTER_NUMBERS:
         raise KeyError(f"unknown ArduCopter mode {name!r}")
     return ARDUCOPTER_NUMBERS[key]
+
+
+# --- the mission's flavours ----------------------------------------------------------------
+
+#: The autopilot each flavour flies (its HEARTBEAT.autopilot).
+AUTOPILOTS: Final[dict[str, int]] = {
+    "ardupilot": MAV_AUTOPILOT_ARDUPILOTMEGA,
+    "px4": MAV_AUTOPILOT_PX4,
+}
+#: The mission's flight modes (``bridge.mission.commands.FlightMode``) by each flavour's name
+#: for them. ArduCopter GUIDED 4, FOLLOW 23, BRAKE 17 (hold: BRAKE needs no pilot input,
+#: unlike LOITER), RTL 6, LAND 9; PX4 OFFBOARD (6, 0), AUTO.FOLLOW_TARGET (4, 8),
+#: AUTO.LOITER (4, 3), AUTO.RTL (4, 5), AUTO.LAND (4, 6).
+MISSION_MODES: Final[dict[str, dict[str, str]]] = {
+    "ardupilot": {
+        "guided": "GUIDED", "follow": "FOLLOW", "hold": "BRAKE", "return": "RTL", "land": "LAND",
+    },
+    "px4": {
+        "guided": "OFFBOARD", "follow": "AUTO.FOLLOW_TARGET", "hold": "AUTO.LOITER",
+        "return": "AUTO.RTL", "land": "AUTO.LAND",
+    },
+}  # fmt: skip
+#: The same as ``custom_mode`` words (what DO_SET_MODE asks for).
+MISSION_MODE_NUMBERS: Final[dict[str, dict[str, int]]] = {
+    flavor: {mode: mode_number(AUTOPILOTS[flavor], name) for mode, name in names.items()}
+    for flavor, names in MISSION_MODES.items()
+}
+
+
+def flavor_mode_name(flavor: str, custom_mode: int) -> str:
+    """A HEARTBEAT ``custom_mode`` by the flavour's own name: ArduCopter's (GUIDED, LAND),
+    PX4's (OFFBOARD, AUTO.LAND); ``Mode(...)`` for one the tables do not know."""
+    if flavor == "ardupilot":
+        return ardupilot_mode_name(custom_mode)
+    main, sub = px4_split(custom_mode)
+    name = PX4_NAMES.get((main, sub if main == PX4_MAIN_AUTO else 0))
+    return name if name is not None else f"Mode({main}.{sub})"

@@ -1,7 +1,8 @@
 """The pilot: the cargo mission flown on a running station.
 
 ``Pilot(station, mission_config)`` subscribes to the station's platform and vehicle links,
-turns their messages into mission events (``bridge.mission.mavlink_in``), steps the mission
+turns their messages into mission events (a vehicle message's by the part of the vehicle state
+it changed, ``VehicleMessage.update``, through ``bridge.mission.mavlink_in``), steps the mission
 with ``now`` = loop time on every TARGETS and on a 20 Hz timer (each TARGETS carries its
 arrival stamp and size on the wire, so guidance predicts from the moment it was measured), and
 sends the mission's commands and set-points to the vehicle link through
@@ -63,7 +64,7 @@ from bridge.mission import (
 from bridge.mission.commands import Command, Land, ReturnHome
 from bridge.mission.config import FailsafeAction
 from bridge.mission.events import OperatorKind
-from bridge.mission.mavlink_in import events_from_mavlink
+from bridge.mission.mavlink_in import mission_events
 from bridge.pilot_backend import BackendDriver
 from bridge.pilot_mavlink import MavlinkSide
 from bridge.pilot_state import PilotSnapshot, mission_snapshot
@@ -311,7 +312,7 @@ class Pilot:
                 return  # not the pinned vehicle's, or bad values: the station counted it
             self._note_vehicle(event.msg)
             ours = (self.config.system_id, self.config.component_id)
-            self._apply(events_from_mavlink(event.msg, self.flavor, ours), now)
+            self._apply(mission_events(event.update, self.flavor, ours), now)
         elif isinstance(event, LinkEvent) and event.kind in ALARM_KINDS:
             self._link_alarm(event)
 

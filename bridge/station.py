@@ -28,8 +28,10 @@ the link's ``VehicleState`` pins the one vehicle it follows (system and componen
 first autopilot HEARTBEAT or ``vehicle_system``), and a message from any other system is counted
 in ``foreign``, with one ``LinkEvent`` ``foreign`` per system ("another system N on the vehicle
 link"). Every message is still published as a ``VehicleMessage`` (the recorder keeps them all),
-but only the pinned vehicle's valid ones have ``trusted`` set and reach the vehicle state; the
-pilot and the recorder's typed tables take only those. A link without bytes for ``silence_s``
+but only the pinned vehicle's valid ones have ``trusted`` set and reach the vehicle state, which
+interprets each once: the message carries the part it changed (``VehicleMessage.update``). The
+pilot and the recorder's typed tables take only trusted messages, and the pilot and the console
+read ``update`` rather than the wire fields. A link without bytes for ``silence_s``
 (default 2 s) gets a ``silent`` LinkEvent, and ``active`` when bytes come back: that is how a
 gap shows on a UDP link, which has no connection to lose.
 """
@@ -49,7 +51,7 @@ from bridge.station_mavlink import MavlinkParser
 from bridge.station_queue import DropPolicy, Subscription
 from bridge.station_spec import ROLES, LinkSpec, Role
 from bridge.vehicle_checks import invalid_reason
-from bridge.vehicle_state import VehicleState
+from bridge.vehicle_state import HEARTBEAT_TIMEOUT_S, VehicleState, VehicleUpdate
 from protocol import Decoder
 
 __all__ = [
@@ -138,7 +140,7 @@ class Station:
         *,
         backoff: Backoff | None = None,
         stats_window_s: float = 5.0,
-        heartbeat_timeout_s: float = 3.0,
+        heartbeat_timeout_s: float = HEARTBEAT_TIMEOUT_S,
         serial_watch_s: float = 1.0,
         silence_s: float | None = 2.0,
         vehicle_system: int | None = None,
@@ -368,7 +370,8 @@ class Station:
             for m in channel.mavlink.feed(data):
                 src = (m.get_srcSystem(), m.get_srcComponent())
                 channel.stats.on_message(m.get_type(), t, src, m.get_seq())
-                publish(VehicleMessage(name, t, m, self._take_vehicle(channel, m, t)))
+                trusted, update = self._take_vehicle(channel, m, t)
+                publish(VehicleMessage(name, t, m, trusted, update))
             channel.sync_errors()
 
     def _refused(self, channel: _Channel, t: float) -> None:
@@ -391,8 +394,11 @@ class Station:
         more = f" (and {held} more refused since the last)" if held else ""
         self._publish(LinkEvent(channel.spec.name, t, "invalid", detail + more))
 
-    def _take_vehicle(self, channel: _Channel, m: Any, t: float) -> bool:
-        """Values, then identity: True if ``m`` is the pinned vehicle's and was taken as data."""
+    def _take_vehicle(
+        self, channel: _Channel, m: Any, t: float
+    ) -> tuple[bool, VehicleUpdate | None]:
+        """Values, then identity: whether ``m`` is the pinned vehicle's and was taken as data,
+        and the part of the vehicle state it changed."""
         vehicle = channel.vehicle
         assert vehicle is not None
         name = channel.spec.name
@@ -400,7 +406,7 @@ class Station:
         if bad is not None:
             channel.invalid_values += 1
             self._tell_invalid(channel, t, bad)
-            return False
+            return False, None
         origin = vehicle.origin(m)
         if origin == "foreign":
             channel.stats.on_foreign()
@@ -409,11 +415,10 @@ class Station:
                 channel.foreign_systems.add(system)
                 detail = f"another system {system} on the vehicle link"
                 self._publish(LinkEvent(name, t, "foreign", detail))
-            return False
+            return False, None
         if origin != "vehicle":
-            return False
-        vehicle.update(m, t)
-        return True
+            return False, None
+        return True, vehicle.update(m, t)
 
     # --- state ------------------------------------------------------------------------------
 

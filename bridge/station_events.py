@@ -11,6 +11,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from bridge.links.events import LinkEvent
+from bridge.vehicle_state import VehicleUpdate
 from protocol import Message
 
 
@@ -40,12 +41,16 @@ class VehicleMessage:
     ``trusted`` is True only for a message from the pinned vehicle whose values passed the
     checks; the others (another system, another component, bad values, anything before the
     vehicle is pinned) are published for the record and must not be taken as data.
+    ``update`` is what a trusted message meant: the part of the vehicle state it changed
+    (``bridge.vehicle_state.interpret``), None for an untrusted one or one that says nothing
+    of the vehicle. Consumers read it instead of the message's wire fields.
     """
 
     link: str
     t: float
     msg: Any
     trusted: bool = True
+    update: VehicleUpdate | None = None
 
     @property
     def type(self) -> str:

@@ -8,14 +8,24 @@ autopilot HEARTBEAT the component. ``origin(msg)`` says where a message stands: 
 is pinned), or ``unpinned`` (nothing pinned yet, or another component of the pinned system).
 Only the vehicle's messages change the state. Each part is a frozen value stamped with the arrival
 time of the message it came from; ``snapshot(now)`` adds the heartbeat's age and whether it is
-lost (older than ``heartbeat_timeout_s``, default 3 s: three missed 1 Hz heartbeats, the
-ArduPilot and QGroundControl convention). Wire units become SI and degrees here, once.
+lost (older than ``heartbeat_timeout_s``, by default ``HEARTBEAT_TIMEOUT_S``, 3 s: three missed
+1 Hz heartbeats, the ArduPilot and QGroundControl convention; the station's and the mission's
+configurations take their defaults from it).
+
+This is the one place a MAVLink message from the vehicle becomes meaning: ``interpret(msg, t)``
+turns a message into its typed part (``VehicleUpdate``: Heartbeat with armed and mode name,
+Position, Attitude, Gps, Battery, Estimator with its readiness, StatusText, VehicleAck) or None,
+and ``update(msg, t)`` returns the part it took. Wire units become SI and degrees here, once.
+The station publishes the part with the message (``VehicleMessage.update``); the mission's
+events are a mapping of these parts (``bridge.mission.mavlink_in``), and the console reads the
+parts and the state, never the wire fields.
 """
 
 from __future__ import annotations
 
 import math
 from collections import deque
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any, Final, Literal
 
@@ -30,11 +40,19 @@ MAV_MODE_FLAG_SAFETY_ARMED: Final = 128
 EKF_ATTITUDE: Final = 1
 EKF_VELOCITY_HORIZ: Final = 2
 EKF_POS_HORIZ_ABS: Final = 16
+EKF_POS_VERT_ABS: Final = 32
 EKF_CONST_POS_MODE: Final = 128
+#: ESTIMATOR_GPS_GLITCH in ESTIMATOR_STATUS, EKF_UNINITIALIZED in EKF_STATUS_REPORT: bad in both.
 EKF_GPS_GLITCH: Final = 1024
-_EKF_NEEDED: Final = EKF_ATTITUDE | EKF_VELOCITY_HORIZ | EKF_POS_HORIZ_ABS
-_EKF_BAD: Final = EKF_CONST_POS_MODE | EKF_GPS_GLITCH
+EKF_NEEDED: Final = EKF_ATTITUDE | EKF_VELOCITY_HORIZ | EKF_POS_HORIZ_ABS
+EKF_BAD: Final = EKF_CONST_POS_MODE | EKF_GPS_GLITCH
+#: What ArduPilot's pre-arm check wants of the EKF: also absolute vertical position.
+EKF_READY: Final = EKF_NEEDED | EKF_POS_VERT_ABS
 UINT16_MAX: Final = 0xFFFF
+#: MAV_RESULT_ACCEPTED and MAV_RESULT_IN_PROGRESS: the command is being carried out.
+ACCEPTED_RESULTS: Final = frozenset({0, 5})
+#: Three missed 1 Hz heartbeats: the vehicle is lost (the station's and the mission's default).
+HEARTBEAT_TIMEOUT_S: Final = 3.0
 
 
 @dataclass(frozen=True, slots=True)
@@ -104,15 +122,21 @@ class Battery:
 
 @dataclass(frozen=True, slots=True)
 class Estimator:
-    """EKF_STATUS_REPORT (ArduPilot) or ESTIMATOR_STATUS (PX4) flags."""
+    """EKF_STATUS_REPORT (ArduPilot) or ESTIMATOR_STATUS (PX4) flags; ``source`` says which."""
 
     flags: int
     t: float
+    source: str = "EKF_STATUS_REPORT"
 
     @property
     def position_ok(self) -> bool:
         """Attitude, horizontal velocity and absolute position good, no glitch."""
-        return (self.flags & _EKF_NEEDED) == _EKF_NEEDED and not self.flags & _EKF_BAD
+        return (self.flags & EKF_NEEDED) == EKF_NEEDED and not self.flags & EKF_BAD
+
+    @property
+    def ready(self) -> bool:
+        """Ready to arm (ArduPilot's pre-arm): ``position_ok`` and absolute vertical position."""
+        return self.position_ok and bool(self.flags & EKF_POS_VERT_ABS)
 
 
 @dataclass(frozen=True, slots=True)
@@ -120,6 +144,34 @@ class StatusText:
     severity: int
     text: str
     t: float
+
+
+@dataclass(frozen=True, slots=True)
+class VehicleAck:
+    """COMMAND_ACK: the MAV_CMD answered, its MAV_RESULT, and whom the answer is for."""
+
+    command: int
+    result: int
+    target_system: int
+    target_component: int
+    t: float
+
+    @property
+    def accepted(self) -> bool:
+        return self.result in ACCEPTED_RESULTS
+
+    def addressed_to(self, to: tuple[int, int] | None) -> bool:
+        """Whether the answer is for ``to`` (system, component; 0 is everyone); True without."""
+        if to is None:
+            return True
+        system, component = to
+        return self.target_system in (0, system) and self.target_component in (0, component)
+
+
+#: What one vehicle message means, as ``interpret`` and ``VehicleState.update`` give it.
+VehicleUpdate = (
+    Heartbeat | Position | Attitude | Gps | Battery | Estimator | StatusText | VehicleAck
+)
 
 
 @dataclass(frozen=True, slots=True)
@@ -136,6 +188,7 @@ class VehicleSnapshot:
     battery: Battery | None
     estimator: Estimator | None
     status_texts: tuple[StatusText, ...]
+    acks: tuple[VehicleAck, ...] = ()
 
     @property
     def mode(self) -> str | None:
@@ -162,11 +215,114 @@ def _opt(value: int, unknown: int, scale: float = 1.0) -> float | None:
     return None if value == unknown else value * scale
 
 
+def _heartbeat(msg: Any, now: float) -> Heartbeat | None:
+    if not is_autopilot_heartbeat(msg):
+        return None  # a ground station's, a gimbal's...: says nothing of the vehicle
+    return Heartbeat(
+        system=msg.get_srcSystem(),
+        component=msg.get_srcComponent(),
+        mav_type=msg.type,
+        autopilot=msg.autopilot,
+        base_mode=msg.base_mode,
+        custom_mode=msg.custom_mode,
+        system_status=msg.system_status,
+        mode=mode_name(msg.autopilot, msg.base_mode, msg.custom_mode),
+        armed=bool(msg.base_mode & MAV_MODE_FLAG_SAFETY_ARMED),
+        t=now,
+    )
+
+
+def _position(msg: Any, now: float) -> Position:
+    return Position(
+        lat_deg=msg.lat / 1e7,
+        lon_deg=msg.lon / 1e7,
+        alt_msl_m=msg.alt / 1000.0,
+        alt_rel_m=msg.relative_alt / 1000.0,
+        v_north_m_s=msg.vx / 100.0,
+        v_east_m_s=msg.vy / 100.0,
+        v_down_m_s=msg.vz / 100.0,
+        heading_deg=_opt(msg.hdg, UINT16_MAX, 0.01),
+        t=now,
+    )
+
+
+def _attitude(msg: Any, now: float) -> Attitude:
+    d = math.degrees
+    return Attitude(
+        d(msg.roll), d(msg.pitch), d(msg.yaw),
+        d(msg.rollspeed), d(msg.pitchspeed), d(msg.yawspeed), now,
+    )  # fmt: skip
+
+
+def _gps(msg: Any, now: float) -> Gps:
+    sats = None if msg.satellites_visible == 255 else int(msg.satellites_visible)
+    return Gps(
+        fix_type=msg.fix_type,
+        lat_deg=msg.lat / 1e7,
+        lon_deg=msg.lon / 1e7,
+        alt_m=msg.alt / 1000.0,
+        satellites=sats,
+        hdop=_opt(msg.eph, UINT16_MAX, 0.01),
+        t=now,
+    )
+
+
+def _sys_status(msg: Any, now: float) -> Battery:
+    return Battery(
+        voltage_v=_opt(msg.voltage_battery, UINT16_MAX, 0.001),
+        current_a=_opt(msg.current_battery, -1, 0.01),
+        remaining_pct=None if msg.battery_remaining < 0 else int(msg.battery_remaining),
+        t=now,
+    )
+
+
+def _estimator(msg: Any, now: float) -> Estimator:
+    return Estimator(int(msg.flags), now, msg.get_type())
+
+
+def _statustext(msg: Any, now: float) -> StatusText:
+    text = msg.text
+    if isinstance(text, bytes):
+        text = text.decode("utf-8", "replace")
+    return StatusText(int(msg.severity), text.rstrip("\x00"), now)
+
+
+def _ack(msg: Any, now: float) -> VehicleAck:
+    return VehicleAck(
+        int(msg.command), int(msg.result), int(msg.target_system), int(msg.target_component), now
+    )
+
+
+_INTERPRETERS: Final[dict[str, Callable[[Any, float], VehicleUpdate | None]]] = {
+    "HEARTBEAT": _heartbeat,
+    "GLOBAL_POSITION_INT": _position,
+    "ATTITUDE": _attitude,
+    "GPS_RAW_INT": _gps,
+    "SYS_STATUS": _sys_status,
+    "EKF_STATUS_REPORT": _estimator,
+    "ESTIMATOR_STATUS": _estimator,
+    "STATUSTEXT": _statustext,
+    "COMMAND_ACK": _ack,
+}
+
+
+def interpret(msg: Any, now: float) -> VehicleUpdate | None:
+    """What a pymavlink message says of the vehicle, stamped ``now``; None for the rest.
+
+    Pure: it does not ask who sent the message (``VehicleState.origin`` does).
+    """
+    fn = _INTERPRETERS.get(msg.get_type())
+    return None if fn is None else fn(msg, now)
+
+
 class VehicleState:
     """Folds one vehicle's MAVLink messages into its current state."""
 
     def __init__(
-        self, system_id: int | None = None, heartbeat_timeout_s: float = 3.0, texts: int = 20
+        self,
+        system_id: int | None = None,
+        heartbeat_timeout_s: float = HEARTBEAT_TIMEOUT_S,
+        texts: int = 20,
     ) -> None:
         self.system_id = system_id
         self.component_id: int | None = None
@@ -178,6 +334,7 @@ class VehicleState:
         self.battery: Battery | None = None
         self.estimator: Estimator | None = None
         self.status_texts: deque[StatusText] = deque(maxlen=texts)
+        self.acks: deque[VehicleAck] = deque(maxlen=texts)
 
     @property
     def pinned(self) -> tuple[int, int] | None:
@@ -198,84 +355,30 @@ class VehicleState:
             return "foreign"
         return "vehicle" if component == self.component_id else "unpinned"
 
-    def update(self, msg: Any, now: float) -> bool:
-        """Take one pymavlink message; True if it changed this vehicle's state."""
+    def update(self, msg: Any, now: float) -> VehicleUpdate | None:
+        """Take one pymavlink message: the part of this vehicle's state it changed, or None
+        (another system's or component's message, or one that says nothing of the vehicle)."""
         if self.origin(msg) != "vehicle":
-            return False
-        kind = msg.get_type()
-        if kind == "HEARTBEAT":
-            return self._heartbeat(msg, now)
-        handler = _HANDLERS.get(kind)
-        if handler is None:
-            return False
-        handler(self, msg, now)
-        return True
-
-    def _heartbeat(self, msg: Any, now: float) -> bool:
-        if not is_autopilot_heartbeat(msg):
-            return False
-        self.heartbeat = Heartbeat(
-            system=msg.get_srcSystem(),
-            component=msg.get_srcComponent(),
-            mav_type=msg.type,
-            autopilot=msg.autopilot,
-            base_mode=msg.base_mode,
-            custom_mode=msg.custom_mode,
-            system_status=msg.system_status,
-            mode=mode_name(msg.autopilot, msg.base_mode, msg.custom_mode),
-            armed=bool(msg.base_mode & MAV_MODE_FLAG_SAFETY_ARMED),
-            t=now,
-        )
-        return True
-
-    def _position(self, msg: Any, now: float) -> None:
-        self.position = Position(
-            lat_deg=msg.lat / 1e7,
-            lon_deg=msg.lon / 1e7,
-            alt_msl_m=msg.alt / 1000.0,
-            alt_rel_m=msg.relative_alt / 1000.0,
-            v_north_m_s=msg.vx / 100.0,
-            v_east_m_s=msg.vy / 100.0,
-            v_down_m_s=msg.vz / 100.0,
-            heading_deg=_opt(msg.hdg, UINT16_MAX, 0.01),
-            t=now,
-        )
-
-    def _attitude(self, msg: Any, now: float) -> None:
-        d = math.degrees
-        self.attitude = Attitude(
-            d(msg.roll), d(msg.pitch), d(msg.yaw),
-            d(msg.rollspeed), d(msg.pitchspeed), d(msg.yawspeed), now,
-        )  # fmt: skip
-
-    def _gps(self, msg: Any, now: float) -> None:
-        sats = None if msg.satellites_visible == 255 else int(msg.satellites_visible)
-        self.gps = Gps(
-            fix_type=msg.fix_type,
-            lat_deg=msg.lat / 1e7,
-            lon_deg=msg.lon / 1e7,
-            alt_m=msg.alt / 1000.0,
-            satellites=sats,
-            hdop=_opt(msg.eph, UINT16_MAX, 0.01),
-            t=now,
-        )
-
-    def _sys_status(self, msg: Any, now: float) -> None:
-        self.battery = Battery(
-            voltage_v=_opt(msg.voltage_battery, UINT16_MAX, 0.001),
-            current_a=_opt(msg.current_battery, -1, 0.01),
-            remaining_pct=None if msg.battery_remaining < 0 else int(msg.battery_remaining),
-            t=now,
-        )
-
-    def _estimator(self, msg: Any, now: float) -> None:
-        self.estimator = Estimator(int(msg.flags), now)
-
-    def _statustext(self, msg: Any, now: float) -> None:
-        text = msg.text
-        if isinstance(text, bytes):
-            text = text.decode("utf-8", "replace")
-        self.status_texts.append(StatusText(int(msg.severity), text.rstrip("\x00"), now))
+            return None
+        part = interpret(msg, now)
+        match part:
+            case Heartbeat():
+                self.heartbeat = part
+            case Position():
+                self.position = part
+            case Attitude():
+                self.attitude = part
+            case Gps():
+                self.gps = part
+            case Battery():
+                self.battery = part
+            case Estimator():
+                self.estimator = part
+            case StatusText():
+                self.status_texts.append(part)
+            case VehicleAck():
+                self.acks.append(part)
+        return part
 
     def heartbeat_age_s(self, now: float) -> float | None:
         return None if self.heartbeat is None else now - self.heartbeat.t
@@ -297,15 +400,5 @@ class VehicleState:
             battery=self.battery,
             estimator=self.estimator,
             status_texts=tuple(self.status_texts),
+            acks=tuple(self.acks),
         )
-
-
-_HANDLERS: Final = {
-    "GLOBAL_POSITION_INT": VehicleState._position,
-    "ATTITUDE": VehicleState._attitude,
-    "GPS_RAW_INT": VehicleState._gps,
-    "SYS_STATUS": VehicleState._sys_status,
-    "EKF_STATUS_REPORT": VehicleState._estimator,
-    "ESTIMATOR_STATUS": VehicleState._estimator,
-    "STATUSTEXT": VehicleState._statustext,
-}

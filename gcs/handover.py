@@ -21,6 +21,7 @@ from bridge.mission.phases import FINAL_PHASES
 from bridge.pilot import Pilot
 from bridge.pilot_state import carried_bucket
 from bridge.station import Station, VehicleMessage
+from bridge.vehicle_state import ACCEPTED_RESULTS, VehicleAck
 
 #: Phases in which the helicopter is on the ground and not yet committed to flying.
 GROUNDED: Final = frozenset({Phase.IDLE, Phase.PREFLIGHT, Phase.SET_GUIDED, Phase.ARMING})
@@ -41,7 +42,6 @@ SAFE_COMMANDS: Final[dict[str, int]] = {
     "return": mavlink.MAV_CMD_NAV_RETURN_TO_LAUNCH,
     "land": mavlink.MAV_CMD_NAV_LAND,
 }
-_ACCEPTED: Final = (mavlink.MAV_RESULT_ACCEPTED, mavlink.MAV_RESULT_IN_PROGRESS)
 
 
 class Flight:
@@ -114,7 +114,7 @@ class Flight:
             if mode in modes:
                 return f"{action}: the helicopter reports {mode}"
             result = _ack_result(sub, SAFE_COMMANDS[action]) if sub is not None else None
-            if result is not None and result not in _ACCEPTED:
+            if result is not None and result not in ACCEPTED_RESULTS:
                 return f"{action}: the helicopter refused it (MAV_RESULT {result}), mode {mode}"
             acked = acked or result is not None
             if loop.time() >= deadline:
@@ -129,10 +129,11 @@ class Flight:
 
 
 def _ack_result(sub: Any, command: int) -> int | None:
-    """The result of the newest COMMAND_ACK for ``command`` queued on ``sub``, or None."""
+    """The result of the newest COMMAND_ACK for ``command`` queued on ``sub``, or None (the
+    vehicle state's reading, ``VehicleMessage.update``: only the pinned vehicle's count)."""
     result = None
     for event in sub.drain():
-        msg = event.msg
-        if msg.get_type() == "COMMAND_ACK" and msg.command == command:
-            result = int(msg.result)
+        ack = event.update
+        if isinstance(ack, VehicleAck) and ack.command == command:
+            result = ack.result
     return result

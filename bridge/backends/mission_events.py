@@ -1,12 +1,12 @@
 """A backend's events as the mission's events, so one mission runs on either backend.
 
-``MissionEvents().convert(event)`` gives what ``bridge.mission.mavlink_in`` would have made of
-the MAVLink messages behind the event: a position is ``VehiclePosition``; armed and mode
-changes are a ``VehicleHeartbeat`` (with MAVSDK's mode names spelled as the pymavlink path
-spells PX4's: HOLD is AUTO.LOITER, RETURN_TO_LAUNCH is AUTO.RTL, ...); health is the GPS fix
-and estimator readiness; a command's outcome is a ``CommandAck`` under the mission's name
-for it; a STATUSTEXT and a loss of offboard are ``VehicleText`` (the mode change that comes
-with the loss arrives as its own heartbeat).
+``MissionEvents().convert(event)`` gives what ``bridge.mission.mavlink_in`` makes of the vehicle
+state's reading of the MAVLink messages behind the event: a position is ``VehiclePosition``;
+armed and mode changes are a ``VehicleHeartbeat`` (with MAVSDK's mode names spelled as the
+pymavlink path spells PX4's: HOLD is AUTO.LOITER, RETURN_TO_LAUNCH is AUTO.RTL, ...); health
+is the GPS fix and estimator readiness; a command's outcome is a ``CommandAck`` under the
+mission's name for it; a STATUSTEXT and a loss of offboard are ``VehicleText`` (the mode
+change that comes with the loss arrives as its own heartbeat).
 """
 
 from __future__ import annotations
@@ -35,7 +35,7 @@ from bridge.mission.events import (
     VehicleText,
 )
 
-#: MAVSDK flight-mode names -> the names ``bridge.mission.mavlink_in.mode_name`` gives PX4's
+#: MAVSDK flight-mode names -> PX4's own names (``bridge.modes.flavor_mode_name``)
 MAVSDK_MODES: Final[dict[str, str]] = {
     "READY": "AUTO.READY", "TAKEOFF": "AUTO.TAKEOFF", "HOLD": "AUTO.LOITER",
     "MISSION": "AUTO.MISSION", "RETURN_TO_LAUNCH": "AUTO.RTL", "LAND": "AUTO.LAND",

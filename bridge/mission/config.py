@@ -6,6 +6,7 @@ from dataclasses import dataclass, field
 from typing import Literal
 
 from bridge.guidance.targeting import GuidanceConfig
+from bridge.vehicle_state import HEARTBEAT_TIMEOUT_S
 
 FailsafeAction = Literal["hold", "return", "land"]
 #: How the helicopter is flown: our set-points (GUIDED/OFFBOARD) or the autopilot's follow mode
@@ -50,7 +51,8 @@ class MissionConfig:
     target_stale_s: float = 0.5
     target_missing_s: float = 5.0
     missing_action: FailsafeAction = "hold"
-    heartbeat_timeout_s: float = 3.0
+    #: The vehicle is lost after this long without its HEARTBEAT (the station's default too).
+    heartbeat_timeout_s: float = HEARTBEAT_TIMEOUT_S
     # --- geofence around the take-off point
     fence_radius_m: float = 100.0
     fence_height_m: float = 30.0

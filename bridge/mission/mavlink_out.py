@@ -3,7 +3,8 @@
 ``CommandEncoder(mav, flavor).encode(command, now)`` returns the messages to send
 (``msg.pack(mav)`` gives their bytes); ``Record`` gives none. Commands go as COMMAND_LONG:
 SET_MESSAGE_INTERVAL for streams (ArduPilot sends none until asked), DO_SET_MODE with each
-autopilot's custom mode, COMPONENT_ARM_DISARM, DO_AUX_FUNCTION function 32 for the heli motor
+autopilot's custom mode (``bridge.modes.MISSION_MODES``: hold is ArduCopter's BRAKE, PX4's
+AUTO.LOITER), COMPONENT_ARM_DISARM, DO_AUX_FUNCTION function 32 for the heli motor
 interlock (param2 0 low, 2 high), NAV_TAKEOFF (ArduPilot: height above home; PX4: altitude
 above mean sea level), DO_GRIPPER, NAV_LAND and NAV_RETURN_TO_LAUNCH. Set-points go through
 ``bridge.guidance.mavlink_out``.
@@ -31,19 +32,8 @@ from bridge.mission.commands import (
     SetMode,
     Takeoff,
 )
+from bridge.modes import MISSION_MODE_NUMBERS, px4_split
 
-#: ArduCopter custom modes (hold is BRAKE: it needs no pilot input, unlike LOITER).
-ARDUPILOT_MODES: Final[dict[str, int]] = {
-    "guided": 4, "follow": 23, "hold": 17, "return": 6, "land": 9,
-}  # fmt: skip
-#: PX4 (main mode, sub mode): OFFBOARD, AUTO.FOLLOW_TARGET, AUTO.LOITER, AUTO.RTL, AUTO.LAND.
-PX4_MODES: Final[dict[str, tuple[int, int]]] = {
-    "guided": (6, 0),
-    "follow": (4, 8),
-    "hold": (4, 3),
-    "return": (4, 5),
-    "land": (4, 6),
-}
 MOTOR_INTERLOCK_AUX: Final = 32
 NAN: Final = float("nan")
 Params = tuple[float, float, float, float, float, float, float]
@@ -124,9 +114,10 @@ class CommandEncoder:
 
     def _mode_params(self, mode: FlightMode) -> Params:
         flag = float(mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED)
+        number = MISSION_MODE_NUMBERS[self.flavor][mode]
         if self.flavor == "ardupilot":
-            return (flag, ARDUPILOT_MODES[mode], 0, 0, 0, 0, 0)
-        main, sub = PX4_MODES[mode]
+            return (flag, number, 0, 0, 0, 0, 0)
+        main, sub = px4_split(number)
         return (flag, main, sub, 0, 0, 0, 0)
 
     def _interval(self, name: str, hz: float) -> mavlink.MAVLink_message:

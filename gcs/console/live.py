@@ -1,8 +1,9 @@
 """The console's live backend: the station's events kept as views (no Textual here).
 
 ``StationBackend`` subscribes to a running ``Station``, keeps the latest platform messages, the
-event log and the helicopter's track, and builds a ``ConsoleView`` on demand from those and the
-station's own statistics and vehicle state. The mission (when guidance runs in this process)
+event log and the helicopter's track (the vehicle state's positions, ``VehicleMessage.update``:
+the console decodes no MAVLink itself), and builds a ``ConsoleView`` on demand from those and
+the station's own statistics and vehicle state. The mission (when guidance runs in this process)
 and the recorder plug in through small callables, so the console works on the station alone.
 """
 
@@ -16,7 +17,7 @@ from dataclasses import replace
 from typing import Any
 
 from bridge.station import LinkEvent, PlatformMessage, Station, VehicleMessage
-from bridge.vehicle_state import VehicleSnapshot
+from bridge.vehicle_state import Position, VehicleSnapshot
 from gcs.console.backend import ACTIONS
 from gcs.console.views import ConsoleView, HeliView, LinkView, MissionView, PlatformView
 from protocol import Ack, Status, Targets
@@ -126,13 +127,12 @@ class StationBackend:
             for fn in self._listeners:
                 fn(msg, event.t)
         elif isinstance(event, VehicleMessage):
-            if not event.trusted:
-                return  # another system's, or values refused: not the helicopter's track
-            if event.msg.get_type() == "GLOBAL_POSITION_INT" and event.t - self._track_t >= (
-                TRACK_PERIOD_S
-            ):
+            # the vehicle state's reading of a trusted message (None for another system's, or
+            # for values refused: not the helicopter's track)
+            pos = event.update
+            if isinstance(pos, Position) and event.t - self._track_t >= TRACK_PERIOD_S:
                 self._track_t = event.t
-                self.track.append((event.msg.lat * 1e-7, event.msg.lon * 1e-7))
+                self.track.append((pos.lat_deg, pos.lon_deg))
         elif isinstance(event, LinkEvent):
             detail = f": {event.detail}" if event.detail else ""
             self.log(event.t, f"{event.link} {event.kind}{detail}")

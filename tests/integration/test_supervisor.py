@@ -16,13 +16,14 @@ from demo_helpers import names, phase_is, run_virtual, wait_for
 
 from bridge.guidance.setpoint import SetPoint
 from bridge.mission import Record
-from bridge.mission.mavlink_out import ARDUPILOT_MODES
+from bridge.modes import MISSION_MODE_NUMBERS
 from bridge.station import VehicleMessage
 from gcs.demo_run import DemoContext, DemoRun
 from gcs.demo_system import DemoOptions
 
 pytestmark = pytest.mark.timeout(90)
 SETPOINT = "SET_POSITION_TARGET_GLOBAL_INT"
+ARDUPILOT_MODES = MISSION_MODE_NUMBERS["ardupilot"]  # the mission's modes as custom_mode
 AFTER_S = 8.0  # loop time watched after the fault
 
 

@@ -22,7 +22,7 @@ from bridge.mission.events import (
     VehiclePosition,
     VehicleText,
 )
-from bridge.mission.mavlink_in import mode_name
+from bridge.modes import flavor_mode_name as mode_name
 from sim_vehicle.heli import modes
 
 

@@ -28,8 +28,9 @@ from bridge.mission import (
     Takeoff,
 )
 from bridge.mission.events import CommandAck, VehicleEkf, VehicleHeartbeat, VehiclePosition
-from bridge.mission.mavlink_in import events_from_mavlink, mode_name
+from bridge.mission.mavlink_in import events_from_mavlink
 from bridge.mission.mavlink_out import CommandEncoder
+from bridge.modes import flavor_mode_name as mode_name
 
 SP = SetPoint(1.5, 32.0356123, 118.8146456, 17.25, 1.5, -0.5, 0.25, 200.0)
 
