@@ -5,9 +5,11 @@ from __future__ import annotations
 
 from bridge.mission import state as st
 from bridge.mission.context import MissionContext
+from bridge.modes import MISSION_MODES
 
-GUIDED_MODE = {"ardupilot": "GUIDED", "px4": "OFFBOARD"}
-FOLLOW_MODE = {"ardupilot": "FOLLOW", "px4": "AUTO.FOLLOW_TARGET"}
+#: The modes the legs are flown in, by flavour (from the one mode table, ``bridge.modes``).
+GUIDED_MODE = {flavor: modes["guided"] for flavor, modes in MISSION_MODES.items()}
+FOLLOW_MODE = {flavor: modes["follow"] for flavor, modes in MISSION_MODES.items()}
 
 
 def turning(ctx: MissionContext) -> bool:
