@@ -126,15 +126,18 @@ def test_station_raw_fuzzer_inputs(data: bytes) -> None:
 
 
 @pytest.mark.slow
+@pytest.mark.timeout(900)
 @pytest.mark.skipif(sys.platform != "linux", reason="atheris runs on Linux")
 def test_the_station_fuzzer_runs_from_one_command(tmp_path: Path) -> None:
+    # Each input flies the demo to its first leg (about a second on an idle core, several
+    # under load): 60 inputs keep CI's share bounded; a longer run is the README's command.
     pytest.importorskip("atheris")
     run = subprocess.run(
-        [sys.executable, str(STATION_TARGET), "-runs=200", "-seed=1"],
+        [sys.executable, str(STATION_TARGET), "-runs=60", "-seed=1"],
         capture_output=True,
         text=True,
         cwd=tmp_path,
-        timeout=280,
+        timeout=840,
     )
     assert run.returncode == 0, run.stderr[-2000:]
-    assert "Done 200 runs" in run.stderr
+    assert "Done 60 runs" in run.stderr
