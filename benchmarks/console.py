@@ -27,8 +27,8 @@ from typing import Any
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from bridge import clock
-from gcs.demo_run import DemoContext, DemoRun, run_demo
-from gcs.demo_system import DemoOptions
+from gcs.demo.run import DemoContext, DemoRun, run_demo
+from gcs.demo.system import DemoOptions
 
 KEYS = (("plus", "+"), ("minus", "-"), ("c", "c"))
 INPUT_HZ = 20.0
@@ -65,7 +65,7 @@ async def with_console(ctx: DemoContext, seconds: float, fig: Figures) -> None:
     from textual import events
 
     from gcs.console.app import make_app
-    from gcs.demo_console import demo_backend
+    from gcs.demo.console import demo_backend
 
     backend = demo_backend(ctx)
     backend.start()

@@ -32,9 +32,9 @@ from typing import Any
 
 from bridge import clock
 from bridge.mission.config import Control
-from gcs.demo_run import DemoRun, run_demo
-from gcs.demo_system import DemoOptions
-from gcs.demo_tracking import tracking_figures
+from gcs.demo.run import DemoRun, run_demo
+from gcs.demo.system import DemoOptions
+from gcs.demo.tracking import tracking_figures
 
 LOW = ("descend", "grab", "release")
 

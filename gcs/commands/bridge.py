@@ -33,9 +33,17 @@ import asyncio
 import contextlib
 import signal
 import sys
-from typing import Any
+from typing import TYPE_CHECKING
 
-from gcs.runtime import add_mission_arguments, flavor_of, links_of
+from gcs.runtime.options import add_mission_arguments
+
+if TYPE_CHECKING:
+    from sqlalchemy import Engine
+
+    from bridge.config import Config
+    from bridge.mission import Record
+    from bridge.pilot import Pilot
+    from gcs.runtime.core import Runtime, RuntimeConfig
 
 HELP = "headless guidance and cargo mission on real links, recorded as the daemon does"
 
@@ -48,55 +56,55 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--log-format", choices=("kv", "json"), default="kv", help="log line format")
 
 
-async def _run(args: argparse.Namespace, config: Any, engine: Any) -> int:
+async def _run(args: argparse.Namespace, rc: RuntimeConfig, engine: Engine) -> int:
     from bridge.links import LinkOpenError
-    from gcs.runtime import open_runtime
+    from gcs.runtime.core import build_runtime
     from gcs.storage.cmdutil import error
     from gcs.storage.live import log
 
+    rt = build_runtime(rc, engine)
     try:
-        rt = await open_runtime(
-            args, config, engine, source="bridge", status_interval_s=args.status_interval
-        )
+        await rt.start()
     except LinkOpenError as e:
         return error("bridge", str(e))
-    pilot = rt.pilot
-    pilot.add_listener(lambda r: log.info("mission %s %s: %s", r.kind, r.name, r.detail))
-    pilot.add_listener(_tell_operator)
-    if pilot.survey is None:
-        log.warning("no survey saved in the database: the preflight waits for one")
-    return await _fly(args, rt.station, pilot, rt.recording)
+    async with contextlib.AsyncExitStack() as stack:
+        stack.push_async_callback(rt.aclose)  # MAVSDK too, on every way out
+        pilot = rt.pilot
+        assert pilot is not None  # the bridge's runtime always has one
+        pilot.add_listener(lambda r: log.info("mission %s %s: %s", r.kind, r.name, r.detail))
+        pilot.add_listener(_tell_operator)
+        if pilot.survey is None:
+            log.warning("no survey saved in the database: the preflight waits for one")
+        return await _fly(args, rt)
 
 
-def _tell_operator(record: Any) -> None:
+def _tell_operator(record: Record) -> None:
     """Signing trouble and offboard loss are printed as one line, beside the log."""
     if record.kind == "alarm" and record.name in ("signing", "offboard lost"):
         print(f"deckhand bridge: {record.name}: {record.detail}", file=sys.stderr, flush=True)
 
 
-async def _fly(args: argparse.Namespace, station: Any, pilot: Any, recording: Any) -> int:
+async def _fly(args: argparse.Namespace, rt: Runtime) -> int:
+    """Fly until a signal or the mission's end on the ground; never leave it flying alone.
+    Closes the runtime (MAVSDK included)."""
     from gcs.storage.live import log
+
+    pilot = rt.pilot
+    assert pilot is not None
 
     loop = asyncio.get_running_loop()
     stop = asyncio.Event()
     for sig in (signal.SIGTERM, signal.SIGINT):
         loop.add_signal_handler(sig, stop.set)
     loop.add_signal_handler(signal.SIGUSR1, pilot.start)
-    task = loop.create_task(pilot.run())
+    rt.start_pilot()
     if args.start:
         pilot.start()
-    while not stop.is_set() and not _ended_on_the_ground(pilot):
-        if task.done():
-            task = _run_again(pilot, task)
-        with contextlib.suppress(TimeoutError):
-            await asyncio.wait_for(stop.wait(), timeout=0.5)
+    await rt.run_until(lambda: _ended_on_the_ground(pilot), stop, keep_pilot_running=True)
     snap = pilot.snapshot()
-    await pilot.stop()
-    await asyncio.gather(task, return_exceptions=True)
-    await station.stop()
-    await recording.close()
+    await rt.aclose()
     log.info("stopped phase=%s delivered=%d attempts=%d", snap.phase, snap.delivered, snap.attempts)
-    lost = recording.loss_line()
+    lost = rt.recording.loss_line() if rt.recording is not None else None
     if lost:
         from gcs.storage.cmdutil import error
 
@@ -104,34 +112,36 @@ async def _fly(args: argparse.Namespace, station: Any, pilot: Any, recording: An
     return 1 if snap.phase == "failed" else 0
 
 
-def _ended_on_the_ground(pilot: Any) -> bool:
+def _ended_on_the_ground(pilot: Pilot) -> bool:
     """The mission is over and the helicopter disarmed: the bridge may stop on its own."""
     return bool(pilot.snapshot().finished and not pilot.mission.world.armed)
 
 
-def _run_again(pilot: Any, task: asyncio.Task[None]) -> asyncio.Task[None]:
-    """The pilot's run ended by itself: a fault (the safe state), and it runs again."""
-    exc = None if task.cancelled() else task.exception()
-    pilot.fault("the pilot's run", exc or RuntimeError("it ended on its own"))
-    return asyncio.get_running_loop().create_task(pilot.run())
+def runtime_config(args: argparse.Namespace, config: Config) -> RuntimeConfig:
+    """The bridge's runtime: the links, one recording, the pilot."""
+    from gcs.runtime.options import runtime_config as from_args
+
+    return from_args(args, config, source="bridge", status_interval_s=args.status_interval)
 
 
 def run(args: argparse.Namespace) -> int:
     from bridge.config import ConfigError, config_from_args
     from bridge.pilot_options import ChoiceError, pilot_choice
     from gcs.cli import UsageError
+    from gcs.runtime.core import RuntimeConfigError
+    from gcs.runtime.options import flavor_of
     from gcs.storage.cmdutil import run_on_database
     from gcs.storage.logsetup import setup_logging
 
     try:
         pilot_choice(args, flavor_of(args))
-    except ChoiceError as e:
+    except (ChoiceError, RuntimeConfigError) as e:
         raise UsageError(str(e)) from None
     try:
         config = config_from_args(args)
-    except ConfigError as e:
+        rc = runtime_config(args, config)
+    except (ConfigError, RuntimeConfigError) as e:
         raise UsageError(str(e)) from None
-    links_of(config, "bridge")
     setup_logging(config.log_level, args.log_format)
     db = args.db or (config.database.url if args.config else None)
-    return run_on_database("bridge", db, lambda engine: _run(args, config, engine))
+    return run_on_database("bridge", db, lambda engine: _run(args, rc, engine))

@@ -3,7 +3,7 @@
     deckhand console --platform URL --vehicle URL [--db URL] [--config FILE]
                      [--mode guided|offboard] [--flavor ardupilot|px4] [--refresh-hz N]
 
-The same station runtime as ``deckhand bridge`` (gcs/runtime.py): the links, the recorder
+The same station runtime as ``deckhand bridge`` (gcs/runtime/): the links, the recorder
 writing one session, and the pilot flying the cargo mission with the newest saved survey;
 the mission waits for the operator (``m`` starts it, after a confirmation). The survey
 screen (``s``) marks, saves and uploads a new survey over the platform link; it refuses to
@@ -21,9 +21,15 @@ import argparse
 import asyncio
 import signal
 import sys
-from typing import Any
+from typing import TYPE_CHECKING
 
-from gcs.runtime import add_mission_arguments, flavor_of, links_of
+from gcs.runtime.options import add_mission_arguments
+
+if TYPE_CHECKING:
+    from sqlalchemy import Engine
+
+    from bridge.config import Config
+    from gcs.runtime.core import Runtime, RuntimeConfig
 
 HELP = "the operator console on real links: links, map, mission controls, survey, recording"
 
@@ -34,66 +40,82 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="screen refreshes per second (10)")  # fmt: skip
 
 
-async def _run(args: argparse.Namespace, config: Any, engine: Any, db_url: str) -> int:
+async def _run(
+    args: argparse.Namespace, rc: RuntimeConfig, engine: Engine, db_url: str, log_level: str
+) -> int:
     from bridge.links import LinkOpenError
     from gcs.console.app import make_app
     from gcs.console.pilot_backend import pilot_backend
-    from gcs.runtime import close_runtime, open_runtime, start_pilot
+    from gcs.runtime.core import build_runtime
     from gcs.storage.cmdutil import error
 
+    rt = build_runtime(rc, engine)
     try:
-        rt = await open_runtime(args, config, engine, source="console")
+        await rt.start()
     except LinkOpenError as e:
         return error("console", str(e))
-    start_pilot(rt)
-    backend = pilot_backend(
-        rt.station, rt.pilot, recording=rt.recording, db_url=db_url, platform_link=rt.platform_link
-    )
-    backend.start()
-    app = make_app(backend, args.refresh_hz)
-    loop = asyncio.get_running_loop()
-    loop.add_signal_handler(signal.SIGTERM, app.signalled, args.missing_action)
+    assert rt.pilot is not None and rt.recording is not None  # the console's runtime has both
     try:
-        await app.run_async()
-        loop.remove_signal_handler(signal.SIGTERM)
-        await backend.stop()
-        if app.farewell:
-            print(f"deckhand console: {app.farewell}", file=sys.stderr, flush=True)
-        if app.headless:
-            await _headless(args, config, rt)
+        rt.start_pilot()
+        backend = pilot_backend(rt.station, rt.pilot, recording=rt.recording, db_url=db_url,
+                                platform_link=rt.platform_link)  # fmt: skip
+        backend.start()
+        try:
+            app = make_app(backend, args.refresh_hz)
+            loop = asyncio.get_running_loop()
+            loop.add_signal_handler(signal.SIGTERM, app.signalled, args.missing_action)
+            await app.run_async()
+            loop.remove_signal_handler(signal.SIGTERM)
+            await backend.stop()
+            if app.farewell:
+                print(f"deckhand console: {app.farewell}", file=sys.stderr, flush=True)
+            if app.headless:
+                await _headless(args, rt, log_level)
+        finally:
+            await backend.stop()
     finally:
-        await backend.stop()
-        await close_runtime(rt)
+        await rt.aclose()
     lost = rt.recording.loss_line()
     return error("console", lost) if lost else 0
 
 
-async def _headless(args: argparse.Namespace, config: Any, rt: Any) -> None:
+async def _headless(args: argparse.Namespace, rt: Runtime, log_level: str) -> None:
     """The console is gone; the same runtime flies on, logging as the bridge does."""
-    from gcs.runtime import run_headless
+    from gcs.runtime.headless import run_headless
     from gcs.storage.logsetup import setup_logging
 
-    setup_logging(config.log_level)
+    setup_logging(log_level)
     await run_headless(rt, "console", args.missing_action)
+
+
+def runtime_config(args: argparse.Namespace, config: Config) -> RuntimeConfig:
+    """The console's runtime: the bridge's (links, one recording, the pilot)."""
+    from gcs.runtime.options import runtime_config as from_args
+
+    return from_args(args, config, source="console")
 
 
 def run(args: argparse.Namespace) -> int:
     from bridge.config import ConfigError, config_from_args
     from gcs.cli import UsageError
+    from gcs.runtime.core import RuntimeConfigError
+    from gcs.runtime.options import flavor_of, links_of
     from gcs.storage.cmdutil import error, run_on_database
     from gcs.storage.db import safe_url
 
-    flavor_of(args)
-    if not args.refresh_hz > 0:
-        raise UsageError(f"--refresh-hz must be positive, got {args.refresh_hz:g}")
     try:
+        flavor_of(args)
+        if not args.refresh_hz > 0:
+            raise UsageError(f"--refresh-hz must be positive, got {args.refresh_hz:g}")
         config = config_from_args(args)
-    except ConfigError as e:
+        links_of(config, "console")
+        if not (sys.stdin.isatty() and sys.stdout.isatty()):
+            return error("console", "needs a terminal (use deckhand bridge to run without one)")
+        rc = runtime_config(args, config)
+    except (ConfigError, RuntimeConfigError) as e:
         raise UsageError(str(e)) from None
-    links_of(config, "console")
-    if not (sys.stdin.isatty() and sys.stdout.isatty()):
-        return error("console", "needs a terminal (use deckhand bridge to run without one)")
     db = args.db or (config.database.url if args.config else None)
+    level = config.log_level
     return run_on_database(
-        "console", db, lambda engine: _run(args, config, engine, safe_url(engine))
+        "console", db, lambda engine: _run(args, rc, engine, safe_url(engine), level)
     )

@@ -5,15 +5,16 @@
                   [--mode guided|offboard|follow]
 
 The simulated platform drives its default course and the simulated helicopter (home at the
-platform's take-off point) flies the cargo mission, each on a loopback UDP link to one
-station; the pilot runs the mission (started at once), the recorder writes the session into
-an SQLite file (``./deckhand-demo.sqlite`` unless ``--db``), and the console shows it all
-unless ``--headless`` (or when there is no terminal). ``--speedup N`` runs N times faster than
-real time; ``--speedup 0`` runs on the virtual clock, as fast as the machine allows. The JSON
-report goes to stdout (and ``--report FILE``); the exit status is 0 only when all four buckets
-were delivered. ``--mode follow`` flies the legs in the simulated autopilot's own follow mode
-fed FOLLOW_TARGET; ``--backend mavsdk`` (px4) flies through MAVSDK, which keeps real time, so
-it needs ``--speedup`` (1-4) rather than the virtual clock.
+platform's take-off point) flies the cargo mission, each on a loopback UDP link to the station
+runtime the bridge runs (``gcs.runtime``); the pilot runs the mission (started at once), the
+recorder writes the session into an SQLite file (``./deckhand-demo.sqlite`` unless ``--db``),
+and the console shows it all unless ``--headless`` (or when there is no terminal).
+``--speedup N`` runs N times faster than real time; ``--speedup 0`` runs on the virtual clock,
+as fast as the machine allows. The JSON report goes to stdout (and ``--report FILE``); the
+exit status is 0 only when all four buckets were delivered. ``--mode follow`` flies the legs
+in the simulated autopilot's own follow mode fed FOLLOW_TARGET; ``--backend mavsdk`` (px4)
+flies through MAVSDK, which keeps real time, so it needs ``--speedup`` (1-4) rather than the
+virtual clock.
 """
 
 from __future__ import annotations
@@ -22,7 +23,10 @@ import argparse
 import json
 import sys
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from gcs.demo.system import DemoOptions
 
 HELP = "the whole system on one machine: simulators, mission, recorder and console"
 DEFAULT_DB = "deckhand-demo.sqlite"
@@ -90,12 +94,21 @@ def _write_report(report: dict[str, Any], path: str | None) -> str | None:
     return None
 
 
+def demo_options(args: argparse.Namespace, speedup: float) -> DemoOptions:
+    """The demo's options (what its runtime is built from) from the command line."""
+    from gcs.demo.system import DemoOptions
+
+    return DemoOptions(
+        flavor=args.flavor, seed=args.seed, silence_s=None if speedup == 0 else 2.0,
+        backend=args.backend, control="follow" if args.mode == "follow" else "setpoints",
+    )  # fmt: skip
+
+
 def run(args: argparse.Namespace) -> int:
     from sqlalchemy import exc
 
     from bridge import clock
-    from gcs.demo_run import DemoRun, run_demo
-    from gcs.demo_system import DemoOptions
+    from gcs.demo.run import DemoRun, run_demo
     from gcs.storage.cmdutil import error
     from gcs.storage.db import StorageError, describe_error, open_database
 
@@ -112,14 +125,11 @@ def run(args: argparse.Namespace) -> int:
     print(f"deckhand demo: recording into {db_url}", file=sys.stderr, flush=True)
     console = None
     if not headless:
-        from gcs.demo_console import run_console
+        from gcs.demo.console import run_console
 
         console = run_console
     run_opts = DemoRun(duration_s=args.duration, engine=engine, db_url=db_url, console=console)
-    options = DemoOptions(
-        flavor=args.flavor, seed=args.seed, silence_s=None if speedup == 0 else 2.0,
-        backend=args.backend, control="follow" if args.mode == "follow" else "setpoints",
-    )  # fmt: skip
+    options = demo_options(args, speedup)
     try:
         report = clock.run(run_demo(options, run_opts), speedup=speedup or None)
     except KeyboardInterrupt:

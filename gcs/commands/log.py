@@ -18,9 +18,15 @@ import argparse
 import asyncio
 import gc
 import signal
-from typing import Any
+from typing import TYPE_CHECKING
 
 from bridge.config import add_config_arguments, add_recorder_arguments
+
+if TYPE_CHECKING:
+    from sqlalchemy import Engine
+
+    from bridge.config import Config
+    from gcs.runtime.core import RuntimeConfig
 
 HELP = "headless logging daemon: record platform and vehicle links into the database"
 
@@ -51,68 +57,54 @@ def _positive(args: argparse.Namespace) -> None:
             raise UsageError(f"--{name.replace('_', '-')} must be positive, got {value:g}")
 
 
-async def _daemon(args: argparse.Namespace, config: Any, engine: Any) -> int:
+def runtime_config(args: argparse.Namespace, config: Config) -> RuntimeConfig:
+    """The daemon's runtime: every configured link recorded, no pilot."""
+    from gcs.runtime.core import RecordingSettings, RuntimeConfig
+
+    recording = RecordingSettings(
+        "log", config.recorder, notes=args.notes, silence_s=args.silence,
+        status_interval_s=args.status_interval or config.station.status_interval_s,
+    )  # fmt: skip
+    return RuntimeConfig(links=config.links, station=config.station, recording=recording)
+
+
+async def _daemon(args: argparse.Namespace, rc: RuntimeConfig, engine: Engine) -> int:
     from bridge.links import LinkOpenError
+    from gcs.runtime.core import build_runtime
     from gcs.storage.cmdutil import error
-    from gcs.storage.live import log, record
+    from gcs.storage.live import log
 
     loop = asyncio.get_running_loop()
-    signalled, stop = asyncio.Event(), asyncio.Event()
+    signalled = asyncio.Event()
     for sig in (signal.SIGTERM, signal.SIGINT):
         loop.add_signal_handler(sig, signalled.set)
-    station = config.make_station()
-    sub = station.subscribe("recorder", maxsize=config.recorder.queue_size)
+    rt = build_runtime(rc, engine)
+    recording = rt.recording
+    assert recording is not None  # the daemon's runtime is its recording
     try:
-        await station.start()
+        await rt.start()
     except LinkOpenError as e:
         return error("log", str(e))
-    recorder = await _start_recorder(args, config, engine, station)
-    # Everything imported so far lives as long as the daemon: keep the collector off it, or
-    # each full collection walks SQLAlchemy's and pymavlink's hundreds of thousands of objects.
-    gc.collect()
-    gc.freeze()
-    status_s = args.status_interval or config.station.status_interval_s
-    log.info("started session=%d links=%s", recorder.session_id, _links_text(config))
-    task = asyncio.create_task(
-        record(station, recorder, stop, silence_s=args.silence, status_interval_s=status_s,
-               subscription=sub)
-    )  # fmt: skip
-    await signalled.wait()
-    log.info("stopping session=%d", recorder.session_id)
-    await station.stop()  # first, so the links' last events are recorded too
-    stop.set()
-    rec = await task
-    await recorder.close()
-    log.info("stopped %s", rec.status_line(station).removeprefix("status "))
-    lost = rec.loss_line()
+    try:
+        # Everything imported so far lives as long as the daemon: keep the collector off it,
+        # or each full collection walks SQLAlchemy's and pymavlink's hundreds of thousands of
+        # objects.
+        gc.collect()
+        gc.freeze()
+        session = recording.recorder.session_id
+        log.info("started session=%d links=%s", session, _links_text(rc))
+        await signalled.wait()
+        log.info("stopping session=%d", session)
+    finally:
+        await rt.aclose()  # the station first, so the links' last events are recorded too
+    if recording.result is not None:
+        log.info("stopped %s", recording.result.status_line(rt.station).removeprefix("status "))
+    lost = recording.loss_line()
     return error("log", lost) if lost else 0
 
 
-async def _start_recorder(args: argparse.Namespace, config: Any, engine: Any, station: Any) -> Any:
-    from gcs.recorder import Recorder
-    from gcs.storage.sessions import LinkSpec
-
-    links = [LinkSpec(lk.name, lk.role, lk.url) for lk in config.links]
-    recorder = Recorder(
-        engine,
-        links,
-        source="log",
-        notes=args.notes,
-        commit_interval_s=config.recorder.commit_interval_s,
-        record_raw=config.recorder.record_raw,
-        max_backlog_rows=config.recorder.max_backlog_rows,
-        max_backlog_s=config.recorder.max_backlog_s,
-    )
-    try:
-        await recorder.start()
-    except BaseException:
-        await station.stop()
-        raise
-    return recorder
-
-
-def _links_text(config: Any) -> str:
-    return ",".join(f"{lk.name}={lk.url}" for lk in config.links)
+def _links_text(rc: RuntimeConfig) -> str:
+    return ",".join(f"{lk.name}={lk.url}" for lk in rc.links)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -130,4 +122,5 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError("nothing to record: give --platform URL and/or --vehicle URL")
     setup_logging(config.log_level, args.log_format)
     db = args.db or (config.database.url if args.config else None)
-    return run_on_database("log", db, lambda engine: _daemon(args, config, engine))
+    rc = runtime_config(args, config)
+    return run_on_database("log", db, lambda engine: _daemon(args, rc, engine))

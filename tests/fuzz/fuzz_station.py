@@ -38,14 +38,14 @@ if __name__ == "__main__":
         from pymavlink.dialects.v20 import ardupilotmega as mavlink
         from pymavlink.generator.mavcrc import x25crc
 
-        from gcs.demo_run import DemoContext
+        from gcs.demo.run import DemoContext
         from protocol.codec import TARGETS_LAYOUT
 else:
     from hostile_run import Injection, check, platform_frame, run_hostile
     from pymavlink.dialects.v20 import ardupilotmega as mavlink
     from pymavlink.generator.mavcrc import x25crc
 
-    from gcs.demo_run import DemoContext
+    from gcs.demo.run import DemoContext
     from protocol.codec import TARGETS_LAYOUT
 
 STEP_S = 0.02

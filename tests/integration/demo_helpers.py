@@ -8,8 +8,8 @@ from typing import Any
 
 from bridge import clock
 from bridge.mission import Record
-from gcs.demo_run import DemoContext, DemoRun, run_demo
-from gcs.demo_system import DemoOptions
+from gcs.demo.run import DemoContext, DemoRun, run_demo
+from gcs.demo.system import DemoOptions
 
 Script = Callable[[DemoContext], Coroutine[Any, Any, None]]
 

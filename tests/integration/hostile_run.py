@@ -28,8 +28,8 @@ from bridge.guidance.gates import FENCE_SLACK_M
 from bridge.mission import Record
 from bridge.mission.phases import LEG_PHASES
 from bridge.station import RawChunk
-from gcs.demo_run import DemoContext, DemoRun
-from gcs.demo_system import DemoOptions
+from gcs.demo.run import DemoContext, DemoRun
+from gcs.demo.system import DemoOptions
 from protocol.crc import crc16_ccitt_false
 from protocol.geodesy import local_offset
 

@@ -25,7 +25,8 @@ from bridge.mavlink_wire import pack_next
 from bridge.pilot import Pilot, PilotConfig
 from bridge.station import LinkSpec, Station
 from gcs.commands.bridge import _fly
-from gcs.demo_recording import MissionRecording
+from gcs.runtime.core import Runtime
+from gcs.runtime.recording import MissionRecording
 from gcs.storage.db import open_database
 from gcs.storage.sessions import LinkSpec as SessionLink
 from protocol import Targets, encode
@@ -154,7 +155,9 @@ def test_a_pilot_run_that_raises_is_run_again_until_a_signal(tmp_path: Path) -> 
             os.kill(os.getpid(), signal.SIGTERM)
 
         later = asyncio.create_task(signal_later())
-        seen["code"] = await _fly(argparse.Namespace(start=False), station, pilot, recording)
+        seen["code"] = await _fly(
+            argparse.Namespace(start=False), Runtime(station, recording, pilot)
+        )
         seen["returned_at"] = asyncio.get_running_loop().time()
         seen["signalled"] = later.done()
         engine.dispose()

@@ -11,8 +11,8 @@ import pytest
 from demo_helpers import run_virtual
 
 from bridge.mission import Record
-from gcs.demo_run import DemoContext, DemoRun
-from gcs.demo_system import DemoOptions
+from gcs.demo.run import DemoContext, DemoRun
+from gcs.demo.system import DemoOptions
 from gcs.storage.db import open_database
 
 REPORT_KEYS = {"buckets_delivered", "grab_attempts", "mission_time_s", "tracking_error_m",
@@ -109,7 +109,7 @@ def test_demo_command_misuse_is_one_line(python_exe: str) -> None:
 def test_demo_on_the_scaled_clock_gets_airborne_over_real_sockets() -> None:
     """The same system on ScaledTimeLoop (real waits, 8x): the path the console demo takes."""
     from bridge import clock
-    from gcs.demo_run import run_demo
+    from gcs.demo.run import run_demo
 
     records: list[Record] = []
 

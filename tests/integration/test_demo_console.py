@@ -11,9 +11,9 @@ from pathlib import Path
 import pytest
 from demo_helpers import run_virtual, wait_for
 
-from gcs.demo_console import demo_backend, mission_view
-from gcs.demo_run import DemoContext, DemoRun
-from gcs.demo_system import DemoOptions
+from gcs.demo.console import demo_backend, mission_view
+from gcs.demo.run import DemoContext, DemoRun
+from gcs.demo.system import DemoOptions
 from gcs.storage.db import open_database
 
 pytestmark = pytest.mark.timeout(90)

@@ -15,8 +15,8 @@ import pytest
 from demo_helpers import names, phase_is, run_virtual, wait_for
 
 from bridge.mission import Record
-from gcs.demo_run import DemoContext, DemoRun
-from gcs.demo_system import DemoOptions
+from gcs.demo.run import DemoContext, DemoRun
+from gcs.demo.system import DemoOptions
 from protocol.geodesy import local_offset
 
 pytestmark = pytest.mark.timeout(120)

@@ -16,8 +16,8 @@ import pytest
 from demo_helpers import names, run_virtual
 
 from bridge.mission import Record
-from gcs.demo_run import DemoRun
-from gcs.demo_system import DemoOptions
+from gcs.demo.run import DemoRun
+from gcs.demo.system import DemoOptions
 
 FOLLOW_MODE = {"ardupilot": "FOLLOW", "px4": "AUTO.FOLLOW_TARGET"}
 

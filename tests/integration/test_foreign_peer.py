@@ -17,8 +17,8 @@ from demo_helpers import run_virtual, wait_for
 from pymavlink.dialects.v20 import ardupilotmega as mavlink2
 
 from bridge.mission import Record
-from gcs.demo_run import DemoContext, DemoRun
-from gcs.demo_system import DemoOptions
+from gcs.demo.run import DemoContext, DemoRun
+from gcs.demo.system import DemoOptions
 
 pytestmark = pytest.mark.timeout(120)
 

@@ -14,8 +14,8 @@ from demo_helpers import names, phase_is, run_virtual, wait_for
 
 from bridge.mission import Record
 from bridge.station import LinkEvent, PlatformMessage
-from gcs.demo_run import DemoContext, DemoRun
-from gcs.demo_system import DemoOptions
+from gcs.demo.run import DemoContext, DemoRun
+from gcs.demo.system import DemoOptions
 from gcs.storage.db import open_database
 from protocol import Status, Targets, encode
 from protocol.crc import CRC16

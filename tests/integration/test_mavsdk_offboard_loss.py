@@ -18,8 +18,8 @@ from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
 from bridge import clock
 from bridge.mission import Record
-from gcs.demo_run import DemoContext, DemoRun, run_demo
-from gcs.demo_system import DemoOptions
+from gcs.demo.run import DemoContext, DemoRun, run_demo
+from gcs.demo.system import DemoOptions
 
 SPEEDUP = 4.0
 FAST = (("SIM_GPS_DELAY", 2.0), ("COM_SPOOLUP_TIME", 2.0))

@@ -6,9 +6,10 @@ import subprocess
 
 MODULES = (
     "gcs.commands.log", "gcs.commands.bridge", "gcs.commands.demo", "gcs.commands.sim",
-    "bridge.pilot", "bridge.pilot_state", "gcs.demo_run", "gcs.demo_system",
-    "gcs.demo_recording", "gcs.demo_tracking", "gcs.recorder", "sim_vehicle.heli.runner",
+    "bridge.pilot", "bridge.pilot_state", "gcs.demo.run", "gcs.demo.system",
+    "gcs.runtime.recording", "gcs.demo.tracking", "gcs.recorder", "sim_vehicle.heli.runner",
     "sim_vehicle.platform.runner", "sim_vehicle.heli.cli_run", "sim_vehicle.platform.cli_run",
+    "gcs.runtime.core", "gcs.runtime.headless", "gcs.runtime.options",
 )  # fmt: skip
 
 

@@ -8,8 +8,8 @@ import pytest
 from demo_helpers import names, run_virtual, wait_for
 
 from bridge.mission import Record
-from gcs.demo_run import DemoContext, DemoRun
-from gcs.demo_system import DemoOptions
+from gcs.demo.run import DemoContext, DemoRun
+from gcs.demo.system import DemoOptions
 
 pytestmark = pytest.mark.timeout(60)
 

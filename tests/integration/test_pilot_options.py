@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from bridge.pilot_options import ChoiceError, add_pilot_arguments, mavsdk_url, pilot_choice
-from gcs.runtime import add_mission_arguments, flavor_of, mission_config
+from gcs.runtime.options import add_mission_arguments, flavor_of, mission_config
 
 
 def parse(*argv: str) -> argparse.Namespace:

@@ -18,8 +18,8 @@ from bridge.guidance.setpoint import SetPoint
 from bridge.mission import Record
 from bridge.mission.mavlink_out import ARDUPILOT_MODES
 from bridge.station import VehicleMessage
-from gcs.demo_run import DemoContext, DemoRun
-from gcs.demo_system import DemoOptions
+from gcs.demo.run import DemoContext, DemoRun
+from gcs.demo.system import DemoOptions
 
 pytestmark = pytest.mark.timeout(90)
 SETPOINT = "SET_POSITION_TARGET_GLOBAL_INT"

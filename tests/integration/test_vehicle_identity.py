@@ -19,8 +19,8 @@ from pymavlink.dialects.v20 import ardupilotmega as mavlink
 from bridge.mavlink_wire import pack_next
 from bridge.mission import Record
 from bridge.mission.mavlink_in import ACKED, EKF_READY
-from gcs.demo_run import DemoContext, DemoRun
-from gcs.demo_system import DemoOptions
+from gcs.demo.run import DemoContext, DemoRun
+from gcs.demo.system import DemoOptions
 
 pytestmark = pytest.mark.timeout(120)
 M = mavlink

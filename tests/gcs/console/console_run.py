@@ -11,9 +11,9 @@ from demo_helpers import run_virtual
 from textual.pilot import Pilot
 
 from gcs.console.app import DeckhandConsole, make_app
-from gcs.demo_console import demo_backend
-from gcs.demo_run import DemoContext, DemoRun
-from gcs.demo_system import DemoOptions
+from gcs.demo.console import demo_backend
+from gcs.demo.run import DemoContext, DemoRun
+from gcs.demo.system import DemoOptions
 
 
 async def until(

@@ -14,7 +14,7 @@ from textual.pilot import Pilot
 
 from gcs.console.app import DeckhandConsole
 from gcs.console.widgets.link_panel import link_table
-from gcs.demo_run import DemoContext
+from gcs.demo.run import DemoContext
 
 pytestmark = pytest.mark.timeout(120)
 

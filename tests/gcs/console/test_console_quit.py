@@ -15,7 +15,7 @@ from gcs.console.app import DeckhandConsole
 from gcs.console.screens.main import MainScreen
 from gcs.console.screens.quit import QuitScreen
 from gcs.console.screens.survey import SurveyScreen
-from gcs.demo_run import DemoContext
+from gcs.demo.run import DemoContext
 from gcs.handover import GROUNDED
 from protocol import Status
 

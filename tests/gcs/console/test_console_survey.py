@@ -13,7 +13,7 @@ from console_run import apart_m, run_console, until
 from textual.pilot import Pilot
 
 from gcs.console.app import DeckhandConsole
-from gcs.demo_run import DemoContext
+from gcs.demo.run import DemoContext
 from protocol import Status, Targets
 
 pytestmark = pytest.mark.timeout(120)

@@ -9,8 +9,8 @@ from typing import Any
 import pytest
 from demo_helpers import run_virtual, wait_for
 
-from gcs.demo_run import DemoContext, DemoRun
-from gcs.demo_system import DemoOptions
+from gcs.demo.run import DemoContext, DemoRun
+from gcs.demo.system import DemoOptions
 from gcs.handover import Flight
 
 pytestmark = pytest.mark.timeout(120)

@@ -16,7 +16,7 @@ import sys
 
 from gcs.console.live import StationBackend
 from gcs.console.pilot_backend import mission_view, pilot_backend
-from gcs.demo_run import DemoContext
+from gcs.demo.run import DemoContext
 
 __all__ = ["demo_backend", "mission_view", "run_console"]
 

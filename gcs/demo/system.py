@@ -1,10 +1,12 @@
-"""The whole system in one process: both simulators, the station, the pilot and the recorder.
+"""The whole system in one process: both simulators and the station runtime on their links.
 
-``DemoSystem(options)`` builds everything on the running loop: a Station with a platform link
-and a vehicle link, each listening on a free loopback UDP port; the simulated platform on its
-course, talking to the platform link through its radio model; the simulated helicopter (home
-at the platform's take-off point) talking MAVLink to the vehicle link; the pilot flying the
-cargo mission; the recorder writing the session. The faults the tests need (the platform link
+``DemoSystem(options, engine)`` builds the production runtime (``gcs.runtime.core``: the
+station, the pilot flying the cargo mission, the recording when ``engine`` is given) on a
+platform link and a vehicle link, each listening on a free loopback UDP port, and the
+simulators that lead to them: the simulated platform on its course, talking to the platform
+link through its radio model; the simulated helicopter (home at the platform's take-off
+point) talking MAVLink to the vehicle link. The truth tracker is layered on the runtime's
+pilot. The faults the tests need (the platform link
 cut, a spoofed TARGETS frame, the platform's GPS degraded, the helicopter's transmitter
 silenced, other MAVLink senders on the helicopter's radio) are methods, so a test or a
 scripted run can call them at any moment. No Textual here (the console is added by
@@ -19,20 +21,29 @@ time, so run such a demo on the real or a modestly scaled clock, not the virtual
 from __future__ import annotations
 
 import asyncio
-import contextlib
 import socket
 from dataclasses import dataclass, replace
-from typing import Any
+
+from sqlalchemy import Engine
 
 from bridge.backends.base import VehicleBackend
+from bridge.config import LinkConfig, RecorderConfig, StationConfig
 from bridge.guidance.prediction import LinkTiming
 from bridge.guidance.targeting import GuidanceConfig
 from bridge.links import Link, make_link, parse_link_url
 from bridge.mission import MissionConfig
 from bridge.mission.config import Control, FailsafeAction
 from bridge.pilot import Pilot, PilotConfig
-from bridge.station import LinkSpec, Station
-from gcs.demo_tracking import TruthTracker
+from bridge.station import Station
+from gcs.demo.tracking import TruthTracker
+from gcs.runtime.core import (
+    PilotSettings,
+    RecordingSettings,
+    Runtime,
+    RuntimeConfig,
+    build_runtime,
+)
+from gcs.runtime.recording import MissionRecording
 from protocol import Survey, Targets, encode
 from sim_vehicle.heli.runner import HeliRunner
 from sim_vehicle.heli.vehicle import SimVehicle
@@ -68,18 +79,12 @@ class DemoOptions:
 
 
 class DemoSystem:
-    """Builds, runs and takes apart the simulated system around one station."""
+    """Builds, runs and takes apart the simulated system around one station runtime."""
 
-    def __init__(self, options: DemoOptions) -> None:
+    def __init__(self, options: DemoOptions, engine: Engine | None = None) -> None:
         self.options = options
-        self.backend = make_backend(options)
-        links = [LinkSpec("platform", "udp:127.0.0.1:0", "platform")]
-        if self.backend is None:
-            links.append(LinkSpec("vehicle", "udp:127.0.0.1:0", "vehicle"))
-        self.station = Station(
-            links, silence_s=options.silence_s, vehicle_system=options.vehicle_sysid
-        )
-        self.mavsdk_port = 0
+        check_backend(options)
+        self.mavsdk_port = free_udp_port() if options.backend == "mavsdk" else 0
         pconf = PlatformConfig(speed_m_s=options.speed_m_s, gps=options.gps, seed=options.seed)
         self.platform_cfg = pconf
         self.platform_cut = False
@@ -97,12 +102,53 @@ class DemoSystem:
         )
         self.heli = HeliRunner(self.vehicle)
         self.survey = Survey(DEMO_SURVEY_ID, tuple(pconf.geometry.survey_offsets()))
-        pilot_cfg = PilotConfig(follow_beacon=options.follow_beacon)
-        self.pilot = Pilot(
-            self.station, self.mission_config(), self.survey, pilot_cfg, self.backend
-        )
+        self.runtime: Runtime = build_runtime(self.runtime_config(engine is not None), engine)
         self.tracker = TruthTracker(self.pilot, sim, self.vehicle)
-        self._tasks: list[asyncio.Task[Any]] = []
+
+    def runtime_config(self, recorded: bool = True) -> RuntimeConfig:
+        """The production runtime with its links pointed at the simulators."""
+        o = self.options
+        vehicle_url = "udp:127.0.0.1:0"
+        if o.backend == "mavsdk":  # MAVSDK listens where the simulated helicopter sends
+            vehicle_url = f"udp:127.0.0.1:{self.mavsdk_port}"
+        links = (
+            LinkConfig("platform", "platform", "udp:127.0.0.1:0"),
+            LinkConfig("vehicle", "vehicle", vehicle_url),
+        )
+        recording = RecordingSettings(
+            "demo", RecorderConfig(commit_interval_s=0.2), silence_s=o.silence_s or 2.0
+        )
+        pilot = PilotSettings(
+            self.mission_config(),
+            PilotConfig(follow_beacon=o.follow_beacon),
+            "mavsdk" if o.backend == "mavsdk" else "pymavlink",
+            self.survey,
+        )
+        return RuntimeConfig(
+            links=links,
+            station=StationConfig(silence_s=o.silence_s or 2.0, vehicle_sysid=o.vehicle_sysid),
+            station_silence=o.silence_s is not None,
+            recording=recording if recorded else None,
+            pilot=pilot,
+        )
+
+    @property
+    def station(self) -> Station:
+        return self.runtime.station
+
+    @property
+    def pilot(self) -> Pilot:
+        pilot = self.runtime.pilot
+        assert pilot is not None  # the demo's runtime always has one
+        return pilot
+
+    @property
+    def backend(self) -> VehicleBackend | None:
+        return self.runtime.backend
+
+    @property
+    def recording(self) -> MissionRecording | None:
+        return self.runtime.recording
 
     def mission_config(self) -> MissionConfig:
         """The mission as an operator would set it up for this platform and helicopter."""
@@ -130,32 +176,26 @@ class DemoSystem:
     # --- life cycle -----------------------------------------------------------------------
 
     async def start(self) -> None:
-        """Open the station and both simulators' links; start everything stepping."""
-        await self.station.start()
+        """Start the runtime and both simulators on its links; start everything stepping."""
+        rt = self.runtime
         loop = asyncio.get_running_loop()
-        ports = {name: self._port(name) for name in self.station.links}
+        self.vehicle.boot_s = loop.time()
+        if self.options.backend == "mavsdk":  # the helicopter must be running to be found
+            await self.heli.open([f"udpout:127.0.0.1:{self.mavsdk_port}"])
+            rt.spawn(self.heli.run(), "sim-heli")
+        await rt.start()
         link = make_link(
-            parse_link_url(f"udpout:127.0.0.1:{ports['platform']}"), name="sim-platform"
+            parse_link_url(f"udpout:127.0.0.1:{self._port('platform')}"), name="sim-platform"
         )
         link.on_data = self.platform.on_data(0)
         await link.open()
         self._platform_link = link
-        self.vehicle.boot_s = loop.time()
-        if self.backend is None:
-            await self.heli.open([f"udpout:127.0.0.1:{ports['vehicle']}"])
-        else:
-            self.mavsdk_port = free_udp_port()
-            await self.heli.open([f"udpout:127.0.0.1:{self.mavsdk_port}"])
-        self._tasks = [
-            loop.create_task(self.platform.run(), name="sim-platform"),
-            loop.create_task(self.heli.run(), name="sim-heli"),
-        ]
-        if self.backend is not None:  # the helicopter must be running to be found
-            await self.backend.connect(f"udpin://127.0.0.1:{self.mavsdk_port}")
-        self._tasks += [
-            loop.create_task(self.pilot.run(), name="pilot"),
-            loop.create_task(self.tracker.run(), name="tracker"),
-        ]
+        rt.spawn(self.platform.run(), "sim-platform")
+        if self.options.backend != "mavsdk":
+            await self.heli.open([f"udpout:127.0.0.1:{self._port('vehicle')}"])
+            rt.spawn(self.heli.run(), "sim-heli")
+        rt.start_pilot()
+        rt.spawn(self.tracker.run(), "tracker")
 
     def _port(self, name: str) -> int:
         addr = self.station.links[name].local_address
@@ -164,26 +204,16 @@ class DemoSystem:
         return addr[1]
 
     async def stop(self) -> None:
-        """Stop everything this system started (the station last)."""
-        for task in self._tasks:
-            task.cancel()
-        for task in self._tasks:
-            with contextlib.suppress(asyncio.CancelledError):
-                await task
-        self._tasks = []
-        if self.backend is not None:
-            await self.backend.close()
+        """Stop everything this system started: the tasks, the simulators, the runtime."""
+        await self.runtime.stop_tasks()
         await self.heli.close()
         if self._platform_link is not None:
             await self._platform_link.close()
-        await self.station.stop()
+        await self.runtime.aclose()
 
     def failed_task(self) -> BaseException | None:
         """The exception of a component that ended on its own, if any."""
-        for task in self._tasks:
-            if task.done() and not task.cancelled() and task.exception() is not None:
-                return task.exception()
-        return None
+        return self.runtime.failed_task()
 
     # --- the platform's side of its link --------------------------------------------------
 
@@ -226,17 +256,14 @@ class DemoSystem:
         return self.platform.downlinks[0].stats.frames_in
 
 
-def make_backend(options: DemoOptions) -> VehicleBackend | None:
-    """The MAVSDK backend for ``backend="mavsdk"`` (px4 only), None for the pymavlink path."""
+def check_backend(options: DemoOptions) -> None:
+    """``backend="mavsdk"`` flies the px4 flavour with offboard set-points only."""
     if options.backend == "pymavlink":
-        return None
+        return
     if options.backend != "mavsdk":
         raise ValueError(f"backend must be pymavlink or mavsdk, got {options.backend!r}")
     if options.flavor != "px4" or options.control != "setpoints":
         raise ValueError("the MAVSDK backend flies the px4 flavour with offboard set-points")
-    from bridge.backends.mavsdk_backend import MavsdkBackend
-
-    return MavsdkBackend()
 
 
 def free_udp_port() -> int:

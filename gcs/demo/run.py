@@ -14,10 +14,8 @@ from collections.abc import Callable, Coroutine
 from dataclasses import dataclass
 from typing import Any
 
-from bridge.station import LinkSpec as StationLinkSpec
-from gcs.demo_recording import MissionRecording
-from gcs.demo_system import DemoOptions, DemoSystem
-from gcs.storage.sessions import LinkSpec
+from gcs.demo.system import DemoOptions, DemoSystem
+from gcs.runtime.recording import MissionRecording
 
 POLL_S = 0.25
 
@@ -48,18 +46,13 @@ class DemoRun:
     until: Callable[[DemoContext], bool] | None = None  # end early when this holds
 
 
-def _link_specs(specs: tuple[StationLinkSpec, ...]) -> list[LinkSpec]:
-    return [
-        LinkSpec(s.name, s.role, s.url if isinstance(s.url, str) else s.url.text) for s in specs
-    ]
-
-
 async def _wait_for_end(ctx: DemoContext, run: DemoRun, console: asyncio.Task[None] | None) -> str:
     """Why the run ended: finished, duration, console or a component's failure."""
     loop = asyncio.get_running_loop()
     end = None if run.duration_s is None else loop.time() + run.duration_s
     pilot = ctx.system.pilot
-    while True:
+
+    def why() -> str | None:
         if pilot.snapshot().finished:
             return "finished"
         if end is not None and loop.time() >= end:
@@ -71,24 +64,20 @@ async def _wait_for_end(ctx: DemoContext, run: DemoRun, console: asyncio.Task[No
         failure = ctx.system.failed_task()
         if failure is not None:
             raise failure
-        await asyncio.sleep(POLL_S)
+        return None
+
+    ended = await ctx.system.runtime.run_until(why, poll_s=POLL_S)
+    assert ended is not None  # no stop event: only ``why`` ends it
+    return ended
 
 
 async def run_demo(options: DemoOptions, run: DemoRun) -> dict[str, Any]:
     """Run the demo; returns the report."""
-    system = DemoSystem(options)
-    await system.start()
-    recording = None
+    system = DemoSystem(options, run.engine)
     tasks: list[asyncio.Task[None]] = []
     try:
-        if run.engine is not None:
-            specs = _link_specs(system.station.specs)
-            recording = MissionRecording(
-                run.engine, system.station, specs, source="demo", silence_s=options.silence_s or 2.0
-            )
-            await recording.start()
-            recording.attach(system.pilot)
-        ctx = DemoContext(system, recording, run.db_url)
+        await system.start()
+        ctx = DemoContext(system, system.recording, run.db_url)
         console: asyncio.Task[None] | None = None
         if run.console is not None:
             console = asyncio.create_task(run.console(ctx))
@@ -105,8 +94,6 @@ async def run_demo(options: DemoOptions, run: DemoRun) -> dict[str, Any]:
             task.cancel()
         await asyncio.gather(*tasks, return_exceptions=True)
         await system.stop()
-        if recording is not None:
-            await recording.close()
     return report
 
 

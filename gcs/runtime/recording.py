@@ -1,9 +1,11 @@
-"""Recording a station that flies a mission: the daemon's recorder plus the mission's events.
+"""The runtime's recording: the recorder on a station, plus the mission's events when it flies.
 
-Shared by ``deckhand bridge`` and ``deckhand demo``. ``MissionRecording`` starts a ``Recorder``
-session on an engine, records every station event the way ``deckhand log`` does
-(``gcs.storage.live.record``), and stores each of the pilot's records (state changes, alarms,
-notes, operator actions) in the events table as ``mission.<kind>`` from source ``mission``.
+``MissionRecording`` starts a ``Recorder`` session on an engine, records every station event
+(``gcs.storage.live.record``: the links' own events from before the station opens, since it
+subscribes when it is made), and, once ``attach``-ed to a pilot, stores each of the pilot's
+records (state changes, alarms, notes, operator actions) in the events table as
+``mission.<kind>`` from source ``mission``. Every front end records through it (``log``
+without a pilot). ``latest_survey`` reads the newest saved survey for the pilot.
 """
 
 from __future__ import annotations
@@ -92,6 +94,9 @@ class MissionRecording:
         self._sub = _Gate(station.subscribe("recorder", maxsize=queue_size))
         self._stop = asyncio.Event()
         self._task: asyncio.Task[Recording] | None = None
+        self.started = False
+        #: What ``record`` did (its status line), once closed.
+        self.result: Recording | None = None
 
     def attach(self, pilot: Pilot) -> None:
         """Store the pilot's records as events."""
@@ -120,6 +125,7 @@ class MissionRecording:
     async def start(self) -> int:
         """Open the session and start recording (the station must be started)."""
         session = await self.recorder.start()
+        self.started = True
         self._task = asyncio.create_task(
             record(
                 self.station,
@@ -135,12 +141,15 @@ class MissionRecording:
         return session
 
     async def close(self) -> None:
-        """Write what is queued and close the session."""
+        """Write what is queued and close the session (never started: let the subscription go)."""
         self._stop.set()
         if self._task is not None:
             with contextlib.suppress(asyncio.CancelledError):
-                await self._task
+                self.result = await self._task
             self._task = None
+        if not self.started:
+            self._sub.close()
+            return
         await self.recorder.close()
 
     def loss_line(self) -> str | None:

@@ -1,0 +1,320 @@
+"""The station runtime: built in one place from one ``RuntimeConfig``, started, run, closed.
+
+``build_runtime(config, engine)`` makes the station on the configured links and, each only
+when configured, the recording (one session of everything the station hears, the pilot's
+records included), the pilot (the cargo mission, on the station's links or through MAVSDK)
+and its MAVSDK backend; nothing is opened yet. ``Runtime.start()`` connects MAVSDK, opens
+the links and starts recording; ``run_until(done)`` waits until ``done()`` says why to stop
+(or a stop event is set), restarting the pilot's run after a fault when asked to;
+``aclose()`` closes everything, in order: the pilot and the tasks, MAVSDK, the station (so
+the links' last events are recorded), the recording. ``async with`` does start and close.
+``deckhand log`` is the runtime with a recording and no pilot; ``bridge`` and ``console``
+add the pilot; the demo points the links at its simulators. No Textual, no command line.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import contextlib
+from collections.abc import Callable, Coroutine
+from dataclasses import dataclass, field, replace
+from types import TracebackType
+from typing import Any, Literal, TypeVar
+
+from sqlalchemy import Engine
+
+from bridge.backends.base import VehicleBackend
+from bridge.config import LinkConfig, RecorderConfig, StationConfig
+from bridge.mission import MissionConfig
+from bridge.pilot import Pilot, PilotConfig
+from bridge.station import LinkSpec, Station
+from gcs.runtime.recording import MissionRecording, latest_survey
+from gcs.storage.sessions import LinkSpec as SessionLink
+from protocol import Survey
+
+T = TypeVar("T")
+
+
+class RuntimeConfigError(ValueError):
+    """A configuration the runtime cannot be built from (the front ends' usage errors)."""
+
+
+@dataclass(frozen=True, slots=True)
+class RecordingSettings:
+    """The recorded session: who records it, the recorder's knobs, the status line."""
+
+    source: str
+    recorder: RecorderConfig = field(default_factory=RecorderConfig)
+    notes: str | None = None
+    silence_s: float = 2.0
+    status_interval_s: float = 5.0
+
+
+@dataclass(frozen=True, slots=True)
+class PilotSettings:
+    """The pilot and its mission. ``survey="saved"``: the newest survey in the database.
+
+    The mission's link timing takes the platform link's own baud when it gives none.
+    ``backend="mavsdk"`` flies through MAVSDK, which opens the vehicle link's URL itself (the
+    station then does not open that link).
+    """
+
+    mission: MissionConfig
+    pilot: PilotConfig = field(default_factory=PilotConfig)
+    backend: Literal["pymavlink", "mavsdk"] = "pymavlink"
+    survey: Survey | Literal["saved"] | None = "saved"
+
+
+@dataclass(frozen=True, slots=True)
+class RuntimeConfig:
+    """Everything the runtime is made of; a consumer left None is not built."""
+
+    links: tuple[LinkConfig, ...]
+    station: StationConfig = field(default_factory=StationConfig)
+    #: Whether the station watches its links for silence (the demo's virtual clock does not).
+    station_silence: bool = True
+    recording: RecordingSettings | None = None
+    pilot: PilotSettings | None = None
+
+
+@dataclass(slots=True, eq=False)
+class Runtime:
+    """The station and what runs on it; every field but the station is optional."""
+
+    station: Station
+    recording: MissionRecording | None = None
+    pilot: Pilot | None = None
+    backend: VehicleBackend | None = None
+    #: The survey service's slot (another part of the runtime fills it).
+    survey: object | None = None
+    backend_url: str | None = None
+    tasks: list[asyncio.Task[None]] = field(default_factory=list)
+    _pilot_task: asyncio.Task[None] | None = None
+    _closed: bool = False
+
+    # --- life cycle -----------------------------------------------------------------------
+
+    async def start(self) -> None:
+        """Connect MAVSDK, open the links, start recording; on any failure close what opened.
+
+        Raises ``LinkOpenError`` (MAVSDK's failure included) when a link cannot be opened.
+        """
+        try:
+            if self.backend is not None and self.backend_url is not None:
+                await _connect(self.backend, self.backend_url, self.vehicle_link)
+            await self.station.start()
+            if self.recording is not None:
+                await self.recording.start()
+        except BaseException:
+            await self.aclose()
+            raise
+
+    def spawn(self, coro: Coroutine[Any, Any, None], name: str) -> asyncio.Task[None]:
+        """Run ``coro`` as one of the runtime's tasks (cancelled by ``aclose``)."""
+        task = asyncio.get_running_loop().create_task(coro, name=name)
+        self.tasks.append(task)
+        return task
+
+    def start_pilot(self) -> asyncio.Task[None]:
+        """Run the pilot on this loop (the mission waits for a start)."""
+        pilot = self._the_pilot()
+        self._pilot_task = self.spawn(pilot.run(), "pilot")
+        return self._pilot_task
+
+    def task_ended(self) -> bool:
+        """A task of the runtime ended on its own."""
+        return any(task.done() for task in self.tasks)
+
+    def failed_task(self) -> BaseException | None:
+        """The exception of a task that ended on its own, if any."""
+        for task in self.tasks:
+            if task.done() and not task.cancelled() and task.exception() is not None:
+                return task.exception()
+        return None
+
+    async def run_until(
+        self,
+        done: Callable[[], T],
+        stop: asyncio.Event | None = None,
+        *,
+        poll_s: float = 0.5,
+        keep_pilot_running: bool = False,
+    ) -> T | None:
+        """Wait until ``done()`` is true (returned) or ``stop`` is set (None).
+
+        ``keep_pilot_running``: the pilot's run ending by itself is a fault (the pilot's safe
+        state) and it runs again: the supervisor never lets the helicopter fly unattended.
+        """
+        stop = stop or asyncio.Event()
+        while not stop.is_set():
+            why = done()
+            if why:
+                return why
+            if keep_pilot_running:
+                self._run_pilot_again()
+            with contextlib.suppress(TimeoutError):
+                await asyncio.wait_for(stop.wait(), timeout=poll_s)
+        return None
+
+    def _run_pilot_again(self) -> None:
+        task = self._pilot_task
+        if task is None or not task.done():
+            return
+        exc = None if task.cancelled() else task.exception()
+        self._the_pilot().fault("the pilot's run", exc or RuntimeError("it ended on its own"))
+        self.tasks.remove(task)
+        self.start_pilot()
+
+    async def stop_tasks(self) -> None:
+        """Stop the pilot and cancel the runtime's tasks (the links stay open)."""
+        if self.pilot is not None:
+            await self.pilot.stop()
+        for task in self.tasks:
+            task.cancel()
+        await asyncio.gather(*self.tasks, return_exceptions=True)
+        self.tasks = []
+
+    async def aclose(self) -> None:
+        """Close everything, in order: pilot and tasks, MAVSDK, station, recording."""
+        if self._closed:
+            return
+        self._closed = True
+        await self.stop_tasks()
+        if self.backend is not None:
+            await self.backend.close()
+        await self.station.stop()  # first, so the links' last events are recorded too
+        if self.recording is not None:
+            await self.recording.close()
+
+    async def __aenter__(self) -> Runtime:
+        await self.start()
+        return self
+
+    async def __aexit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        await self.aclose()
+
+    # --- what the front ends ask ------------------------------------------------------------
+
+    def _the_pilot(self) -> Pilot:
+        if self.pilot is None:
+            raise RuntimeConfigError("this runtime has no pilot")
+        return self.pilot
+
+    @property
+    def platform_link(self) -> str:
+        return self._the_pilot().config.platform_link
+
+    @property
+    def vehicle_link(self) -> str:
+        return self._the_pilot().config.vehicle_link
+
+
+def build_runtime(config: RuntimeConfig, engine: Engine | None = None) -> Runtime:
+    """The runtime of ``config``, not started; ``engine`` is where the recording writes (and
+    where the pilot's saved survey is read). Raises ``RuntimeConfigError``."""
+    links = config.links
+    backend: VehicleBackend | None = None
+    backend_url = None
+    if config.pilot is not None:
+        links, backend, backend_url = _pilot_links(config.pilot, links)
+    station = _station(config, links)
+    needs_engine = config.recording is not None or (
+        config.pilot is not None and config.pilot.survey == "saved"
+    )
+    if needs_engine and engine is None:
+        raise RuntimeConfigError("recording and the saved survey need a database")
+    recording = None
+    if config.recording is not None and engine is not None:
+        recording = _recording(config.recording, engine, station)
+    pilot = None
+    if config.pilot is not None:
+        pilot = _pilot(config.pilot, station, backend, engine)
+        if recording is not None:
+            recording.attach(pilot)
+    return Runtime(station, recording, pilot, backend, backend_url=backend_url)
+
+
+def _pilot_links(
+    settings: PilotSettings, links: tuple[LinkConfig, ...]
+) -> tuple[tuple[LinkConfig, ...], VehicleBackend | None, str | None]:
+    """The station's links, MAVSDK and its URL: MAVSDK takes the vehicle link for itself."""
+    names = {lk.name: lk for lk in links}
+    want = {"platform": settings.pilot.platform_link, "vehicle": settings.pilot.vehicle_link}
+    for role, name in want.items():
+        if name not in names or names[name].role != role:
+            raise RuntimeConfigError(f"the pilot needs a {role} link named {name!r}")
+    if settings.backend == "pymavlink":
+        return links, None, None
+    from bridge.backends.mavsdk_backend import MavsdkBackend
+    from bridge.pilot_options import ChoiceError, mavsdk_url
+
+    vehicle = names[settings.pilot.vehicle_link]
+    try:
+        url = mavsdk_url(vehicle.url, vehicle.baud)
+    except ChoiceError as e:
+        raise RuntimeConfigError(str(e)) from None
+    return tuple(lk for lk in links if lk is not vehicle), MavsdkBackend(), url
+
+
+def _station(config: RuntimeConfig, links: tuple[LinkConfig, ...]) -> Station:
+    s = config.station
+    return Station(
+        tuple(LinkSpec(lk.name, lk.url, lk.role, lk.baud) for lk in links),
+        backoff=s.backoff(),
+        stats_window_s=s.stats_window_s,
+        heartbeat_timeout_s=s.heartbeat_timeout_s,
+        serial_watch_s=s.serial_watch_s,
+        silence_s=s.silence_s if config.station_silence else None,
+        vehicle_system=s.vehicle_sysid,
+    )
+
+
+def _recording(settings: RecordingSettings, engine: Engine, station: Station) -> MissionRecording:
+    r = settings.recorder
+    specs = [
+        SessionLink(s.name, s.role, s.url if isinstance(s.url, str) else s.url.text)
+        for s in station.specs
+    ]
+    return MissionRecording(
+        engine, station, specs, source=settings.source, notes=settings.notes,
+        commit_interval_s=r.commit_interval_s, record_raw=r.record_raw,
+        queue_size=r.queue_size, silence_s=settings.silence_s,
+        status_interval_s=settings.status_interval_s, max_backlog_rows=r.max_backlog_rows,
+        max_backlog_s=r.max_backlog_s,
+    )  # fmt: skip
+
+
+def _pilot(
+    settings: PilotSettings,
+    station: Station,
+    backend: VehicleBackend | None,
+    engine: Engine | None,
+) -> Pilot:
+    mission = settings.mission
+    timing = mission.guidance.timing
+    if timing.platform_baud is None:
+        baud = station.links[settings.pilot.platform_link].baud
+        guidance = replace(mission.guidance, timing=replace(timing, platform_baud=baud))
+        mission = replace(mission, guidance=guidance)
+    survey = settings.survey
+    if survey == "saved":
+        survey = latest_survey(engine) if engine is not None else None
+    return Pilot(station, mission, survey, settings.pilot, backend=backend)
+
+
+async def _connect(backend: VehicleBackend, url: str, link: str) -> None:
+    """MAVSDK connected to ``url``; ``LinkOpenError`` when it cannot be."""
+    from bridge.backends.base import BackendError
+    from bridge.backends.mavsdk_backend import MavsdkBackend
+    from bridge.links import LinkOpenError
+
+    assert isinstance(backend, MavsdkBackend)
+    try:
+        await backend.connect(url)
+    except BackendError as e:
+        raise LinkOpenError(f"{link}: {e}") from None

@@ -1,0 +1,127 @@
+"""The runtime's configuration from the command line of ``deckhand bridge`` and ``console``.
+
+``add_mission_arguments`` adds the mission's options (mode, flavour, failsafe, geometry) and
+the pilot's (``--backend``, ``--signing-key``, ``--fault-action``, ``--follow-beacon``,
+``--vehicle-sysid``: ``bridge.pilot_options``; the last reaches the station through the
+configuration); ``runtime_config(args, config, source=...)`` turns the parsed options and the
+loaded configuration into the ``RuntimeConfig`` of one station, one recording (mission events
+included) and the pilot flying with the newest survey saved in the database. What cannot be
+run raises ``RuntimeConfigError`` (the front end's usage error). Light to import: the command
+line's ``--help`` imports it.
+"""
+
+from __future__ import annotations
+
+import argparse
+from typing import TYPE_CHECKING, Literal
+
+from bridge.config import add_config_arguments, add_recorder_arguments
+from bridge.pilot_options import add_pilot_arguments
+
+if TYPE_CHECKING:
+    from bridge.config import Config, LinkConfig
+    from bridge.mission import MissionConfig
+    from gcs.runtime.core import RuntimeConfig
+
+#: --mode -> the flavour it implies (follow: either autopilot's own follow mode)
+MODES: dict[str, str | None] = {"guided": "ardupilot", "offboard": "px4", "follow": None}
+
+
+def add_mission_arguments(p: argparse.ArgumentParser) -> None:
+    """Links, database, and how the mission flies (shared by the bridge and the console)."""
+    add_config_arguments(p)
+    add_recorder_arguments(p)
+    p.add_argument("--mode", choices=tuple(MODES),
+                   help="guided (ArduPilot), offboard (PX4), or follow (the autopilot's own "
+                   "FOLLOW / AUTO.FOLLOW_TARGET fed FOLLOW_TARGET)")  # fmt: skip
+    p.add_argument("--flavor", choices=("ardupilot", "px4"), help="the autopilot's rules")
+    p.add_argument(
+        "--missing-action",
+        choices=("hold", "return", "land"),
+        default="hold",
+        help="what to do when targets are missing for 5 s (default hold)",
+    )
+    p.add_argument(
+        "--platform-baud",
+        type=int,
+        metavar="N",
+        help="baud of the platform's radio when the link is a network bridge to it "
+        "(serial links use their own; for the latency compensation)",
+    )
+    p.add_argument("--hook-length", type=float, default=2.0, metavar="M",
+                   help="hook below the helicopter's reference point, metres (2)")  # fmt: skip
+    p.add_argument("--antenna-above-deck", type=float, default=1.0, metavar="M",
+                   help="platform GPS antenna above the deck, metres (1)")  # fmt: skip
+    add_pilot_arguments(p)
+
+
+def flavor_of(args: argparse.Namespace) -> str:
+    """The flavour from --flavor and --mode, which must agree."""
+    from gcs.runtime.core import RuntimeConfigError
+
+    by_mode = MODES.get(args.mode) if args.mode else None
+    if args.flavor and by_mode and args.flavor != by_mode:
+        raise RuntimeConfigError(f"--mode {args.mode} is not a mode of {args.flavor}")
+    return str(args.flavor or by_mode or "ardupilot")
+
+
+def links_of(config: Config, command: str) -> tuple[LinkConfig, LinkConfig]:
+    """The first platform link and the vehicle link of ``config`` (both must be there)."""
+    from gcs.runtime.core import RuntimeConfigError
+
+    platform = [lk for lk in config.links if lk.role == "platform"]
+    vehicle = [lk for lk in config.links if lk.role == "vehicle"]
+    if not platform or not vehicle:
+        raise RuntimeConfigError(
+            f"the {command} needs both links: give --platform URL and --vehicle URL"
+        )
+    return platform[0], vehicle[0]
+
+
+def mission_config(
+    args: argparse.Namespace, flavor: str, platform_baud: int | None
+) -> MissionConfig:
+    """The mission as the command line sets it up (``platform_baud`` None: the runtime takes
+    the platform link's own)."""
+    from bridge.guidance.prediction import LinkTiming
+    from bridge.guidance.targeting import GuidanceConfig
+    from bridge.mission import MissionConfig
+
+    timing = LinkTiming(platform_baud=platform_baud)
+    return MissionConfig(
+        flavor="px4" if flavor == "px4" else "ardupilot",
+        control="follow" if getattr(args, "mode", None) == "follow" else "setpoints",
+        guidance=GuidanceConfig(timing=timing, hook_length_m=args.hook_length),
+        missing_action=args.missing_action,
+        antenna_above_deck_m=args.antenna_above_deck,
+    )
+
+
+def runtime_config(
+    args: argparse.Namespace, config: Config, *, source: str, status_interval_s: float = 5.0
+) -> RuntimeConfig:
+    """The runtime the bridge and the console run: links, station, recording and pilot."""
+    from bridge.pilot import PilotConfig
+    from bridge.pilot_options import ChoiceError, pilot_choice
+    from gcs.runtime.core import PilotSettings, RecordingSettings, RuntimeConfig, RuntimeConfigError
+
+    platform, vehicle = links_of(config, source)
+    flavor = flavor_of(args)
+    try:
+        choice = pilot_choice(args, flavor)
+    except ChoiceError as e:
+        raise RuntimeConfigError(str(e)) from None
+    pilot = PilotConfig(
+        platform_link=platform.name, vehicle_link=vehicle.name,
+        follow_beacon=choice.follow_beacon, signing_key=choice.signing_key,
+        fault_action=config.pilot.fault_action,
+    )  # fmt: skip
+    backend: Literal["pymavlink", "mavsdk"] = (
+        "mavsdk" if choice.backend == "mavsdk" else "pymavlink"
+    )
+    return RuntimeConfig(
+        links=config.links,
+        station=config.station,
+        recording=RecordingSettings(source, config.recorder, status_interval_s=status_interval_s),
+        pilot=PilotSettings(mission_config(args, flavor, args.platform_baud), pilot, backend),
+    )
