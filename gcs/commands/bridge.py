@@ -30,7 +30,6 @@ from __future__ import annotations
 
 import argparse
 import asyncio
-import contextlib
 import signal
 import sys
 from typing import TYPE_CHECKING
@@ -67,8 +66,7 @@ async def _run(args: argparse.Namespace, rc: RuntimeConfig, engine: Engine) -> i
         await rt.start()
     except LinkOpenError as e:
         return error("bridge", str(e))
-    async with contextlib.AsyncExitStack() as stack:
-        stack.push_async_callback(rt.aclose)  # MAVSDK too, on every way out
+    try:
         pilot = rt.pilot
         assert pilot is not None  # the bridge's runtime always has one
         pilot.add_listener(lambda r: log.info("mission %s %s: %s", r.kind, r.name, r.detail))
@@ -76,6 +74,8 @@ async def _run(args: argparse.Namespace, rc: RuntimeConfig, engine: Engine) -> i
         if pilot.survey is None:
             log.warning("no survey saved in the database: the preflight waits for one")
         return await _fly(args, rt)
+    finally:
+        await rt.aclose()  # MAVSDK too, on every way out (a no-op once ``_fly`` closed it)
 
 
 def _tell_operator(record: Record) -> None:

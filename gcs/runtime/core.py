@@ -88,9 +88,9 @@ class Runtime:
     #: The survey service's slot (another part of the runtime fills it).
     survey: object | None = None
     backend_url: str | None = None
-    tasks: list[asyncio.Task[None]] = field(default_factory=list)
-    _pilot_task: asyncio.Task[None] | None = None
-    _closed: bool = False
+    tasks: list[asyncio.Task[None]] = field(default_factory=list, init=False)
+    _pilot_task: asyncio.Task[None] | None = field(default=None, init=False)
+    _closed: bool = field(default=False, init=False)
 
     # --- life cycle -----------------------------------------------------------------------
 

@@ -102,13 +102,15 @@ def runtime_config(
 ) -> RuntimeConfig:
     """The runtime the bridge and the console run: links, station, recording and pilot."""
     from bridge.pilot import PilotConfig
-    from bridge.pilot_options import ChoiceError, pilot_choice
+    from bridge.pilot_options import ChoiceError, mavsdk_url, pilot_choice
     from gcs.runtime.core import PilotSettings, RecordingSettings, RuntimeConfig, RuntimeConfigError
 
     platform, vehicle = links_of(config, source)
     flavor = flavor_of(args)
     try:
         choice = pilot_choice(args, flavor)
+        if choice.backend == "mavsdk":
+            mavsdk_url(vehicle.url, vehicle.baud)  # MAVSDK can open it (the runtime will)
     except ChoiceError as e:
         raise RuntimeConfigError(str(e)) from None
     pilot = PilotConfig(
