@@ -16,7 +16,7 @@ import sys
 
 from gcs.console.live import StationBackend
 from gcs.console.pilot_backend import mission_view, pilot_backend
-from gcs.demo_run import DemoContext
+from gcs.demo.run import DemoContext
 
 __all__ = ["demo_backend", "mission_view", "run_console"]
 
@@ -24,10 +24,12 @@ __all__ = ["demo_backend", "mission_view", "run_console"]
 def demo_backend(ctx: DemoContext) -> StationBackend:
     """The console backend of a running demo, with its ``survey`` attribute."""
     system = ctx.system
+    surveys = system.runtime.survey
+    assert surveys is not None  # the demo's runtime has a pilot, so a survey service
     return pilot_backend(
         system.station,
         system.pilot,
-        system.surveys,
+        surveys,
         recording=ctx.recording,
         db_url=ctx.db_url,
         place_antenna=system.platform.sim.set_antenna_on,
