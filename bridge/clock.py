@@ -11,7 +11,9 @@ same code runs in the field and many times faster than real time in a simulation
   ready to run and jumps to the next timer when nothing is. It runs as fast as the CPU allows.
   I/O that is already readable is always handled before time jumps; ``io_grace_s`` waits that
   long in real time for late I/O (a pseudo-terminal's line discipline delivers a little later
-  than a loopback socket) before each jump.
+  than a loopback socket) before each jump. Work handed to a thread with
+  ``run_in_executor`` (the recorder's database writes) holds time still until it is done, so
+  a slow commit never looks like a silent link or a stale target.
 """
 
 from __future__ import annotations
@@ -59,16 +61,26 @@ class ScaledTimeLoop(asyncio.SelectorEventLoop):
         return self._start + (time.monotonic() - self._origin) * self.speedup
 
 
+#: How long a virtual loop waits, for real, at a time while a worker thread is busy.
+WORKER_POLL_S = 0.05
+
+
 class _VirtualSelector(selectors.DefaultSelector):
-    def __init__(self, loop_time: list[float], io_grace_s: float) -> None:
+    def __init__(self, loop_time: list[float], io_grace_s: float, busy: list[int]) -> None:
         super().__init__()
         self._now = loop_time
         self._grace = io_grace_s
+        self._busy = busy
 
     def select(self, timeout: float | None = None) -> list[tuple[selectors.SelectorKey, int]]:
         events = super().select(0)
         if events or timeout == 0:
             return events
+        if self._busy[0]:
+            # Work handed to a thread is under way: time stands still until it is done (its
+            # completion wakes the loop through its self-pipe), so a database commit does not
+            # look like seconds of silence on every link.
+            return super().select(WORKER_POLL_S)
         if self._grace > 0:
             events = super().select(self._grace)
             if events:
@@ -85,11 +97,24 @@ class VirtualTimeLoop(asyncio.SelectorEventLoop):
 
     def __init__(self, start: float = 0.0, io_grace_s: float = 0.0) -> None:
         self._vnow = [start]
-        super().__init__(_VirtualSelector(self._vnow, io_grace_s))
+        self._busy = [0]
+        super().__init__(_VirtualSelector(self._vnow, io_grace_s, self._busy))
         self.speedup = float("inf")
 
     def time(self) -> float:
         return self._vnow[0]
+
+    def run_in_executor(  # type: ignore[override]
+        self, executor: Any, func: Callable[..., T], *args: Any
+    ) -> asyncio.Future[T]:
+        """As asyncio's, and virtual time does not pass while the work is under way."""
+        fut = super().run_in_executor(executor, func, *args)
+        self._busy[0] += 1
+        fut.add_done_callback(self._worker_done)
+        return fut
+
+    def _worker_done(self, _fut: asyncio.Future[Any]) -> None:
+        self._busy[0] -= 1
 
 
 def new_event_loop(

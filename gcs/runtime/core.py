@@ -5,8 +5,8 @@ when configured, the recording (one session of everything the station hears, the
 records included), the pilot (the cargo mission, on the station's links or through MAVSDK),
 its MAVSDK backend and the survey service (``gcs.survey``: the pilot's survey kept on the
 platform, uploads for the console and ``deckhand survey``); nothing is opened yet.
-``Runtime.start()`` connects MAVSDK, starts the recording, opens the links and starts the
-survey service; ``run_until(done)`` waits until ``done()`` says why to stop (or a stop event is
+``Runtime.start()`` connects MAVSDK, opens the links, starts the recording and the survey
+service; ``run_until(done)`` waits until ``done()`` says why to stop (or a stop event is
 set), restarting the pilot's run after a fault when asked to; ``aclose()`` closes everything,
 in order: the pilot and the tasks, the survey service, MAVSDK, the station (so the links' last
 events are recorded), the recording. ``async with`` does start and close. ``deckhand log`` is
@@ -104,12 +104,9 @@ class Runtime:
         try:
             if self.backend is not None and self.backend_url is not None:
                 await _connect(self.backend, self.backend_url, self.vehicle_link)
-            # The recording's session first: it subscribed when it was made, so it still
-            # records the links' opening; and its database work (a worker thread) is done
-            # before the station's timers exist, which a virtual clock would jump to meanwhile.
+            await self.station.start()  # first: a link that cannot open leaves no session
             if self.recording is not None:
-                await self.recording.start()
-            await self.station.start()
+                await self.recording.start()  # it subscribed when made: the links' opening too
             if self.survey is not None:
                 self.survey.start()
         except BaseException:
