@@ -10,8 +10,8 @@ This process runs the real ``Station`` (a ``serial:`` link on the pty's slave, a
 vehicle link to the child's socket) and, on a station subscription as the pilot has it, the
 guidance that turns each frame into a set-point: ``Guidance.accept`` (jump gate, link
 timing), ``Guidance.setpoint`` (prediction to the moment of effect) and
-``bridge.guidance.mavlink_out.encode_setpoint``, sent with ``station.send``. The pilot steps a
-whole mission in between (``bridge.pilot``), which has no way to run guidance alone yet; the
+``bridge.guidance.setpoint_message.encode_setpoint``, sent with ``station.send``. The pilot steps a
+whole mission in between (``bridge.pilot.pilot``), which has no way to run guidance alone yet; the
 station-subscription path measured here is the one the pilot's set-points take.
 
 Latency is from just before the frame's ``write()`` (so the write itself is counted) to the
@@ -42,10 +42,10 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
 from bridge.guidance import Guidance
-from bridge.guidance.mavlink_out import encode_setpoint
 from bridge.guidance.prediction import TARGETS_WIRE_BYTES, transmission_time_s
+from bridge.guidance.setpoint_message import encode_setpoint
 from bridge.mavlink_wire import pack_next
-from bridge.station import LinkSpec, PlatformMessage, Station
+from bridge.station.station import LinkSpec, PlatformMessage, Station
 from protocol import Targets, encode
 from protocol.geodesy import body_to_ned, local_point
 

@@ -15,7 +15,7 @@ value of the wrong type is a ``ConfigError`` whose one-line message names the ke
 
     [station]
     stats_window_s = 5.0
-    heartbeat_timeout_s = 5.0  # vehicle lost after this (default: bridge.vehicle_state's)
+    heartbeat_timeout_s = 5.0  # vehicle lost after this (default: bridge.station.vehicle_state's)
     silence_s = 2.0            # a link without bytes this long is silent (deckhand log --silence)
     vehicle_sysid = 1          # optional: fly only this MAVLink system (else the first heard)
 
@@ -38,7 +38,7 @@ for more links) replaces the file's platform links, ``--vehicle URL`` its vehicl
 ``--baud`` sets the rate of bare serial devices given on the command line, ``--db URL`` the
 database, ``--log-level`` the log level; ``--max-backlog-rows`` and ``--max-backlog-s``
 (``add_recorder_arguments``, for the commands that record) the recorder's limits;
-``--vehicle-sysid N`` (the bridge's and the console's, ``bridge.pilot_options``) the station's
+``--vehicle-sysid N`` (the bridge's and the console's, ``bridge.pilot.options``) the station's
 ``vehicle_sysid``; ``--silence S`` (``deckhand log``'s) the station's ``silence_s``, the one
 silence detector's; ``--fault-action`` (the bridge's and the console's option) the pilot's
 ``fault_action``. ``to_toml(config)`` writes the effective configuration back (``deckhand
@@ -57,12 +57,12 @@ from pathlib import Path
 from typing import Any, Final, get_args, get_origin
 
 from bridge.links.url import LinkUrlError, parse_link_url
-from bridge.station_spec import ROLES, LinkSpec, Role
-from bridge.vehicle_state import HEARTBEAT_TIMEOUT_S
+from bridge.station.link_spec import ROLES, LinkSpec, Role
+from bridge.station.vehicle_state import HEARTBEAT_TIMEOUT_S
 
 if typing.TYPE_CHECKING:
     from bridge.links.base import Backoff
-    from bridge.station import Station
+    from bridge.station.station import Station
 
 LOG_LEVELS: Final = ("debug", "info", "warning", "error")
 SYSID_MAX: Final = 255
@@ -135,7 +135,7 @@ class Config:
 
     def make_station(self) -> Station:
         """A Station with these links and settings (not started)."""
-        from bridge.station import Station
+        from bridge.station.station import Station
 
         s = self.station
         return Station(

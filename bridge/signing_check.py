@@ -4,8 +4,8 @@ pymavlink's own ``MAVLink.check_signature`` stores a frame's timestamp for its s
 id, system, component) before it checks the signature, so one forged frame stamped 2^48-1
 would make every genuine frame after it a replay and cut the vehicle off for good. This
 subclass of the generated dialect's ``MAVLink`` checks the signature first; the bridge's
-parser (``bridge.station_mavlink``) and the simulated helicopter use it. It is kept apart from
-``bridge.signing`` so that the command line's option handling does not load pymavlink.
+parser (``bridge.station.mavlink_parser``) and the simulated helicopter use it. It is kept
+apart from ``bridge.signing`` so that the command line's option handling does not load pymavlink.
 """
 
 from __future__ import annotations

@@ -18,10 +18,10 @@ from pymavlink.dialects.v20 import ardupilotmega as mavlink
 from bridge.mission import Phase
 from bridge.mission.config import FailsafeAction
 from bridge.mission.phases import FINAL_PHASES
-from bridge.pilot import Pilot
-from bridge.pilot_state import carried_bucket
-from bridge.station import Station, VehicleMessage
-from bridge.vehicle_state import ACCEPTED_RESULTS, VehicleAck
+from bridge.pilot.pilot import Pilot
+from bridge.pilot.snapshot import carried_bucket
+from bridge.station.station import Station, VehicleMessage
+from bridge.station.vehicle_state import ACCEPTED_RESULTS, VehicleAck
 
 #: Phases in which the helicopter is on the ground and not yet committed to flying.
 GROUNDED: Final = frozenset({Phase.IDLE, Phase.PREFLIGHT, Phase.SET_GUIDED, Phase.ARMING})

@@ -26,7 +26,7 @@ from typing import Any
 
 from sqlalchemy import Connection, Engine, Table, exc, insert
 
-from bridge.station_spec import LinkSpec
+from bridge.station.link_spec import LinkSpec
 from gcs.storage.backlog import MAX_BACKLOG_ROWS, MAX_BACKLOG_S, Backlog, Episode, Tables
 from gcs.storage.bulk import bulk_insert
 from gcs.storage.convert import Row, event_row, platform_rows

@@ -1,6 +1,6 @@
 """A backend's events as the mission's events, so one mission runs on either backend.
 
-``MissionEvents().convert(event)`` gives what ``bridge.mission.mavlink_in`` makes of the vehicle
+``MissionEvents().convert(event)`` gives what ``bridge.mission.vehicle_events`` makes of the vehicle
 state's reading of the MAVLink messages behind the event: a position is ``VehiclePosition``;
 armed and mode changes are a ``VehicleHeartbeat`` (with MAVSDK's mode names spelled as the
 pymavlink path spells PX4's: HOLD is AUTO.LOITER, RETURN_TO_LAUNCH is AUTO.RTL, ...); health

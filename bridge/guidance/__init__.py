@@ -1,7 +1,7 @@
 """Guidance: target choice, latency compensation, safety gates and MAVLink set-points.
 
 Pure functions and small stateful objects driven by the station: no I/O, no clock read; every
-time is an argument. ``bridge.guidance.mavlink_out`` is the one place that knows MAVLink.
+time is an argument. ``bridge.guidance.setpoint_message`` is the one place that knows MAVLink.
 """
 
 from __future__ import annotations

@@ -6,7 +6,7 @@ from dataclasses import dataclass, field
 from typing import Literal
 
 from bridge.guidance.targeting import GuidanceConfig
-from bridge.vehicle_state import HEARTBEAT_TIMEOUT_S
+from bridge.station.vehicle_state import HEARTBEAT_TIMEOUT_S
 
 FailsafeAction = Literal["hold", "return", "land"]
 #: How the helicopter is flown: our set-points (GUIDED/OFFBOARD) or the autopilot's follow mode

@@ -1,6 +1,6 @@
 """What the mission hears: platform frames, vehicle state, acknowledgements, operator actions.
 
-The station turns link messages into these (``bridge.mission.mavlink_in`` does it for
+The station turns link messages into these (``bridge.mission.vehicle_events`` does it for
 pymavlink messages); the mission never sees a wire format.
 """
 

@@ -41,7 +41,7 @@ if TYPE_CHECKING:
 
     from bridge.config import Config
     from bridge.mission import Record
-    from bridge.pilot import Pilot
+    from bridge.pilot.pilot import Pilot
     from gcs.runtime.core import Runtime, RuntimeConfig
 
 HELP = "headless guidance and cargo mission on real links, recorded as the daemon does"
@@ -129,7 +129,7 @@ def runtime_config(args: argparse.Namespace, config: Config) -> RuntimeConfig:
 
 def run(args: argparse.Namespace) -> int:
     from bridge.config import ConfigError, config_from_args
-    from bridge.pilot_options import ChoiceError, pilot_choice
+    from bridge.pilot.options import ChoiceError, pilot_choice
     from gcs.cli import UsageError
     from gcs.commands.common import run_on_database
     from gcs.logsetup import setup_logging

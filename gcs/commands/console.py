@@ -46,7 +46,7 @@ async def _run(
     from bridge.links import LinkOpenError
     from gcs.commands.common import error
     from gcs.console.app import make_app
-    from gcs.console.pilot_backend import pilot_backend
+    from gcs.console.station_backend import pilot_backend
     from gcs.runtime.core import build_runtime
 
     rt = build_runtime(rc, engine)

@@ -119,7 +119,7 @@ def _open(db: str | None, read_only: bool) -> Engine | int:
 
 
 def _service(engine: Engine) -> SurveyService:
-    from bridge.station import Station
+    from bridge.station.station import Station
     from gcs.survey.service import SurveyService
 
     return SurveyService(Station(), engine)
@@ -195,7 +195,7 @@ def _import(engine: Engine, offsets: tuple[tuple[float, float], ...], path: str)
 
 async def _upload(engine: Engine, which: str, url: str, timeout_s: float) -> int:
     from bridge.links import LinkOpenError, LinkUrlError
-    from bridge.station import LinkSpec, Station
+    from bridge.station.station import LinkSpec, Station
     from gcs.commands.common import error
     from gcs.survey.service import SurveyService
     from protocol import Survey

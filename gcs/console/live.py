@@ -16,8 +16,8 @@ from collections.abc import Callable
 from dataclasses import replace
 from typing import Any
 
-from bridge.station import LinkEvent, PlatformMessage, Station, VehicleMessage
-from bridge.vehicle_state import Position, VehicleSnapshot
+from bridge.station.station import LinkEvent, PlatformMessage, Station, VehicleMessage
+from bridge.station.vehicle_state import Position, VehicleSnapshot
 from gcs.console.backend import ACTIONS
 from gcs.console.views import ConsoleView, HeliView, LinkView, MissionView, PlatformView
 from protocol import Ack, Status, Targets

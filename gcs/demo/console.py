@@ -15,7 +15,7 @@ import asyncio
 import sys
 
 from gcs.console.live import StationBackend
-from gcs.console.pilot_backend import mission_view, pilot_backend
+from gcs.console.station_backend import mission_view, pilot_backend
 from gcs.demo.run import DemoContext
 
 __all__ = ["demo_backend", "mission_view", "run_console"]

@@ -33,9 +33,9 @@ from bridge.guidance.targeting import GuidanceConfig
 from bridge.links import Link, make_link, parse_link_url
 from bridge.mission import MissionConfig
 from bridge.mission.config import Control, FailsafeAction
-from bridge.pilot import Pilot, PilotConfig
-from bridge.station import Station
-from bridge.station_spec import LinkSpec
+from bridge.pilot.pilot import Pilot, PilotConfig
+from bridge.station.link_spec import LinkSpec
+from bridge.station.station import Station
 from gcs.demo.tracking import TruthTracker
 from gcs.runtime.core import (
     PilotSettings,

@@ -18,7 +18,7 @@ from collections.abc import Sequence
 from bridge.clock import every
 from bridge.mission import Phase
 from bridge.mission.state import alignment
-from bridge.pilot import Pilot
+from bridge.pilot.pilot import Pilot
 from protocol.geodesy import flat_earth_offset
 from sim_vehicle.heli.vehicle import SimVehicle
 from sim_vehicle.platform.world import PlatformSim

@@ -28,8 +28,8 @@ from sqlalchemy import Engine
 from bridge.backends.base import VehicleBackend
 from bridge.config import RecorderConfig, StationConfig
 from bridge.mission import MissionConfig
-from bridge.pilot import Pilot, PilotConfig
-from bridge.station import LinkSpec, Station
+from bridge.pilot.pilot import Pilot, PilotConfig
+from bridge.station.station import LinkSpec, Station
 from gcs.handover import Flight
 from gcs.runtime.recording import MissionRecording, latest_survey
 from gcs.survey.service import SurveyService
@@ -265,7 +265,7 @@ def _pilot_links(
     if settings.backend == "pymavlink":
         return links, None, None
     from bridge.backends.mavsdk_backend import MavsdkBackend
-    from bridge.pilot_options import ChoiceError, mavsdk_url
+    from bridge.pilot.options import ChoiceError, mavsdk_url
 
     vehicle = names[settings.pilot.vehicle_link]
     try:

@@ -2,7 +2,7 @@
 
 ``add_mission_arguments`` adds the mission's options (mode, flavour, failsafe, geometry) and
 the pilot's (``--backend``, ``--signing-key``, ``--fault-action``, ``--follow-beacon``,
-``--vehicle-sysid``: ``bridge.pilot_options``; the last reaches the station through the
+``--vehicle-sysid``: ``bridge.pilot.options``; the last reaches the station through the
 configuration); ``runtime_config(args, config, source=...)`` turns the parsed options and the
 loaded configuration into the ``RuntimeConfig`` of one station, one recording (mission events
 included) and the pilot flying with the newest survey saved in the database. What cannot be
@@ -16,12 +16,12 @@ import argparse
 from typing import TYPE_CHECKING, Literal
 
 from bridge.config import add_config_arguments, add_recorder_arguments
-from bridge.pilot_options import add_pilot_arguments
+from bridge.pilot.options import add_pilot_arguments
 
 if TYPE_CHECKING:
     from bridge.config import Config
     from bridge.mission import MissionConfig
-    from bridge.station_spec import LinkSpec
+    from bridge.station.link_spec import LinkSpec
     from gcs.runtime.core import RuntimeConfig
 
 #: --mode -> the flavour it implies (follow: either autopilot's own follow mode)
@@ -102,8 +102,8 @@ def runtime_config(
     args: argparse.Namespace, config: Config, *, source: str, status_interval_s: float = 5.0
 ) -> RuntimeConfig:
     """The runtime the bridge and the console run: links, station, recording and pilot."""
-    from bridge.pilot import PilotConfig
-    from bridge.pilot_options import ChoiceError, mavsdk_url, pilot_choice
+    from bridge.pilot.options import ChoiceError, mavsdk_url, pilot_choice
+    from bridge.pilot.pilot import PilotConfig
     from gcs.runtime.core import PilotSettings, RecordingSettings, RuntimeConfig, RuntimeConfigError
 
     platform, vehicle = links_of(config, source)

@@ -18,9 +18,9 @@ from typing import Any
 from sqlalchemy import Engine, select
 
 from bridge.mission import Record
-from bridge.pilot import Pilot
-from bridge.station import Station
-from bridge.station_spec import LinkSpec
+from bridge.pilot.pilot import Pilot
+from bridge.station.link_spec import LinkSpec
+from bridge.station.station import Station
 from gcs.live_recording import Recording, loss_line, record
 from gcs.recorder import Recorder
 from gcs.storage.backlog import MAX_BACKLOG_ROWS, MAX_BACKLOG_S

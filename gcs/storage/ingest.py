@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 from sqlalchemy import Connection, Engine, insert
 
-from bridge.station_spec import LinkSpec
+from bridge.station.link_spec import LinkSpec
 from gcs.storage.bulk import bulk_insert, bulk_insert_values
 from gcs.storage.convert import TARGETS_KEYS, Row, event_row, other_platform_event
 from gcs.storage.models import Base

@@ -9,7 +9,7 @@ from dataclasses import dataclass
 from sqlalchemy import Connection, Table, func, insert, select, update
 
 import gcs.storage.models_vehicle as mv
-from bridge.station_spec import LinkSpec
+from bridge.station.link_spec import LinkSpec
 from gcs import __version__
 from gcs.storage import models as m
 from gcs.storage.db import StorageError

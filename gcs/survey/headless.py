@@ -112,7 +112,7 @@ async def _mark(service: SurveyService, wf: SurveyWorkflow, ask: Ask, say: Say) 
 async def run_guided(engine: Engine, url: str, duration_s: float) -> int:
     """``deckhand survey --guided``: the station on ``url``, the operator on the terminal."""
     from bridge.links import LinkOpenError, LinkUrlError
-    from bridge.station import LinkSpec, Station
+    from bridge.station.station import LinkSpec, Station
     from gcs.cli import UsageError
     from gcs.commands.common import error
 

@@ -39,7 +39,7 @@ from sqlalchemy import Engine
 from bridge.clock import every
 from bridge.mission import Record
 from bridge.mission.commands import RecordKind
-from bridge.station import PlatformMessage, Station, Subscription
+from bridge.station.station import PlatformMessage, Station, Subscription
 from gcs.storage import surveys as store
 from gcs.storage.surveys import SavedSurvey
 from gcs.survey.upload import Upload
@@ -47,7 +47,7 @@ from gcs.survey.workflow import SurveyWorkflow
 from protocol import Ack, Status, Survey, Targets
 
 if TYPE_CHECKING:
-    from bridge.pilot import Pilot
+    from bridge.pilot.pilot import Pilot
     from gcs.handover import Flight
 
 log = logging.getLogger("deckhand.survey")

@@ -6,8 +6,8 @@ from __future__ import annotations
 import pytest
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
+from bridge.mission.command_encoder import CommandEncoder
 from bridge.mission.commands import SetMode
-from bridge.mission.mavlink_out import CommandEncoder
 from bridge.modes import (
     ARDUCOPTER_MODES,
     AUTOPILOTS,

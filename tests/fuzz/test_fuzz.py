@@ -102,7 +102,7 @@ def test_station_inputs_split_into_chunks() -> None:
     chunks = split_input(b"\x05\x02ab" + b"\xc1\x04\x00\x02\x01\x07" + b"\x01")
     assert [(c.delay_s, c.link) for c in chunks] == [(0.1, "platform"), (0.02, "vehicle")]
     assert chunks[0].data == b"ab"
-    from bridge.station_mavlink import MavlinkParser
+    from bridge.station.mavlink_parser import MavlinkParser
 
     (msg,) = MavlinkParser().feed(mavlink_frame(b"\x00\x02\x01\x07"))  # a valid CRC
     assert msg.get_type() == "HEARTBEAT" and msg.get_srcSystem() == 2 and msg.custom_mode == 7

@@ -16,7 +16,7 @@ from sqlalchemy import Engine, event
 
 from bridge.clock import run
 from bridge.links import open_link
-from bridge.station import LinkSpec, Station
+from bridge.station.station import LinkSpec, Station
 from gcs.live_recording import Recording, record
 from gcs.logsetup import setup_logging
 from gcs.recorder import Recorder

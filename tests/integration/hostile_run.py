@@ -27,7 +27,7 @@ from pymavlink.dialects.v20 import ardupilotmega as mavlink
 from bridge.guidance.gates import FENCE_SLACK_M
 from bridge.mission import Record
 from bridge.mission.phases import LEG_PHASES
-from bridge.station import RawChunk
+from bridge.station.station import RawChunk
 from gcs.demo.run import DemoContext, DemoRun
 from gcs.demo.system import DemoOptions
 from protocol.crc import crc16_ccitt_false

@@ -22,8 +22,8 @@ from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
 from bridge import clock
 from bridge.mavlink_wire import pack_next
-from bridge.pilot import Pilot, PilotConfig
-from bridge.station import LinkSpec, Station
+from bridge.pilot.pilot import Pilot, PilotConfig
+from bridge.station.station import LinkSpec, Station
 from gcs.commands.bridge import _fly
 from gcs.runtime.core import Runtime
 from gcs.runtime.recording import MissionRecording

@@ -122,7 +122,7 @@ def test_console_over_the_demo_pauses_resumes_and_refuses_the_survey_in_flight()
 
 
 def test_mission_view_carries_the_snapshot() -> None:
-    from bridge.pilot_state import PilotSnapshot
+    from bridge.pilot.snapshot import PilotSnapshot
 
     buckets = ("delivered", "carried", "waiting", "dropped")
     snap = PilotSnapshot(1.0, "descend", 2, True, 1, 4, 3, 80.0, ("a",), buckets, None, 0.05, False)

@@ -13,7 +13,7 @@ import pytest
 from demo_helpers import names, phase_is, run_virtual, wait_for
 
 from bridge.mission import Record
-from bridge.station import LinkEvent, PlatformMessage
+from bridge.station.station import LinkEvent, PlatformMessage
 from gcs.demo.run import DemoContext, DemoRun
 from gcs.demo.system import DemoOptions
 from gcs.storage.db import open_database

@@ -6,7 +6,7 @@ import subprocess
 
 MODULES = (
     "gcs.commands.log", "gcs.commands.bridge", "gcs.commands.demo", "gcs.commands.sim",
-    "bridge.pilot", "bridge.pilot_state", "gcs.demo.run", "gcs.demo.system",
+    "bridge.pilot.pilot", "bridge.pilot.snapshot", "gcs.demo.run", "gcs.demo.system",
     "gcs.runtime.recording", "gcs.demo.tracking", "gcs.recorder", "sim_vehicle.heli.runner",
     "sim_vehicle.platform.runner", "sim_vehicle.heli.cli_run", "sim_vehicle.platform.cli_run",
     "gcs.commands.survey", "gcs.survey.service", "gcs.survey.headless",

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from bridge.pilot_options import ChoiceError, add_pilot_arguments, mavsdk_url, pilot_choice
+from bridge.pilot.options import ChoiceError, add_pilot_arguments, mavsdk_url, pilot_choice
 from gcs.runtime.options import add_mission_arguments, flavor_of, mission_config
 
 

@@ -21,10 +21,10 @@ import pytest
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
 from bridge.mission import Record
-from bridge.pilot import Pilot, PilotConfig
+from bridge.pilot.pilot import Pilot, PilotConfig
 from bridge.signing import REFUSED_LINE, load_key, sign_outgoing
-from bridge.station import LinkSpec, Station
-from bridge.station_mavlink import MavlinkParser
+from bridge.station.mavlink_parser import MavlinkParser
+from bridge.station.station import LinkSpec, Station
 
 WORD = "Zr8qkW3n_passphrase-for-the-test-only-0123"
 DEADLINE_S = 25.0

@@ -17,7 +17,7 @@ from demo_helpers import names, phase_is, run_virtual, wait_for
 from bridge.guidance.setpoint import SetPoint
 from bridge.mission import Record
 from bridge.modes import MISSION_MODE_NUMBERS
-from bridge.station import VehicleMessage
+from bridge.station.station import VehicleMessage
 from gcs.demo.run import DemoContext, DemoRun
 from gcs.demo.system import DemoOptions
 

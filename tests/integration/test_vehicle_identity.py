@@ -18,7 +18,7 @@ from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
 from bridge.mavlink_wire import pack_next
 from bridge.mission import Record
-from bridge.mission.mavlink_in import ACKED, EKF_READY
+from bridge.mission.vehicle_events import ACKED, EKF_READY
 from gcs.demo.run import DemoContext, DemoRun
 from gcs.demo.system import DemoOptions
 

@@ -50,7 +50,8 @@ def test_conversions() -> None:
 
 
 def test_mode_names_match_the_pymavlink_path() -> None:
-    """Each MAVSDK name is what mavlink_in calls the same PX4 custom_mode."""
+    """Each MAVSDK name is what the mission (bridge.mission.vehicle_events) calls the same PX4
+    custom_mode."""
     by_mavsdk = {"HOLD": "AUTO.LOITER", "RETURN_TO_LAUNCH": "AUTO.RTL", "LAND": "AUTO.LAND",
                  "TAKEOFF": "AUTO.TAKEOFF", "FOLLOW_ME": "AUTO.FOLLOW_TARGET"}  # fmt: skip
     for mavsdk_name, px4_name in by_mavsdk.items():

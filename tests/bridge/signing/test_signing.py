@@ -30,7 +30,7 @@ from bridge.signing import (
     sign_outgoing,
     signing_timestamp_now,
 )
-from bridge.station_mavlink import MavlinkParser
+from bridge.station.mavlink_parser import MavlinkParser
 from sim_vehicle.heli import signing as sim_signing
 
 KEY = bytes(range(32))

@@ -19,8 +19,8 @@ import pytest
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
 from bridge.signing import SigningWatch, load_key, sign_outgoing
-from bridge.station import LinkSpec, Station, VehicleMessage
-from bridge.station_mavlink import MavlinkParser
+from bridge.station.mavlink_parser import MavlinkParser
+from bridge.station.station import LinkSpec, Station, VehicleMessage
 
 M = mavlink
 WORD = "Zr8qkW3n_passphrase-for-the-test-only-0123"

@@ -165,7 +165,8 @@ def test_config_show_command(tmp_path: Path, capsys: pytest.CaptureFixture[str])
 
 def test_config_show_stays_headless(tmp_path: Path) -> None:
     code = (
-        "import sys, argparse; import bridge.config, bridge.station, gcs.commands.config as c; "
+        "import sys, argparse; import bridge.config, bridge.station.station; "
+        "import gcs.commands.config as c; "
         "p = argparse.ArgumentParser(); c.add_arguments(p); c.run(p.parse_args(['show'])); "
         "assert 'textual' not in sys.modules and 'sqlalchemy' not in sys.modules, 'heavy import'"
     )
@@ -176,7 +177,7 @@ def test_config_show_stays_headless(tmp_path: Path) -> None:
 
 def test_vehicle_sysid_from_the_file_and_the_option(tmp_path: Path) -> None:
     """``[station] vehicle_sysid`` pins the vehicle's system; ``--vehicle-sysid`` wins."""
-    from bridge.pilot_options import add_pilot_arguments
+    from bridge.pilot.options import add_pilot_arguments
 
     path = write(tmp_path, GOOD.replace("[station]\n", "[station]\nvehicle_sysid = 3\n"))
     config = load_config(path)
@@ -221,7 +222,7 @@ def test_bad_vehicle_sysid_in_the_file_is_a_usage_error(
 
 
 def test_fault_action_from_the_file_and_the_option(tmp_path: Path) -> None:
-    from bridge.pilot_options import add_pilot_arguments
+    from bridge.pilot.options import add_pilot_arguments
 
     p = argparse.ArgumentParser()
     add_config_arguments(p)

@@ -6,8 +6,8 @@ import pytest
 from mav_helpers import Sender, targets
 
 from bridge.linkstats import LinkStats, loss_pct
-from bridge.station import LinkSpec, Station
-from bridge.station_mavlink import MavlinkParser
+from bridge.station.mavlink_parser import MavlinkParser
+from bridge.station.station import LinkSpec, Station
 from protocol import encode
 
 

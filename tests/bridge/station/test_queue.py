@@ -7,7 +7,7 @@ import asyncio
 import pytest
 from link_helpers import wait_for
 
-from bridge.station import LinkEvent, LinkSpec, RawChunk, Station, Subscription
+from bridge.station.station import LinkEvent, LinkSpec, RawChunk, Station, Subscription
 
 
 def chunk(k: int, link: str = "a") -> RawChunk:

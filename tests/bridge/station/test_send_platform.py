@@ -7,7 +7,7 @@ import asyncio
 import pytest
 
 from bridge.links import make_link, parse_link_url
-from bridge.station import LinkSpec, Station
+from bridge.station.station import LinkSpec, Station
 from protocol import Decoder, Survey, Targets
 
 OFFSETS = tuple((float(k), 1.0) for k in range(1, 9))

@@ -13,7 +13,7 @@ from mav_helpers import Sender, targets
 
 from bridge.links import LinkOpenError
 from bridge.modes import mode_name
-from bridge.station import (
+from bridge.station.station import (
     LinkEvent,
     LinkSpec,
     PlatformMessage,

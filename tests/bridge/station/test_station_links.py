@@ -12,7 +12,7 @@ from mav_helpers import targets
 
 from bridge.clock import run
 from bridge.links import Backoff, open_link
-from bridge.station import LinkEvent, LinkSpec, PlatformMessage, Station
+from bridge.station.station import LinkEvent, LinkSpec, PlatformMessage, Station
 from protocol import encode
 
 

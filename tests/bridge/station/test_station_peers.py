@@ -10,7 +10,7 @@ import pytest
 from link_helpers import wait_for
 from mav_helpers import Sender, targets
 
-from bridge.station import LinkEvent, LinkSpec, PlatformMessage, Station, VehicleMessage
+from bridge.station.station import LinkEvent, LinkSpec, PlatformMessage, Station, VehicleMessage
 from protocol import encode
 
 SPRAY = 40

@@ -17,12 +17,12 @@ from mav_helpers import MAV, Sender
 
 from bridge.mission import Record
 from bridge.mission.events import CommandAck
-from bridge.mission.mavlink_in import events_from_mavlink
-from bridge.pilot import Pilot
-from bridge.station import LinkEvent, LinkSpec, Station, VehicleMessage
-from bridge.station_mavlink import MavlinkParser
-from bridge.vehicle_checks import invalid_reason
-from bridge.vehicle_state import VehicleState
+from bridge.mission.vehicle_events import events_from_mavlink
+from bridge.pilot.pilot import Pilot
+from bridge.station.mavlink_parser import MavlinkParser
+from bridge.station.station import LinkEvent, LinkSpec, Station, VehicleMessage
+from bridge.station.vehicle_checks import invalid_reason
+from bridge.station.vehicle_state import VehicleState
 
 M = MAV
 

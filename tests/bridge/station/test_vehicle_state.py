@@ -19,8 +19,8 @@ from bridge.modes import (
     px4_custom_mode,
     px4_split,
 )
-from bridge.station_mavlink import MavlinkParser
-from bridge.vehicle_state import VehicleState
+from bridge.station.mavlink_parser import MavlinkParser
+from bridge.station.vehicle_state import VehicleState
 
 
 def parsed(data: bytes) -> list[object]:

@@ -10,7 +10,7 @@ from rich.console import Console
 from rich.table import Table
 from rich.text import Text
 
-from bridge.station import LinkSpec, Station
+from bridge.station.station import LinkSpec, Station
 from gcs.console.live import StationBackend
 from gcs.console.views import ConsoleView, LinkView
 from gcs.console.widgets.link_panel import link_table

@@ -138,7 +138,7 @@ def record_one(db: str) -> None:
     import gcs_test_data as data
 
     from bridge.clock import run
-    from bridge.station_spec import LinkSpec
+    from bridge.station.link_spec import LinkSpec
     from gcs.recorder import Recorder
     from protocol import encode
 

@@ -109,7 +109,7 @@ def test_the_daemon_never_loads_textual() -> None:
     code = (
         "import sys, gcs.commands.log, gcs.recorder, gcs.live_recording, gcs.storage.export, "
         "gcs.commands.replay, gcs.commands.import_, gcs.commands.export, gcs.commands.sessions; "
-        "import bridge.station; print('textual' in sys.modules)"
+        "import bridge.station.station; print('textual' in sys.modules)"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"

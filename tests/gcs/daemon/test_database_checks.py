@@ -21,7 +21,7 @@ import pytest
 from daemon_helpers import free_udp_port
 
 from bridge.clock import run
-from bridge.station_spec import LinkSpec
+from bridge.station.link_spec import LinkSpec
 from gcs.recorder import Recorder
 from gcs.storage.db import open_database
 from protocol import Decoder, encode

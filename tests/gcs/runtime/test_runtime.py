@@ -17,8 +17,8 @@ import pytest
 from sqlalchemy import Engine
 
 from bridge.config import config_from_args
-from bridge.pilot import Pilot
-from bridge.station import Station
+from bridge.pilot.pilot import Pilot
+from bridge.station.station import Station
 from gcs.commands import bridge, console, demo, log
 from gcs.demo.system import DemoSystem
 from gcs.runtime.core import Runtime, RuntimeConfigError, build_runtime

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
-from bridge.station_mavlink import MavlinkParser
+from bridge.station.mavlink_parser import MavlinkParser
 from gcs.storage.convert_mavlink import vehicle_rows
 
 

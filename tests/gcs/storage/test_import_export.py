@@ -19,7 +19,7 @@ from pymavlink import mavutil
 from sqlalchemy import insert, select, text
 
 from bridge.clock import run
-from bridge.station_spec import LinkSpec
+from bridge.station.link_spec import LinkSpec
 from gcs.cli import main
 from gcs.recorder import Recorder
 from gcs.storage.db import open_database

@@ -16,7 +16,7 @@ import pytest
 from sqlalchemy import Engine, event, func, select, text
 
 from bridge.clock import run
-from bridge.station_spec import LinkSpec
+from bridge.station.link_spec import LinkSpec
 from gcs.live_recording import loss_line
 from gcs.recorder import Recorder
 from gcs.storage.convert import status_from_row, targets_from_row
@@ -255,7 +255,7 @@ async def test_rows_unwritten_at_close_are_a_loss(tmp_path: Path) -> None:
 async def test_untrusted_vehicle_messages_are_kept_but_not_typed(tmp_path: Path) -> None:
     from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
-    from bridge.station_events import VehicleMessage as StationVehicleMessage
+    from bridge.station.events import VehicleMessage as StationVehicleMessage
 
     mav = mavlink.MAVLink(None, 1, 1)
     pos = mav.global_position_int_encode(0, 473977000, 85456000, 500000, 10000, 0, 0, 0, 0)

@@ -8,7 +8,7 @@ from typing import Any
 
 from bridge import clock
 from bridge.links import Link, make_link, parse_link_url
-from bridge.station import LinkSpec, Station
+from bridge.station.station import LinkSpec, Station
 from protocol import Decoder, Survey
 from sim_vehicle.platform import PlatformConfig
 from sim_vehicle.platform.runner import PlatformRunner, Port

@@ -10,7 +10,7 @@ from typing import Any
 import pytest
 from platform_run import LossyPlatform, run_with_platform
 
-from bridge.station import Station
+from bridge.station.station import Station
 from gcs.storage.db import open_database
 from gcs.survey.service import SurveyService
 from protocol import Survey

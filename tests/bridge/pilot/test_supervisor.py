@@ -8,7 +8,7 @@ import logging
 import pytest
 
 from bridge import clock
-from bridge.supervisor import MAX_FAULT_ALARMS, RESTART_S, Supervisor, one_line
+from bridge.pilot.supervisor import MAX_FAULT_ALARMS, RESTART_S, Supervisor, one_line
 
 
 def test_one_line() -> None:

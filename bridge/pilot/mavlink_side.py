@@ -1,7 +1,7 @@
 """The pilot's pymavlink side: mission commands onto the station's vehicle link.
 
 ``MavlinkSide(station, link, mav, ...)`` encodes each mission command with
-``bridge.mission.mavlink_out.CommandEncoder`` and sends it with ``station.send``. In follow
+``bridge.mission.command_encoder.CommandEncoder`` and sends it with ``station.send``. In follow
 mode (``control="follow"``) the set-points go out as FOLLOW_TARGET (and the beacon, and PX4's
 height) through ``bridge.follow.FollowEncoder``, and the follow parameters are written before
 every request for the follow mode. With a signing key, everything packed on ``mav`` is signed
@@ -18,11 +18,11 @@ from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
 from bridge.follow import Flavor, FollowConfig, FollowEncoder
 from bridge.mavlink_wire import pack_next
+from bridge.mission.command_encoder import CommandEncoder
 from bridge.mission.commands import Command, SendSetPoint, SetMode
-from bridge.mission.mavlink_out import CommandEncoder
 from bridge.signing import SigningWatch, advance_timestamp, sign_outgoing
-from bridge.station import Station
-from bridge.station_mavlink import MavlinkParser
+from bridge.station.mavlink_parser import MavlinkParser
+from bridge.station.station import Station
 
 COMMANDS = ("COMMAND_LONG", "COMMAND_INT")
 

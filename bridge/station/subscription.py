@@ -13,7 +13,7 @@ from collections import deque
 from collections.abc import Callable, Iterable
 from typing import Literal
 
-from bridge.station_events import EVENT_TYPES, StationEvent
+from bridge.station.events import EVENT_TYPES, StationEvent
 
 DropPolicy = Literal["oldest", "newest"]
 

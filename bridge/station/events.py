@@ -11,7 +11,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from bridge.links.events import LinkEvent
-from bridge.vehicle_state import VehicleUpdate
+from bridge.station.vehicle_state import VehicleUpdate
 from protocol import Message
 
 
@@ -42,7 +42,7 @@ class VehicleMessage:
     checks; the others (another system, another component, bad values, anything before the
     vehicle is pinned) are published for the record and must not be taken as data.
     ``update`` is what a trusted message meant: the part of the vehicle state it changed
-    (``bridge.vehicle_state.interpret``), None for an untrusted one or one that says nothing
+    (``bridge.station.vehicle_state.interpret``), None for an untrusted one or one that says nothing
     of the vehicle. Consumers read it instead of the message's wire fields.
     """
 

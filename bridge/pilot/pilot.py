@@ -2,23 +2,23 @@
 
 ``Pilot(station, mission_config)`` subscribes to the station's platform and vehicle links,
 turns their messages into mission events (a vehicle message's by the part of the vehicle state
-it changed, ``VehicleMessage.update``, through ``bridge.mission.mavlink_in``), steps the mission
+it changed, ``VehicleMessage.update``, through ``bridge.mission.vehicle_events``), steps the mission
 with ``now`` = loop time on every TARGETS and on a 20 Hz timer (each TARGETS carries its
 arrival stamp and size on the wire, so guidance predicts from the moment it was measured), and
 sends the mission's commands and set-points to the vehicle link through
-``bridge.mission.mavlink_out``, plus the ground station's HEARTBEAT at 1 Hz (the autopilots'
+``bridge.mission.command_encoder``, plus the ground station's HEARTBEAT at 1 Hz (the autopilots'
 GCS failsafes watch for it). The pilot flies with the survey it holds (``survey``,
 ``set_survey``) but never sends on the platform link: the survey service
 (``gcs.survey.service``) uploads it, on the station's one sequence counter for that link, and
 notes its uploads in the pilot's records (``note``).
 
-The vehicle side is a seam: by default the pymavlink path (``bridge.pilot_mavlink``: commands
+The vehicle side is a seam: by default the pymavlink path (``bridge.pilot.mavlink_side``: commands
 encoded onto the station's vehicle link, set-points as SET_POSITION_TARGET, or as FOLLOW_TARGET
 when the mission's ``control`` is ``"follow"``; optionally signed); with ``backend=`` a
-``VehicleBackend`` such as MAVSDK (``bridge.pilot_backend``: commands executed through the
+``VehicleBackend`` such as MAVSDK (``bridge.pilot.backend_driver``: commands executed through the
 library, its events converted for the mission). The same mission runs on either.
 
-A supervisor (``bridge.supervisor``) runs all of it: whatever raises while the pilot handles a
+A supervisor (``bridge.pilot.supervisor``) runs all of it: whatever raises while the pilot handles a
 station event, steps the mission, sends, or in any of its tasks, is one ``internal fault`` alarm
 (its traceback in the ``deckhand.pilot`` log) and the helicopter is put in the configured safe
 state (``PilotConfig.fault_action``: hold, return or land) while the heartbeat goes on; the
@@ -66,12 +66,12 @@ from bridge.mission import (
 from bridge.mission.commands import Command, Land, ReturnHome
 from bridge.mission.config import FailsafeAction
 from bridge.mission.events import OperatorKind
-from bridge.mission.mavlink_in import mission_events
-from bridge.pilot_backend import BackendDriver
-from bridge.pilot_mavlink import MavlinkSide
-from bridge.pilot_state import PilotSnapshot, mission_snapshot
-from bridge.station import PlatformMessage, Station, VehicleMessage
-from bridge.supervisor import Supervisor
+from bridge.mission.vehicle_events import mission_events
+from bridge.pilot.backend_driver import BackendDriver
+from bridge.pilot.mavlink_side import MavlinkSide
+from bridge.pilot.snapshot import PilotSnapshot, mission_snapshot
+from bridge.pilot.supervisor import Supervisor
+from bridge.station.station import PlatformMessage, Station, VehicleMessage
 from protocol import Status, Survey, Targets
 
 Listener = Callable[[Record], None]
@@ -262,7 +262,7 @@ class Pilot:
         self._send(command, now)
 
     def fault(self, where: str, exc: BaseException) -> None:
-        """An exception from inside the pilot (or around it): see ``bridge.supervisor``."""
+        """An exception from inside the pilot (or around it): see ``bridge.pilot.supervisor``."""
         self.supervisor.fault(where, exc)
 
     def _on_fault(self, where: str, text: str) -> None:

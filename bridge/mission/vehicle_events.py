@@ -1,6 +1,6 @@
 """The vehicle state's typed parts as mission events: the mission never sees a wire format.
 
-The meaning of a MAVLink message is the vehicle state's (``bridge.vehicle_state.interpret``,
+The meaning of a MAVLink message is the vehicle state's (``bridge.station.vehicle_state.interpret``,
 which the station applies once per message and publishes as ``VehicleMessage.update``); this
 module only maps those parts to the mission's events, with no field decoding of its own:
 
@@ -36,7 +36,7 @@ from bridge.mission.events import (
     VehicleText,
 )
 from bridge.modes import flavor_mode_name
-from bridge.vehicle_state import (
+from bridge.station.vehicle_state import (
     EKF_READY,
     Estimator,
     Gps,

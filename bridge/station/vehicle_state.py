@@ -17,7 +17,7 @@ turns a message into its typed part (``VehicleUpdate``: Heartbeat with armed and
 Position, Attitude, Gps, Battery, Estimator with its readiness, StatusText, VehicleAck) or None,
 and ``update(msg, t)`` returns the part it took. Wire units become SI and degrees here, once.
 The station publishes the part with the message (``VehicleMessage.update``); the mission's
-events are a mapping of these parts (``bridge.mission.mavlink_in``), and the console reads the
+events are a mapping of these parts (``bridge.mission.vehicle_events``), and the console reads the
 parts and the state, never the wire fields.
 """
 

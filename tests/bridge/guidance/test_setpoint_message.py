@@ -8,7 +8,7 @@ import pytest
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
 from bridge.guidance import SetPoint
-from bridge.guidance.mavlink_out import (
+from bridge.guidance.setpoint_message import (
     FRAME,
     TYPE_MASK,
     encode_setpoint,
@@ -27,9 +27,9 @@ from bridge.mission import (
     SetMode,
     Takeoff,
 )
+from bridge.mission.command_encoder import CommandEncoder
 from bridge.mission.events import CommandAck, VehicleEkf, VehicleHeartbeat, VehiclePosition
-from bridge.mission.mavlink_in import events_from_mavlink
-from bridge.mission.mavlink_out import CommandEncoder
+from bridge.mission.vehicle_events import events_from_mavlink
 from bridge.modes import flavor_mode_name as mode_name
 
 SP = SetPoint(1.5, 32.0356123, 118.8146456, 17.25, 1.5, -0.5, 0.25, 200.0)

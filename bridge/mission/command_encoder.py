@@ -7,7 +7,7 @@ autopilot's custom mode (``bridge.modes.MISSION_MODES``: hold is ArduCopter's BR
 AUTO.LOITER), COMPONENT_ARM_DISARM, DO_AUX_FUNCTION function 32 for the heli motor
 interlock (param2 0 low, 2 high), NAV_TAKEOFF (ArduPilot: height above home; PX4: altitude
 above mean sea level), DO_GRIPPER, NAV_LAND and NAV_RETURN_TO_LAUNCH. Set-points go through
-``bridge.guidance.mavlink_out``.
+``bridge.guidance.setpoint_message``.
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ from typing import Final
 
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
-from bridge.guidance.mavlink_out import check_flavor, encode_setpoint
+from bridge.guidance.setpoint_message import check_flavor, encode_setpoint
 from bridge.mission.commands import (
     Arm,
     Command,

@@ -24,7 +24,8 @@ not (protocol.values) is never published: the link's ``invalid_values`` counts i
 ``invalid`` LinkEvent describes it (the raw chunk is still published; ``invalid`` events go out
 at most once a second per link, saying how many they stand for). A vehicle link checks what it
 decodes, values first, then identity: a message with a non-finite or out-of-range value
-(``bridge.vehicle_checks``) is counted in the link's ``invalid_values`` and told the same way;
+(``bridge.station.vehicle_checks``) is counted in the link's ``invalid_values`` and told the
+same way;
 the link's ``VehicleState`` pins the one vehicle it follows (system and component, from the
 first autopilot HEARTBEAT or ``vehicle_system``), and a message from any other system is counted
 in ``foreign``, with one ``LinkEvent`` ``foreign`` per system ("another system N on the vehicle
@@ -49,12 +50,12 @@ from typing import Any
 
 from bridge.links import Backoff, Link, LinkEvent, LinkOpenError, make_link
 from bridge.linkstats import LinkStats, LinkStatsSnapshot
-from bridge.station_events import PlatformMessage, RawChunk, StationEvent, VehicleMessage
-from bridge.station_mavlink import MavlinkParser
-from bridge.station_queue import DropPolicy, Subscription
-from bridge.station_spec import ROLES, LinkSpec, Role
-from bridge.vehicle_checks import invalid_reason
-from bridge.vehicle_state import HEARTBEAT_TIMEOUT_S, VehicleState, VehicleUpdate
+from bridge.station.events import PlatformMessage, RawChunk, StationEvent, VehicleMessage
+from bridge.station.link_spec import ROLES, LinkSpec, Role
+from bridge.station.mavlink_parser import MavlinkParser
+from bridge.station.subscription import DropPolicy, Subscription
+from bridge.station.vehicle_checks import invalid_reason
+from bridge.station.vehicle_state import HEARTBEAT_TIMEOUT_S, VehicleState, VehicleUpdate
 from protocol import Decoder, Message, encode
 
 __all__ = [

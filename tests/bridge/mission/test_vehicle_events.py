@@ -25,10 +25,10 @@ from bridge.mission.events import (
     VehiclePosition,
     VehicleText,
 )
-from bridge.mission.mavlink_in import ACKED, events_from_mavlink, mission_events
+from bridge.mission.vehicle_events import ACKED, events_from_mavlink, mission_events
 from bridge.modes import AUTOPILOTS, MISSION_MODES, mode_number
-from bridge.station import LinkSpec, Station, VehicleMessage
-from bridge.vehicle_state import VehicleState, VehicleUpdate
+from bridge.station.station import LinkSpec, Station, VehicleMessage
+from bridge.station.vehicle_state import VehicleState, VehicleUpdate
 
 Recording = list[tuple[float, bytes]]
 

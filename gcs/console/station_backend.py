@@ -12,9 +12,9 @@ from collections.abc import Callable
 from typing import Any
 
 from bridge.mission import Record
-from bridge.pilot import Pilot
-from bridge.pilot_state import PilotSnapshot
-from bridge.station import Station
+from bridge.pilot.pilot import Pilot
+from bridge.pilot.snapshot import PilotSnapshot
+from bridge.station.station import Station
 from gcs.console.live import StationBackend
 from gcs.console.survey_backend import StationSurvey
 from gcs.console.views import MissionView
