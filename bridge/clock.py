@@ -20,15 +20,9 @@ import asyncio
 import selectors
 import time
 from collections.abc import Awaitable, Callable, Coroutine
-from typing import Any, Protocol, TypeVar
+from typing import Any, TypeVar
 
 T = TypeVar("T")
-
-
-class Clock(Protocol):
-    """Anything that tells the time in seconds; the loop's ``time`` method is one."""
-
-    def __call__(self) -> float: ...
 
 
 class _ScaledSelector(selectors.DefaultSelector):
@@ -107,11 +101,6 @@ def run(main: Coroutine[Any, Any, T], speedup: float | None = 1.0, io_grace_s: f
     """``asyncio.run`` on the clock asked for."""
     with asyncio.Runner(loop_factory=lambda: new_event_loop(speedup, io_grace_s)) as runner:
         return runner.run(main)
-
-
-def loop_clock() -> Callable[[], float]:
-    """The running loop's clock, for components that take ``now`` from a callable."""
-    return asyncio.get_running_loop().time
 
 
 async def every(

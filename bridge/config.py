@@ -127,9 +127,6 @@ class Config:
     pilot: PilotSettings = field(default_factory=PilotSettings)
     log_level: str = "info"
 
-    def links_with_role(self, role: Role) -> tuple[LinkSpec, ...]:
-        return tuple(link for link in self.links if link.role == role)
-
     def link_specs(self) -> tuple[LinkSpec, ...]:
         return self.links
 

@@ -217,10 +217,6 @@ class MavsdkBackend:
         self._offboard_wanted = True
         self._last_setpoint_s = self._now()
 
-    async def stop_offboard(self) -> None:
-        self._offboard_wanted = False
-        await self._offboard.stop()
-
     async def _hold_here(self) -> None:
         p, home = self.pump.position, self.pump.home
         if p is None or home is None:

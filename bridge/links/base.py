@@ -23,7 +23,6 @@ import asyncio
 import contextlib
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
-from types import TracebackType
 
 from bridge.links.events import (
     DataCallback,
@@ -195,12 +194,7 @@ class Link(Sink):
         await self.open()
         return self
 
-    async def __aexit__(
-        self,
-        exc_type: type[BaseException] | None,
-        exc: BaseException | None,
-        tb: TracebackType | None,
-    ) -> None:
+    async def __aexit__(self, *_exc: object) -> None:
         await self.close()
 
     # --- data ------------------------------------------------------------------------------

@@ -45,7 +45,7 @@ from __future__ import annotations
 import asyncio
 import time
 from collections.abc import Iterable, Mapping
-from types import MappingProxyType, TracebackType
+from types import MappingProxyType
 from typing import Any
 
 from bridge.links import Backoff, Link, LinkEvent, LinkOpenError, make_link
@@ -250,12 +250,7 @@ class Station:
         await self.start()
         return self
 
-    async def __aexit__(
-        self,
-        exc_type: type[BaseException] | None,
-        exc: BaseException | None,
-        tb: TracebackType | None,
-    ) -> None:
+    async def __aexit__(self, *_exc: object) -> None:
         await self.stop()
 
     # --- time -------------------------------------------------------------------------------
@@ -268,10 +263,6 @@ class Station:
     def wall_time(self, t: float) -> float:
         """Epoch seconds of a loop-time stamp (offset taken at ``start``)."""
         return t + self._wall_offset
-
-    @property
-    def wall_offset_s(self) -> float:
-        return self._wall_offset
 
     # --- consumers --------------------------------------------------------------------------
 

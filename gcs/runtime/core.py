@@ -20,7 +20,6 @@ import asyncio
 import contextlib
 from collections.abc import Callable, Coroutine
 from dataclasses import dataclass, field, replace
-from types import TracebackType
 from typing import Any, Literal, TypeVar
 
 from sqlalchemy import Engine
@@ -200,12 +199,7 @@ class Runtime:
         await self.start()
         return self
 
-    async def __aexit__(
-        self,
-        exc_type: type[BaseException] | None,
-        exc: BaseException | None,
-        tb: TracebackType | None,
-    ) -> None:
+    async def __aexit__(self, *_exc: object) -> None:
         await self.aclose()
 
     # --- what the front ends ask ------------------------------------------------------------
