@@ -20,7 +20,6 @@ import asyncio
 import contextlib
 from collections.abc import Callable, Coroutine
 from dataclasses import dataclass, field, replace
-from types import TracebackType
 from typing import Any, Literal, TypeVar
 
 from sqlalchemy import Engine
@@ -28,8 +27,8 @@ from sqlalchemy import Engine
 from bridge.backends.base import VehicleBackend
 from bridge.config import RecorderConfig, StationConfig
 from bridge.mission import MissionConfig
-from bridge.pilot import Pilot, PilotConfig
-from bridge.station import LinkSpec, Station
+from bridge.pilot.pilot import Pilot, PilotConfig
+from bridge.station.station import LinkSpec, Station
 from gcs.handover import Flight
 from gcs.runtime.recording import MissionRecording, latest_survey
 from gcs.survey.service import SurveyService
@@ -197,12 +196,7 @@ class Runtime:
         await self.start()
         return self
 
-    async def __aexit__(
-        self,
-        exc_type: type[BaseException] | None,
-        exc: BaseException | None,
-        tb: TracebackType | None,
-    ) -> None:
+    async def __aexit__(self, *_exc: object) -> None:
         await self.aclose()
 
     # --- what the front ends ask ------------------------------------------------------------
@@ -262,7 +256,7 @@ def _pilot_links(
     if settings.backend == "pymavlink":
         return links, None, None
     from bridge.backends.mavsdk_backend import MavsdkBackend
-    from bridge.pilot_options import ChoiceError, mavsdk_url
+    from bridge.pilot.options import ChoiceError, mavsdk_url
 
     vehicle = names[settings.pilot.vehicle_link]
     try:
