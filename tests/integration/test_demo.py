@@ -76,7 +76,7 @@ def test_the_demo_on_the_virtual_clock_reports_no_silence(
 
     @event.listens_for(engine, "commit")
     def slow_disk(conn: object) -> None:
-        time.sleep(0.25)
+        time.sleep(0.03)  # each commit takes real time (the virtual clock waits for it)
 
     try:
         with caplog.at_level(logging.INFO, logger="deckhand"):
