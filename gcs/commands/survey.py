@@ -195,28 +195,19 @@ def _import(engine: Engine, offsets: tuple[tuple[float, float], ...], path: str)
 
 async def _upload(engine: Engine, which: str, url: str, timeout_s: float) -> int:
     from bridge.links import LinkOpenError, LinkUrlError
-    from bridge.station.station import LinkSpec, Station
     from gcs.commands.common import error
-    from gcs.survey.service import SurveyService
+    from gcs.survey.service import on_platform
     from protocol import Survey
 
     saved = _find(engine, which)
     try:
-        station = Station([LinkSpec("platform", url, "platform")], silence_s=None)
+        async with on_platform(engine, url) as service:
+            up = service.upload(Survey(saved.survey_id, saved.offsets), version=saved.version)
+            accepted = await service.wait(up, timeout_s)
     except LinkUrlError as e:
         raise UsageError(str(e)) from None
-    try:
-        await station.start()
     except LinkOpenError as e:
         return error("survey", str(e))
-    service = SurveyService(station, engine, "platform")
-    service.start()
-    try:
-        up = service.upload(Survey(saved.survey_id, saved.offsets), version=saved.version)
-        accepted = await service.wait(up, timeout_s)
-    finally:
-        await service.stop()
-        await station.stop()
     if accepted:
         how = "ACK" if up.ack_result is not None else "STATUS shows it loaded"
         print(f"survey {saved.version} (survey id {saved.survey_id}) uploaded: {how}, "

@@ -16,7 +16,7 @@ import sys
 from collections.abc import Awaitable, Callable
 from typing import TYPE_CHECKING
 
-from gcs.survey.service import NoDatabase, SurveyService
+from gcs.survey.service import NoDatabase, SurveyService, on_platform
 from gcs.survey.workflow import SurveyWorkflow
 
 if TYPE_CHECKING:
@@ -112,20 +112,9 @@ async def _mark(service: SurveyService, wf: SurveyWorkflow, ask: Ask, say: Say) 
 async def run_guided(engine: Engine, url: str, duration_s: float) -> int:
     """``deckhand survey --guided``: the station on ``url``, the operator on the terminal."""
     from bridge.links import LinkOpenError, LinkUrlError
-    from bridge.station.station import LinkSpec, Station
     from gcs.cli import UsageError
     from gcs.commands.common import error
 
-    try:
-        station = Station([LinkSpec("platform", url, "platform")], silence_s=None)
-    except LinkUrlError as e:
-        raise UsageError(str(e)) from None
-    try:
-        await station.start()
-    except LinkOpenError as e:
-        return error("survey", str(e))
-    service = SurveyService(station, engine, "platform")
-    service.start()
     loop = asyncio.get_running_loop()
 
     async def ask(prompt: str) -> str | None:
@@ -134,11 +123,13 @@ async def run_guided(engine: Engine, url: str, duration_s: float) -> int:
         return line if line else None
 
     try:
-        await guided_survey(service, ask, lambda line: print(line, flush=True),
-                            duration_s=duration_s)  # fmt: skip
+        async with on_platform(engine, url) as service:
+            await guided_survey(service, ask, lambda line: print(line, flush=True),
+                                duration_s=duration_s)  # fmt: skip
+    except LinkUrlError as e:
+        raise UsageError(str(e)) from None
+    except LinkOpenError as e:
+        return error("survey", str(e))
     except SurveyAborted as e:
         return error("survey", str(e))
-    finally:
-        await service.stop()
-        await station.stop()
     return 0
