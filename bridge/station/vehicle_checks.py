@@ -63,7 +63,9 @@ def _gps_raw(msg: Any) -> str | None:
 
 
 def _home(msg: Any) -> str | None:
-    return _lat_lon(msg.latitude, msg.longitude) or _finite(msg, "x", "y", "z", "q")
+    # Only the position is read. ``q`` and the local and approach vectors may be NaN: MAVLink
+    # lets a sender mark them unknown, and ArduPilot's HOME_POSITION always has q = NaN.
+    return _lat_lon(msg.latitude, msg.longitude)
 
 
 def _local_position(msg: Any) -> str | None:

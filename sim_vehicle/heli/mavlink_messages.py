@@ -131,9 +131,18 @@ def extended_sys_state(v: SimVehicle, now: float) -> Any:
 def home_position(v: SimVehicle, now: float) -> Any:
     lat, lon, alt = v.home
     return v.mav.home_position_encode(
-        round(lat * 1e7), round(lon * 1e7), round(alt * 1000), 0.0, 0.0, 0.0,
-        (1.0, 0.0, 0.0, 0.0), 0.0, 0.0, 0.0, int((now - v.boot_s) * 1e6),
-    )  # fmt: skip
+        round(lat * 1e7),
+        round(lon * 1e7),
+        round(alt * 1000),
+        0.0,
+        0.0,
+        0.0,
+        (math.nan,) * 4,
+        0.0,
+        0.0,
+        0.0,
+        int((now - v.boot_s) * 1e6),
+    )  # fmt: skip  (q NaN, "unknown": what ArduPilot's SITL sends)
 
 
 def vfr_hud(v: SimVehicle, now: float) -> Any:

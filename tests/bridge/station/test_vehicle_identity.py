@@ -88,9 +88,13 @@ def test_invalid_values_named() -> None:
     assert "longitude 190" in (invalid_reason(one(heli.pack(gps))) or "")
     ned = heli.mav.local_position_ned_encode(0, 1.0, math.nan, 0.0, 0.0, 0.0, 0.0)
     assert "y nan" in (invalid_reason(one(heli.pack(ned))) or "")
+    # ArduPilot (its heli SITL) sends HOME_POSITION with q all NaN ("unknown"): taken.
     home = heli.mav.home_position_encode(320_000_000, 1_180_000_000, 0, 0.0, 0.0, 0.0,
-                                         [1.0, 0.0, math.nan, 0.0], 0.0, 0.0, 0.0)  # fmt: skip
-    assert "q " in (invalid_reason(one(heli.pack(home))) or "")
+                                         [math.nan] * 4, 0.0, 0.0, 0.0)  # fmt: skip
+    assert invalid_reason(one(heli.pack(home))) is None
+    far_home = heli.mav.home_position_encode(950_000_000, 1_180_000_000, 0, 0.0, 0.0, 0.0,
+                                             [math.nan] * 4, 0.0, 0.0, 0.0)  # fmt: skip
+    assert "latitude 95" in (invalid_reason(one(heli.pack(far_home))) or "")
 
 
 def test_acks_for_another_ground_station_give_no_event() -> None:
