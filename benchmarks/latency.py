@@ -10,7 +10,7 @@ This process runs the real ``Station`` (a ``serial:`` link on the pty's slave, a
 vehicle link to the child's socket) and, on a station subscription as the pilot has it, the
 guidance that turns each frame into a set-point: ``Guidance.accept`` (jump gate, link
 timing), ``Guidance.setpoint`` (prediction to the moment of effect) and
-``bridge.guidance.setpoint_message.encode_setpoint``, sent with ``station.send``. The pilot steps a
+``bridge.pilot.mavlink_side.encode_setpoint``, sent with ``station.send``. The pilot steps a
 whole mission in between (``bridge.pilot.pilot``), which has no way to run guidance alone yet; the
 station-subscription path measured here is the one the pilot's set-points take.
 
@@ -42,9 +42,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
 from bridge.guidance import Guidance
-from bridge.guidance.prediction import TARGETS_WIRE_BYTES, transmission_time_s
-from bridge.guidance.setpoint_message import encode_setpoint
-from bridge.mavlink_wire import pack_next
+from bridge.guidance.track import TARGETS_WIRE_BYTES, transmission_time_s
+from bridge.pilot.mavlink_side import encode_setpoint, pack_next
 from bridge.station.station import LinkSpec, PlatformMessage, Station
 from protocol import Targets, encode
 from protocol.geodesy import body_to_ned, local_point

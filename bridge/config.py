@@ -15,7 +15,7 @@ value of the wrong type is a ``ConfigError`` whose one-line message names the ke
 
     [station]
     stats_window_s = 5.0
-    heartbeat_timeout_s = 5.0  # vehicle lost after this (default: bridge.station.vehicle_state's)
+    heartbeat_timeout_s = 3.0  # vehicle lost after this, for the station and the mission
     silence_s = 2.0            # a link without bytes this long is silent (deckhand log --silence)
     vehicle_sysid = 1          # optional: fly only this MAVLink system (else the first heard)
 

@@ -15,7 +15,7 @@ should take the columns):
 4. every field is decoded with whole-column operations into one structured array per message
    type (protocol.columns, ``decode_capture_columns``); message objects are built from those
    columns only when asked for (protocol.capture_build, ``decode_capture``);
-5. the rows whose values the receiver refuses (protocol.values) leave the tables, counted and
+5. the rows whose values the receiver refuses (protocol.messages) leave the tables, counted and
    described as the streaming receiver does (protocol.capture_check).
 """
 
@@ -33,9 +33,8 @@ from protocol.capture_columns import CaptureColumns
 from protocol.codec import OVERHEAD
 from protocol.columns import Rows, decode_tables
 from protocol.crc_numpy import INIT, crc16_ok_at, crc_after_byte
-from protocol.messages import NAMES, PAYLOAD_LEN, Message
+from protocol.messages import INVALID_KEPT, NAMES, PAYLOAD_LEN, Message
 from protocol.stats import DecoderStats
-from protocol.values import INVALID_KEPT
 
 Int = npt.NDArray[np.int64]
 Bytes = npt.NDArray[np.uint8]

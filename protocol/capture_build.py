@@ -2,7 +2,7 @@
 
 The values are the tables' floats and integers as they are (``tolist``), so they are the
 streaming decoder's, bit for bit; ``hdop`` NaN becomes None. The objects are built in bulk,
-a field at a time for all of them, without the dataclass ``__init__`` (protocol.fastnew).
+a field at a time for all of them, without the dataclass ``__init__`` (protocol.messages).
 """
 
 from __future__ import annotations
@@ -16,7 +16,6 @@ import numpy as np
 import numpy.typing as npt
 
 from protocol.columns import Rows, float_block
-from protocol.fastnew import build_many
 from protocol.messages import (
     MSG_ACK,
     MSG_STATUS,
@@ -28,6 +27,7 @@ from protocol.messages import (
     Status,
     Survey,
     Targets,
+    build_many,
 )
 
 _STATUS_FIELDS: Final = [f.name for f in fields(Status)]

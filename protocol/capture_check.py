@@ -2,7 +2,7 @@
 
 protocol.columns marks, while it decodes, the rows whose values must be judged (a superset
 of the refused ones, found with whole-column tests). Here each of those rows becomes its
-message and is judged by protocol.values.check, the very function the streaming decoder
+message and is judged by protocol.messages.check, the very function the streaming decoder
 asks, on the very floats: so both decoders refuse the same messages. The refused rows leave
 the tables and the others' stream ``index`` closes up over them.
 """
@@ -16,7 +16,7 @@ import numpy as np
 from protocol.capture_build import build_rows
 from protocol.codec import wire_size
 from protocol.columns import Mask, Rows
-from protocol.values import check
+from protocol.messages import check
 
 
 @dataclass(frozen=True, slots=True)

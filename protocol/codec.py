@@ -4,7 +4,7 @@ One ``struct.Struct`` per layout, each size asserted against the spec. ``encode`
 value that does not fit its field with an ``EncodeError`` naming the field; ``decode_payload``
 turns a checked payload into a message, with the per-type decoders the streaming receiver uses
 (protocol.capture_build mirrors them with numpy). Decoding judges no values: the receivers do
-that next (protocol.values).
+that next (protocol.messages).
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ from typing import Final
 
 from protocol.crc import CRC16
 from protocol.errors import EncodeError, ProtocolError
-from protocol.fastnew import new_ack, new_status, new_survey, targets_setters
+from protocol.geodesy import normalize_heading_deg
 from protocol.messages import (
     MSG_ACK,
     MSG_STATUS,
@@ -30,6 +30,10 @@ from protocol.messages import (
     Status,
     Survey,
     Targets,
+    new_ack,
+    new_status,
+    new_survey,
+    targets_setters,
 )
 
 MAGIC: Final = b"\xeb\x90"
@@ -62,11 +66,6 @@ INT32 = (-(2**31), 2**31 - 1)
 def wire_size(msg_id: int) -> int:
     """Total bytes on the wire of a message with this id."""
     return PAYLOAD_LEN[msg_id] + OVERHEAD
-
-
-def normalize_heading_deg(heading_deg: float) -> float:
-    """Wrap a heading into [-180, 180)."""
-    return (heading_deg + 180.0) % 360.0 - 180.0
 
 
 # --- field checks -------------------------------------------------------------------------
@@ -204,7 +203,7 @@ def encode(message: Message, seq: int) -> bytes:
 
 # --- decoding -----------------------------------------------------------------------------
 # These run once per received message, so they unpack into locals and build the values through
-# protocol.fastnew. The whole-capture decoder (protocol.capture) computes the very same floats
+# protocol.messages. The whole-capture decoder (protocol.capture) computes the very same floats
 # with numpy: each is one IEEE operation on the same operands (x / 1e7, lat1 + delta, raw / 100).
 
 Buffer = bytes | bytearray | memoryview
@@ -245,7 +244,7 @@ def _targets(buf: Buffer, off: int, seq: int) -> Targets:
     )
     s_vn(m, c[vn])
     s_ve(m, c[ve])
-    # As on the wire: a heading off the spec's -18000..17999 is refused (protocol.values), so
+    # As on the wire: a heading off the spec's -18000..17999 is refused (protocol.messages), so
     # it is not wrapped here.
     s_hd(m, c[hd])
     s_seq(m, seq)

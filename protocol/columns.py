@@ -11,7 +11,7 @@ The field names are the storage tables' column names (gcs.storage.models): TARGE
 ``lat1_deg, lon1_deg, ... lat8_deg, lon8_deg``; STATUS has the Status fields, with ``hdop``
 NaN when unknown; SURVEY has ``forward1_m, right1_m, ... forward8_m, right8_m``.
 
-Decoding a table also marks the rows whose values must be judged (protocol.values): a cheap
+Decoding a table also marks the rows whose values must be judged (protocol.messages): a cheap
 whole-column test that no refused message passes. protocol.capture judges those rows and
 drops the refused ones before anyone sees the tables.
 """
@@ -24,8 +24,7 @@ import numpy as np
 import numpy.typing as npt
 
 from protocol.codec import HDOP_UNKNOWN
-from protocol.messages import MSG_ACK, MSG_STATUS, MSG_SURVEY, MSG_TARGETS, N_POINTS, PAYLOAD_LEN
-from protocol.values import (
+from protocol.messages import (
     LAT_SAFE_DEG,
     LON_SAFE_DEG,
     MAX_ACK_RESULT,
@@ -34,6 +33,12 @@ from protocol.values import (
     MAX_SPEED_SQ,
     MAX_SURVEY_REACH_M,
     MIN_ALT_M,
+    MSG_ACK,
+    MSG_STATUS,
+    MSG_SURVEY,
+    MSG_TARGETS,
+    N_POINTS,
+    PAYLOAD_LEN,
     WEEK_MS,
 )
 
@@ -150,7 +155,7 @@ def _targets(payloads: Bytes, out: Rows) -> Mask:
     fields[:2] = payloads[:, :16].copy().view("<f8").T  # lat1, lon1
     fields[2:] = payloads.view("<i2")[:, 8:25].T  # 14 deltas, vn, ve, hd
     lat, lon = fields[0], fields[1]
-    # Rows to judge (protocol.values): point 1 near a pole or the antimeridian (as in the
+    # Rows to judge (protocol.messages): point 1 near a pole or the antimeridian (as in the
     # byte loop's quick test), or speed or heading breaking its rule.
     suspect: Mask = ~((np.abs(lat) <= LAT_SAFE_DEG) & (np.abs(lon) <= LON_SAFE_DEG))
     deltas = fields[2 : 2 * N_POINTS]
@@ -233,7 +238,7 @@ def decode_rows(arr: Bytes, starts: Int, index: Int, msg_id: int) -> tuple[Rows,
     """The column table of the checked messages of one msg_id whose magics are at ``starts``.
 
     ``index`` is each one's place in stream order among all the capture's messages. The mask
-    marks the rows whose values must be judged (protocol.values; a superset of the refused).
+    marks the rows whose values must be judged (protocol.messages; a superset of the refused).
     """
     table = np.empty(starts.size, dtype=COLUMNS_DTYPE[msg_id])
     suspect = np.zeros(starts.size, dtype=np.bool_)

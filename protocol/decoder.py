@@ -6,7 +6,7 @@ and after any rejection the search resumes one byte after the rejected magic. Th
 not depend on how the stream is cut. ``finish()`` ends a finite input: a message still
 incomplete is counted as truncated and the bytes after its magic are searched too.
 
-A message whose CRC is good but whose values are not (protocol.values: non-finite, out of
+A message whose CRC is good but whose values are not (protocol.messages: non-finite, out of
 range, faster than any platform) is not yielded: it is counted in ``stats.invalid`` and
 described in one line, kept (the newest ``INVALID_KEPT``) until ``take_invalid()``. Its bytes
 count as discarded and its seq still counts for the sequence gaps (it was received).
@@ -25,10 +25,19 @@ from protocol.codec import (
     PAYLOAD_DECODERS,
 )
 from protocol.crc import CRC16
-from protocol.fastnew import targets_setters
-from protocol.messages import NAMES, PAYLOAD_LEN, Message, Targets
+from protocol.messages import (
+    INVALID_KEPT,
+    LAT_SAFE_DEG,
+    LON_SAFE_DEG,
+    MAX_SPEED_SQ,
+    NAMES,
+    PAYLOAD_LEN,
+    Message,
+    Targets,
+    check,
+    targets_setters,
+)
 from protocol.stats import DecoderStats
-from protocol.values import INVALID_KEPT, LAT_SAFE_DEG, LON_SAFE_DEG, MAX_SPEED_SQ, check
 
 __all__ = ["Decoder", "DecoderStats"]
 
@@ -188,7 +197,7 @@ class Decoder:
                                 gaps += (seq - last - 1) & 0xFF
                             last = seq
                             pos = end
-                            # Surely valid (protocol.values): point 1 clear of the poles and
+                            # Surely valid (protocol.messages): point 1 clear of the poles and
                             # the antimeridian, both velocity components slow, the heading on
                             # the scale. Anything else is judged in full.
                             if (

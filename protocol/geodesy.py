@@ -78,6 +78,11 @@ def local_point(
     return lat, lon
 
 
+def normalize_heading_deg(heading_deg: float) -> float:
+    """Wrap a heading into [-180, 180)."""
+    return (heading_deg + 180.0) % 360.0 - 180.0
+
+
 def body_to_ned(forward_m: float, right_m: float, heading_deg: float) -> tuple[float, float]:
     """Rotate a body-frame offset (forward along the heading, right 90 deg clockwise) to N/E."""
     psi = math.radians(heading_deg)

@@ -21,7 +21,7 @@ class DecoderStats:
     bytes_discarded: int = 0
     seq_gaps: int = 0
     bytes_in: int = 0
-    #: Messages whose CRC was good but whose values were not (protocol.values), by type: not
+    #: Messages whose CRC was good but whose values were not (protocol.messages), by type: not
     #: yielded, their bytes counted as discarded, their seq still in the sequence-gap count.
     invalid: dict[str, int] = field(default_factory=lambda: dict.fromkeys(NAMES.values(), 0))
 

@@ -3,7 +3,7 @@
 A backend connects to one vehicle, carries out the mission's typed commands
 (``bridge.mission.commands``: Arm, Disarm, Takeoff, SetMode, SendSetPoint, Land, ReturnHome,
 Gripper, ...) and reports what the vehicle does as typed events on one async iterator. The
-pymavlink path (``bridge.mission.command_encoder`` on a Station's vehicle link) and the MAVSDK
+pymavlink path (``bridge.pilot.mavlink_side`` on a Station's vehicle link) and the MAVSDK
 path (``bridge.backends.mavsdk_backend``) both fit it, so one mission runs on either::
 
     backend = MavsdkBackend()

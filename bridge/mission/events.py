@@ -9,7 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Literal
 
-from bridge.guidance.prediction import TARGETS_WIRE_BYTES
+from bridge.guidance.track import TARGETS_WIRE_BYTES
 from protocol.messages import Status, Survey, Targets
 
 GripperAction = Literal["grab", "release"]

@@ -1,35 +1,23 @@
 """The pilot: the cargo mission flown on a running station.
 
 ``Pilot(station, mission_config)`` subscribes to the station's platform and vehicle links,
-turns their messages into mission events (a vehicle message's by the part of the vehicle state
-it changed, ``VehicleMessage.update``, through ``bridge.mission.vehicle_events``), steps the mission
-with ``now`` = loop time on every TARGETS and on a 20 Hz timer (each TARGETS carries its
-arrival stamp and size on the wire, so guidance predicts from the moment it was measured), and
-sends the mission's commands and set-points to the vehicle link through
-``bridge.mission.command_encoder``, plus the ground station's HEARTBEAT at 1 Hz (the autopilots'
-GCS failsafes watch for it). The pilot flies with the survey it holds (``survey``,
-``set_survey``) but never sends on the platform link: the survey service
-(``gcs.survey.service``) uploads it, on the station's one sequence counter for that link, and
-notes its uploads in the pilot's records (``note``).
+turns their messages into mission events (a vehicle message's through the part of the vehicle
+state it changed, ``bridge.mission.vehicle_events``), steps the mission with ``now`` = loop time
+on every TARGETS (stamped with its arrival and size on the wire) and on a 20 Hz timer, and sends
+the mission's commands and set-points: by default on the station's vehicle link
+(``bridge.pilot.mavlink_side``, with the GCS HEARTBEAT at 1 Hz), or through a ``VehicleBackend``
+such as MAVSDK (``bridge.pilot.backend_driver``). The survey service uploads the survey
+(``gcs.survey.service``); the pilot flies with the one it holds (``set_survey``) and notes the
+uploads among its records (``note``).
 
-The vehicle side is a seam: by default the pymavlink path (``bridge.pilot.mavlink_side``: commands
-encoded onto the station's vehicle link, set-points as SET_POSITION_TARGET, or as FOLLOW_TARGET
-when the mission's ``control`` is ``"follow"``; optionally signed); with ``backend=`` a
-``VehicleBackend`` such as MAVSDK (``bridge.pilot.backend_driver``: commands executed through the
-library, its events converted for the mission). The same mission runs on either.
-
-A supervisor (``bridge.pilot.supervisor``) runs all of it: whatever raises while the pilot handles a
-station event, steps the mission, sends, or in any of its tasks, is one ``internal fault`` alarm
-(its traceback in the ``deckhand.pilot`` log) and the helicopter is put in the configured safe
-state (``PilotConfig.fault_action``: hold, return or land) while the heartbeat goes on; the
-task that raised is started again. The last step before a set-point leaves is an output guard
-(``bridge.guidance.output_guard``): one not finite or outside the geofence is not sent but
-counted (``setpoints_refused``), raises one ``set-point refused`` alarm and the safe state.
-
-Operator actions are methods (``start``, ``pause``, ``resume``, ``skip``, ``abort``, ``arm``,
-``disarm``; ``act(name)`` takes the console's action names). Every state change, alarm, note
-and operator action is a ``Record`` handed to the listeners (``add_listener``): the recorder
-stores them as events, the console shows them. ``snapshot()`` is what the console draws.
+Everything runs under the supervisor (``bridge.pilot.supervisor``): a fault is one ``internal
+fault`` alarm and the configured safe state (``PilotConfig.fault_action``). The last step before
+a set-point leaves is the output guard (``bridge.guidance.gates.setpoint_problem``): one not
+finite or outside the geofence is counted (``setpoints_refused``), not sent, and is one alarm
+and the safe state. Operator actions are methods (``start``, ``pause``, ``resume``, ``skip``,
+``abort``, ``arm``, ``disarm``; ``act(name)`` for the console). Every state change, alarm, note
+and operator action is a ``Record`` for the listeners (``add_listener``); ``snapshot()`` is what
+the console draws.
 """
 
 from __future__ import annotations
@@ -38,16 +26,15 @@ import asyncio
 import contextlib
 from collections import deque
 from collections.abc import Callable
-from dataclasses import dataclass
 from typing import Any
 
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
 from bridge.backends.base import OffboardLost, VehicleBackend
 from bridge.clock import every
-from bridge.guidance.output_guard import setpoint_problem
-from bridge.guidance.prediction import TARGETS_WIRE_BYTES
+from bridge.guidance.gates import setpoint_problem
 from bridge.guidance.setpoint import SetPoint
+from bridge.guidance.track import TARGETS_WIRE_BYTES
 from bridge.links.events import ALARM_KINDS, LinkEvent
 from bridge.mission import (
     Arm,
@@ -68,6 +55,8 @@ from bridge.mission.config import FailsafeAction
 from bridge.mission.events import OperatorKind
 from bridge.mission.vehicle_events import mission_events
 from bridge.pilot.backend_driver import BackendDriver
+from bridge.pilot.config import PilotConfig
+from bridge.pilot.link_alarms import LinkAlarms
 from bridge.pilot.mavlink_side import MavlinkSide
 from bridge.pilot.snapshot import PilotSnapshot, mission_snapshot
 from bridge.pilot.supervisor import Supervisor
@@ -76,30 +65,6 @@ from protocol import Status, Survey, Targets
 
 Listener = Callable[[Record], None]
 ALARM_LINES = 8
-#: A link's refused-input alarm (``invalid``, ``foreign``) is raised at most this often.
-LINK_ALARM_PERIOD_S = 1.0
-
-
-@dataclass(frozen=True, slots=True)
-class PilotConfig:
-    """Which links the pilot uses, and its rates and MAVLink identity."""
-
-    platform_link: str = "platform"
-    vehicle_link: str = "vehicle"
-    rate_hz: float = 20.0  # the platform's fix rate
-    heartbeat_hz: float = 1.0
-    system_id: int = 255
-    component_id: int = 190
-    follow_beacon: bool = False  # follow mode: GLOBAL_POSITION_INT as well as FOLLOW_TARGET
-    signing_key: bytes | None = None  # sign the vehicle link (pymavlink path only)
-    #: The safe state after an internal fault or a refused set-point.
-    fault_action: FailsafeAction = "hold"
-
-    def __post_init__(self) -> None:
-        if self.fault_action not in ("hold", "return", "land"):
-            raise ValueError(
-                f"fault_action must be hold, return or land, got {self.fault_action!r}"
-            )
 
 
 class Pilot:
@@ -141,8 +106,7 @@ class Pilot:
         self._status: Status | None = None
         self._tasks: list[asyncio.Task[None]] = []
         self._vehicle_system: int | None = None
-        self._link_alarm_s: dict[tuple[str, str], float] = {}
-        self._link_alarm_held: dict[tuple[str, str], int] = {}
+        self._link_alarms = LinkAlarms()
         #: The safe state the helicopter was handed to (``safe_state``), or None.
         self.handed_over: FailsafeAction | None = None
         self._sub = station.subscribe(
@@ -313,20 +277,9 @@ class Pilot:
             ours = (self.config.system_id, self.config.component_id)
             self._apply(mission_events(event.update, self.flavor, ours), now)
         elif isinstance(event, LinkEvent) and event.kind in ALARM_KINDS:
-            self._link_alarm(event)
-
-    def _link_alarm(self, event: LinkEvent) -> None:
-        """Refused input on a link: an alarm, at most one per link and kind a second."""
-        key = (event.link, event.kind)
-        held = self._link_alarm_held.get(key, 0)
-        if event.t - self._link_alarm_s.get(key, float("-inf")) < LINK_ALARM_PERIOD_S:
-            self._link_alarm_held[key] = held + 1
-            return
-        self._link_alarm_s[key] = event.t
-        self._link_alarm_held[key] = 0
-        more = f" (and {held} more since the last alarm)" if held else ""
-        name = "invalid values" if event.kind == "invalid" else "foreign traffic"
-        self._emit(Record(event.t, "alarm", name, f"{event.link}: {event.detail}{more}"))
+            record = self._link_alarms.alarm(event)
+            if record is not None:
+                self._emit(record)
 
     def _platform_events(self, event: PlatformMessage) -> list[Event]:
         msg = event.msg

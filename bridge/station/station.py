@@ -1,139 +1,54 @@
 """The station runtime: owns the links, decodes each once, fans events out to consumers.
 
-Each link has a role. A ``platform`` link feeds a ``protocol.Decoder``; a ``vehicle`` link
-feeds the pymavlink dialect parser (``MavlinkParser``) and the ``VehicleState``; a ``raw``
-link is only recorded. Every chunk is stamped once with its arrival time (``loop.time()`` at
-the link) and everything decoded from it carries that stamp. Consumers subscribe::
+Each link has a role: a ``platform`` link feeds a ``protocol.Decoder``, a ``vehicle`` link the
+pymavlink parser (``MavlinkParser``) and the ``VehicleState``, a ``raw`` link is only recorded.
+Every chunk is stamped once with its arrival time (``loop.time()`` at the link) and everything
+decoded from it carries that stamp. Consumers ``subscribe(name, maxsize, kinds=, links=)`` to
+bounded queues that never block a link (``bridge.station.events``). ``stats()``, ``vehicle()``,
+``wall_time(t)``, ``send(name, data)``, ``send_platform(name, message)`` (the link's one
+sequence counter) and ``feed(name, data, t)`` (replay, tests) complete it.
 
-    station = Station([LinkSpec("platform", "udp::14600", "platform"),
-                       LinkSpec("heli", "udp::14550", "vehicle")])
-    async with station:                      # opens every link; LinkOpenError if one cannot
-        sub = station.subscribe("recorder", maxsize=10_000)
-        async for event in sub:              # RawChunk, PlatformMessage, VehicleMessage,
-            ...                              # LinkEvent (choose with kinds=...)
-
-Queues are bounded and never block a link: a slow consumer loses its oldest events and
-``sub.dropped`` counts them. ``station.stats()`` gives per-link ``LinkStatsSnapshot``s,
-``station.vehicle()`` the vehicle state, ``station.wall_time(t)`` epoch seconds for a stamp,
-``station.send(name, data)`` writes to a link without blocking (``station.send_platform(name,
-message)`` encodes a platform message with that link's one sequence counter),
-``station.feed(name, data, t)`` injects bytes as if they had arrived (replay, tests).
-
-Values are checked where they enter. A platform message whose CRC is good but whose values are
-not (protocol.values) is never published: the link's ``invalid_values`` counts it and an
-``invalid`` LinkEvent describes it (the raw chunk is still published; ``invalid`` events go out
-at most once a second per link, saying how many they stand for). A vehicle link checks what it
-decodes, values first, then identity: a message with a non-finite or out-of-range value
-(``bridge.station.vehicle_checks``) is counted in the link's ``invalid_values`` and told the
-same way;
-the link's ``VehicleState`` pins the one vehicle it follows (system and component, from the
-first autopilot HEARTBEAT or ``vehicle_system``), and a message from any other system is counted
-in ``foreign``, with one ``LinkEvent`` ``foreign`` per system ("another system N on the vehicle
-link"). Every message is still published as a ``VehicleMessage`` (the recorder keeps them all),
-but only the pinned vehicle's valid ones have ``trusted`` set and reach the vehicle state, which
-interprets each once: the message carries the part it changed (``VehicleMessage.update``). The
-pilot and the recorder's typed tables take only trusted messages, and the pilot and the console
-read ``update`` rather than the wire fields. A link without bytes for ``silence_s`` (default
-2 s) gets a ``silent`` LinkEvent, and ``active`` when bytes come back (both with ``gap_s``):
-that is how a gap shows on a UDP link, which has no connection to lose. This is the one silence
-detector: it sees every chunk with its arrival stamp and checks on the same clock, so a virtual
-clock that jumps while a consumer is busy does not fake a gap.
+Values are checked where they enter: a platform message whose values are not sane
+(``protocol.messages.check``) or a vehicle message with a non-finite or out-of-range value
+(``bridge.station.vehicle_checks``) is counted in the link's ``invalid_values`` and told as an
+``invalid`` LinkEvent, at most once a second per link. A vehicle link pins one vehicle (system
+and component, the first autopilot HEARTBEAT or ``vehicle_system``); another system's messages
+count as ``foreign`` (one LinkEvent per system). Every vehicle message is published as a
+``VehicleMessage`` (the recorder keeps them all), but only the pinned vehicle's valid ones are
+``trusted`` and reach the vehicle state, which interprets each once (``VehicleMessage.update``).
+The one silence detector: a link without bytes for ``silence_s`` (default 2 s) gets a
+``silent`` LinkEvent and ``active`` when bytes come back (both with ``gap_s``), on the clock the
+chunks are stamped with, so a virtual clock that jumps while a consumer is busy fakes no gap.
 """
 
 from __future__ import annotations
 
 import asyncio
 import time
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from types import MappingProxyType
-from typing import Any
 
 from bridge.links import Backoff, Link, LinkEvent, LinkOpenError, make_link
-from bridge.linkstats import LinkStats, LinkStatsSnapshot
-from bridge.station.events import PlatformMessage, RawChunk, StationEvent, VehicleMessage
+from bridge.linkstats import LinkStatsSnapshot
+from bridge.station.channel import Channel
+from bridge.station.events import (
+    DropPolicy,
+    Fanout,
+    PlatformMessage,
+    RawChunk,
+    StationEvent,
+    Subscription,
+    VehicleMessage,
+)
 from bridge.station.link_spec import ROLES, LinkSpec, Role
 from bridge.station.mavlink_parser import MavlinkParser
-from bridge.station.subscription import DropPolicy, Subscription
-from bridge.station.vehicle_checks import invalid_reason
-from bridge.station.vehicle_state import HEARTBEAT_TIMEOUT_S, VehicleState, VehicleUpdate
+from bridge.station.vehicle_state import HEARTBEAT_TIMEOUT_S, VehicleState
 from protocol import Decoder, Message, encode
 
 __all__ = [
-    "ROLES",
-    "DropPolicy",
-    "LinkEvent",
-    "LinkSpec",
-    "LinkStatsSnapshot",
-    "MavlinkParser",
-    "PlatformMessage",
-    "RawChunk",
-    "Role",
-    "Station",
-    "StationEvent",
-    "Subscription",
+    "LinkEvent", "LinkSpec", "PlatformMessage", "RawChunk", "Station", "Subscription",
     "VehicleMessage",
-    "VehicleState",
-]
-
-
-#: ``invalid`` LinkEvents are published at most this often per link (the count is exact).
-INVALID_EVENT_PERIOD_S = 1.0
-
-
-class _Channel:
-    """One link with its decoder, statistics and (vehicle links) state."""
-
-    def __init__(
-        self,
-        spec: LinkSpec,
-        link: Link,
-        stats_window_s: float,
-        hb_s: float,
-        vehicle_system: int | None = None,
-    ) -> None:
-        self.spec = spec
-        self.link = link
-        self.stats = LinkStats(spec.name, spec.role, stats_window_s)
-        self.platform = Decoder() if spec.role == "platform" else None
-        self.mavlink = MavlinkParser() if spec.role == "vehicle" else None
-        self.vehicle = (
-            VehicleState(vehicle_system, heartbeat_timeout_s=hb_s) if self.mavlink else None
-        )
-        self.invalid_values = 0  # vehicle messages refused for their values
-        self.foreign_systems: set[int] = set()  # each raised its one ``foreign`` event
-        self.last_rx: float | None = None
-        self.silent = False
-        self.link_foreign = 0  # the link's foreign count already added to the statistics
-        self.invalid_told_s = float("-inf")  # when the last ``invalid`` LinkEvent went out
-        self.invalid_held = 0  # refusals since then, not told one by one
-        self.tx_seq = 0  # the platform protocol's seq of the next message sent on this link
-
-    def snapshot(self, now: float) -> LinkStatsSnapshot:
-        """The statistics, with what the link dropped as foreign since the last snapshot."""
-        new = self.link.counters.foreign - self.link_foreign
-        if new > 0:
-            self.stats.on_foreign(new)
-            self.link_foreign += new
-        return self.stats.snapshot(now, up=self.link.is_up)
-
-    def sync_errors(self) -> None:
-        if self.platform is not None:
-            s = self.platform.stats
-            self.stats.set_errors(
-                crc_errors=s.crc_errors,
-                bad_headers=s.bad_headers,
-                bytes_discarded=s.bytes_discarded,
-                seq_lost=s.seq_gaps,
-                invalid_values=s.invalid_values,
-            )
-        elif self.mavlink is not None:
-            m = self.mavlink.stats
-            self.stats.set_errors(
-                crc_errors=m.crc_errors,
-                bad_headers=m.bad_headers + m.unknown,
-                bytes_discarded=m.bytes_discarded,
-                invalid_values=self.invalid_values,
-            )
+]  # fmt: skip
 
 
 class Station:
@@ -157,8 +72,10 @@ class Station:
         self._window_s = stats_window_s
         self._hb_s = heartbeat_timeout_s
         self._serial_watch_s = serial_watch_s
-        self._channels: dict[str, _Channel] = {}
-        self._subs: list[Subscription] = []
+        self._channels: dict[str, Channel] = {}
+        self._fanout = Fanout()
+        self._subs = self._fanout.subscriptions
+        self._publish = self._fanout.offer
         self._loop: asyncio.AbstractEventLoop | None = None
         self._wall_offset = 0.0
         self._running = False
@@ -180,8 +97,10 @@ class Station:
             backoff=self._backoff,
             serial_watch_s=self._serial_watch_s,
         )
-        channel = _Channel(spec, link, self._window_s, self._hb_s, self._vehicle_system)
-        link.on_data = lambda data, now: self._received(channel, data, now)
+        channel = Channel(
+            spec, link, self._window_s, self._hb_s, self._vehicle_system, self._publish
+        )
+        link.on_data = channel.received
         link.on_event = lambda event: self._link_event(channel, event)
         self._channels[spec.name] = channel
         return link
@@ -208,7 +127,7 @@ class Station:
     def role(self, name: str) -> Role:
         return self._channel(name).spec.role
 
-    def _channel(self, name: str) -> _Channel:
+    def _channel(self, name: str) -> Channel:
         try:
             return self._channels[name]
         except KeyError:
@@ -292,19 +211,15 @@ class Station:
         """Offer an event to every subscription (links do this; so may other components)."""
         self._publish(event)
 
-    def _publish(self, event: StationEvent) -> None:
-        for sub in self._subs:
-            sub.offer(event)
-
     # --- data -------------------------------------------------------------------------------
 
     def send(self, link_name: str, data: bytes) -> bool:
         """Write to a link without blocking; False if the link cannot take the bytes now."""
-        channel = self._channel(link_name)
-        if not channel.link.send(data):
-            return False
-        self._publish(RawChunk(link_name, self.now(), bytes(data), outgoing=True))
-        return True
+        return self._channel(link_name).send(data)
+
+    def sender(self, link_name: str) -> Callable[[bytes], bool]:
+        """The link's ``send(data)``, for a component that sends on it at a high rate."""
+        return self._channel(link_name).send
 
     def send_platform(self, link_name: str, message: Message) -> int | None:
         """Encode ``message`` with the link's own sequence number and send it.
@@ -326,27 +241,12 @@ class Station:
     def feed(self, link_name: str, data: bytes, t: float | None = None) -> None:
         """Handle bytes as if they had arrived on a link at loop time ``t`` (default now)."""
         channel = self._channel(link_name)
-        self._received(channel, bytes(data), self.now() if t is None else t)
+        channel.received(bytes(data), self.now() if t is None else t)
 
-    def _link_event(self, channel: _Channel, event: LinkEvent) -> None:
+    def _link_event(self, channel: Channel, event: LinkEvent) -> None:
         if event.kind in ("down", "peer_down"):
-            self._stream_ended(channel, event.t)
+            channel.stream_ended(event.t)
         self._publish(event)
-
-    def _stream_ended(self, channel: _Channel, t: float) -> None:
-        """A dropped connection ends the byte stream: a message cut off by it is truncated.
-
-        A TCP server link's clients share one decoder, so a client leaving ends the stream
-        too (a server link is meant for one platform or vehicle with reconnecting clients).
-        """
-        if channel.platform is not None:
-            for msg in channel.platform.finish():
-                channel.stats.on_message(msg.name, t)
-                self._publish(PlatformMessage(channel.spec.name, t, msg))
-            self._refused(channel, t)
-        elif channel.mavlink is not None:
-            channel.mavlink.reset()
-        channel.sync_errors()
 
     def _schedule_watch(self) -> None:
         if self._silence_s is not None and self._loop is not None and self._running:
@@ -363,76 +263,6 @@ class Station:
                 quiet = now - last
                 self._publish(LinkEvent(name, now, "silent", f"no data for {quiet:.1f} s", quiet))
         self._schedule_watch()
-
-    def _received(self, channel: _Channel, data: bytes, t: float) -> None:
-        name = channel.spec.name
-        if channel.silent:
-            channel.silent = False
-            gap = t - channel.last_rx if channel.last_rx is not None else 0.0
-            self._publish(LinkEvent(name, t, "active", f"data again after {gap:.1f} s", gap))
-        channel.last_rx = t
-        channel.stats.on_bytes(len(data), t)
-        publish = self._publish
-        publish(RawChunk(name, t, data))
-        if channel.platform is not None:
-            for msg in channel.platform.feed(data):
-                channel.stats.on_message(msg.name, t)
-                publish(PlatformMessage(name, t, msg))
-            self._refused(channel, t)
-            channel.sync_errors()
-        elif channel.mavlink is not None:
-            for m in channel.mavlink.feed(data):
-                src = (m.get_srcSystem(), m.get_srcComponent())
-                channel.stats.on_message(m.get_type(), t, src, m.get_seq())
-                trusted, update = self._take_vehicle(channel, m, t)
-                publish(VehicleMessage(name, t, m, trusted, update))
-            channel.sync_errors()
-
-    def _refused(self, channel: _Channel, t: float) -> None:
-        """An ``invalid`` LinkEvent for a message the decoder refused for its values.
-
-        At most one a second per link (``INVALID_EVENT_PERIOD_S``): a flood of forged frames is
-        counted in full (``invalid_values``) but told once a second, with how many it stands
-        for, so it cannot flood the events table or the log.
-        """
-        assert channel.platform is not None
-        for detail in channel.platform.take_invalid():
-            self._tell_invalid(channel, t, detail)
-
-    def _tell_invalid(self, channel: _Channel, t: float, detail: str) -> None:
-        if t - channel.invalid_told_s < INVALID_EVENT_PERIOD_S:
-            channel.invalid_held += 1
-            return
-        held, channel.invalid_held = channel.invalid_held, 0
-        channel.invalid_told_s = t
-        more = f" (and {held} more refused since the last)" if held else ""
-        self._publish(LinkEvent(channel.spec.name, t, "invalid", detail + more))
-
-    def _take_vehicle(
-        self, channel: _Channel, m: Any, t: float
-    ) -> tuple[bool, VehicleUpdate | None]:
-        """Values, then identity: whether ``m`` is the pinned vehicle's and was taken as data,
-        and the part of the vehicle state it changed."""
-        vehicle = channel.vehicle
-        assert vehicle is not None
-        name = channel.spec.name
-        bad = invalid_reason(m)
-        if bad is not None:
-            channel.invalid_values += 1
-            self._tell_invalid(channel, t, bad)
-            return False, None
-        origin = vehicle.origin(m)
-        if origin == "foreign":
-            channel.stats.on_foreign()
-            system = int(m.get_srcSystem())
-            if system not in channel.foreign_systems:
-                channel.foreign_systems.add(system)
-                detail = f"another system {system} on the vehicle link"
-                self._publish(LinkEvent(name, t, "foreign", detail))
-            return False, None
-        if origin != "vehicle":
-            return False, None
-        return True, vehicle.update(m, t)
 
     # --- state ------------------------------------------------------------------------------
 

@@ -28,12 +28,13 @@ from sqlalchemy import Engine
 
 from bridge.backends.base import VehicleBackend
 from bridge.config import RecorderConfig, StationConfig
-from bridge.guidance.prediction import LinkTiming
 from bridge.guidance.targeting import GuidanceConfig
+from bridge.guidance.track import LinkTiming
 from bridge.links import Link, make_link, parse_link_url
 from bridge.mission import MissionConfig
 from bridge.mission.config import Control, FailsafeAction
-from bridge.pilot.pilot import Pilot, PilotConfig
+from bridge.pilot.config import PilotConfig
+from bridge.pilot.pilot import Pilot
 from bridge.station.link_spec import LinkSpec
 from bridge.station.station import Station
 from gcs.demo.tracking import TruthTracker

@@ -27,7 +27,8 @@ from sqlalchemy import Engine
 from bridge.backends.base import VehicleBackend
 from bridge.config import RecorderConfig, StationConfig
 from bridge.mission import MissionConfig
-from bridge.pilot.pilot import Pilot, PilotConfig
+from bridge.pilot.config import PilotConfig
+from bridge.pilot.pilot import Pilot
 from bridge.station.station import LinkSpec, Station
 from gcs.handover import Flight
 from gcs.runtime.recording import MissionRecording, latest_survey

@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING, Literal
 
 from bridge.config import add_config_arguments, add_recorder_arguments
 from bridge.pilot.options import add_pilot_arguments
+from bridge.station.vehicle_state import HEARTBEAT_TIMEOUT_S
 
 if TYPE_CHECKING:
     from bridge.config import Config
@@ -80,12 +81,16 @@ def links_of(config: Config, command: str) -> tuple[LinkSpec, LinkSpec]:
 
 
 def mission_config(
-    args: argparse.Namespace, flavor: str, platform_baud: int | None
+    args: argparse.Namespace,
+    flavor: str,
+    platform_baud: int | None,
+    heartbeat_timeout_s: float = HEARTBEAT_TIMEOUT_S,
 ) -> MissionConfig:
     """The mission as the command line sets it up (``platform_baud`` None: the runtime takes
-    the platform link's own)."""
-    from bridge.guidance.prediction import LinkTiming
+    the platform link's own; ``heartbeat_timeout_s`` the station's, so the mission and the
+    vehicle state call the vehicle lost at the same moment)."""
     from bridge.guidance.targeting import GuidanceConfig
+    from bridge.guidance.track import LinkTiming
     from bridge.mission import MissionConfig
 
     timing = LinkTiming(platform_baud=platform_baud)
@@ -95,6 +100,7 @@ def mission_config(
         guidance=GuidanceConfig(timing=timing, hook_length_m=args.hook_length),
         missing_action=args.missing_action,
         antenna_above_deck_m=args.antenna_above_deck,
+        heartbeat_timeout_s=heartbeat_timeout_s,
     )
 
 
@@ -102,8 +108,8 @@ def runtime_config(
     args: argparse.Namespace, config: Config, *, source: str, status_interval_s: float = 5.0
 ) -> RuntimeConfig:
     """The runtime the bridge and the console run: links, station, recording and pilot."""
+    from bridge.pilot.config import PilotConfig
     from bridge.pilot.options import ChoiceError, mavsdk_url, pilot_choice
-    from bridge.pilot.pilot import PilotConfig
     from gcs.runtime.core import PilotSettings, RecordingSettings, RuntimeConfig, RuntimeConfigError
 
     platform, vehicle = links_of(config, source)
@@ -126,5 +132,9 @@ def runtime_config(
         links=config.links,
         station=config.station,
         recording=RecordingSettings(source, config.recorder, status_interval_s=status_interval_s),
-        pilot=PilotSettings(mission_config(args, flavor, args.platform_baud), pilot, backend),
+        pilot=PilotSettings(
+            mission_config(args, flavor, args.platform_baud, config.station.heartbeat_timeout_s),
+            pilot,
+            backend,
+        ),
     )

@@ -13,7 +13,7 @@ from typing import Any
 
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
-from bridge.mavlink_wire import pack_next
+from bridge.pilot.mavlink_side import pack_next
 from bridge.signing_check import VerifyingMAVLink
 from sim_vehicle.deck import Deck
 from sim_vehicle.heli import mavlink_commands, mavlink_services, mavlink_setpoints, modes

@@ -6,7 +6,6 @@ from __future__ import annotations
 import pytest
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
-from bridge.mission.command_encoder import CommandEncoder
 from bridge.mission.commands import SetMode
 from bridge.modes import (
     ARDUCOPTER_MODES,
@@ -22,6 +21,7 @@ from bridge.modes import (
     px4_custom_mode,
     px4_split,
 )
+from bridge.pilot.mavlink_side import CommandEncoder
 from sim_vehicle.heli.modes import ModeTable
 
 CUSTOM = 1  # MAV_MODE_FLAG_CUSTOM_MODE_ENABLED

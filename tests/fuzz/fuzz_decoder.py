@@ -14,7 +14,7 @@ once, to a third in those chunks that takes every feed through its numpy pass, a
 - all four give the same messages and the same counts, refuse the same messages for their
   values with the same descriptions, and every byte is counted (in a yielded message or
   discarded);
-- every yielded message passes the receiver's value rules (protocol.values);
+- every yielded message passes the receiver's value rules (protocol.messages);
 - every yielded message came from the input: re-encoded, its bytes are in the stream. The one
   exception is a CRC-valid payload the encoder would never write (a non-zero reserved byte,
   a -0.0, a value the encoder rounds otherwise): the fuzzer can forge CRCs, since it sees the
@@ -48,12 +48,12 @@ if __name__ == "__main__":
         from protocol import Decoder, EncodeError, Message, encode
         from protocol.capture import decode_capture_columns
         from protocol.codec import decode_payload, wire_size
-        from protocol.values import INVALID_KEPT, check
+        from protocol.messages import INVALID_KEPT, check
 else:
     from protocol import Decoder, EncodeError, Message, encode
     from protocol.capture import decode_capture_columns
     from protocol.codec import decode_payload, wire_size
-    from protocol.values import INVALID_KEPT, check
+    from protocol.messages import INVALID_KEPT, check
 
 MAGIC = b"\xeb\x90"
 

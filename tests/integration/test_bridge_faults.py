@@ -21,8 +21,9 @@ from hostile_run import platform_frame
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
 from bridge import clock
-from bridge.mavlink_wire import pack_next
-from bridge.pilot.pilot import Pilot, PilotConfig
+from bridge.pilot.config import PilotConfig
+from bridge.pilot.mavlink_side import pack_next
+from bridge.pilot.pilot import Pilot
 from bridge.station.station import LinkSpec, Station
 from gcs.commands.bridge import _fly
 from gcs.runtime.core import Runtime

@@ -24,7 +24,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
-from bridge.mavlink_wire import pack_next
+from bridge.pilot.mavlink_side import pack_next
 from gcs.demo.run import DemoContext
 from protocol.codec import STATUS_LAYOUT, SURVEY_LAYOUT, TARGETS_LAYOUT
 

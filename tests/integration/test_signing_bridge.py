@@ -21,7 +21,8 @@ import pytest
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
 from bridge.mission import Record
-from bridge.pilot.pilot import Pilot, PilotConfig
+from bridge.pilot.config import PilotConfig
+from bridge.pilot.pilot import Pilot
 from bridge.signing import REFUSED_LINE, load_key, sign_outgoing
 from bridge.station.mavlink_parser import MavlinkParser
 from bridge.station.station import LinkSpec, Station

@@ -16,9 +16,9 @@ import pytest
 from demo_helpers import names, phase_is, run_virtual, wait_for
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
-from bridge.mavlink_wire import pack_next
 from bridge.mission import Record
 from bridge.mission.vehicle_events import ACKED, EKF_READY
+from bridge.pilot.mavlink_side import pack_next
 from gcs.demo.run import DemoContext, DemoRun
 from gcs.demo.system import DemoOptions
 

@@ -9,8 +9,7 @@ from hypothesis import strategies as st
 
 from protocol import Ack, Decoder, Message, Status, Survey, Targets, encode
 from protocol.codec import ACK_LAYOUT, STATUS_LAYOUT, SURVEY_LAYOUT, TARGETS_LAYOUT, wire_size
-from protocol.messages import MSG_ACK, MSG_STATUS, MSG_SURVEY, MSG_TARGETS, PAYLOAD_LEN
-from protocol.values import WEEK_MS
+from protocol.messages import MSG_ACK, MSG_STATUS, MSG_SURVEY, MSG_TARGETS, PAYLOAD_LEN, WEEK_MS
 
 MAGIC = b"\xeb\x90"
 seqs = st.integers(0, 255)

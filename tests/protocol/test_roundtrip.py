@@ -22,7 +22,7 @@ from protocol_strategies import (
 
 from protocol import Ack, Message, Status, Survey, Targets, encode
 from protocol.codec import decode_payload, wire_size
-from protocol.fastnew import build_many, new_ack, new_status, new_survey, new_targets
+from protocol.messages import build_many, new_ack, new_status, new_survey, new_targets
 
 
 def one(frame: bytes) -> Message:

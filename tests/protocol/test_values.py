@@ -12,7 +12,7 @@ from protocol_strategies import decode_all, forge, forged_frames, messages, seqs
 
 from protocol import Ack, Decoder, Message, Status, Survey, Targets, encode
 from protocol.codec import decode_payload, wire_size
-from protocol.values import INVALID_KEPT, MAX_PLATFORM_SPEED_M_S, WEEK_MS, check
+from protocol.messages import INVALID_KEPT, MAX_PLATFORM_SPEED_M_S, WEEK_MS, check
 
 NAN, INF = float("nan"), float("inf")
 PTS = tuple((32.0355 + k * 1e-5, 118.8145 - k * 1e-5) for k in range(8))

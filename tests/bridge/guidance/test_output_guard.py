@@ -7,8 +7,7 @@ from dataclasses import replace
 
 import pytest
 
-from bridge.guidance.gates import Geofence
-from bridge.guidance.output_guard import setpoint_problem
+from bridge.guidance.gates import Geofence, setpoint_problem
 from bridge.guidance.setpoint import SetPoint
 from protocol.geodesy import local_point
 

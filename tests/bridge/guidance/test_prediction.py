@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 from bridge.guidance import Guidance, GuidanceConfig, LinkTiming, TurnRateEstimator
-from bridge.guidance.prediction import (
+from bridge.guidance.track import (
     TARGETS_WIRE_BYTES,
     Motion,
     displacement_ne,

@@ -8,13 +8,6 @@ import pytest
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
 from bridge.guidance import SetPoint
-from bridge.guidance.setpoint_message import (
-    FRAME,
-    TYPE_MASK,
-    encode_setpoint,
-    setpoint_fields,
-    yaw_rad,
-)
 from bridge.mission import (
     Arm,
     Disarm,
@@ -27,10 +20,17 @@ from bridge.mission import (
     SetMode,
     Takeoff,
 )
-from bridge.mission.command_encoder import CommandEncoder
 from bridge.mission.events import CommandAck, VehicleEkf, VehicleHeartbeat, VehiclePosition
 from bridge.mission.vehicle_events import events_from_mavlink
 from bridge.modes import flavor_mode_name as mode_name
+from bridge.pilot.mavlink_side import (
+    FRAME,
+    TYPE_MASK,
+    CommandEncoder,
+    encode_setpoint,
+    setpoint_fields,
+    yaw_rad,
+)
 
 SP = SetPoint(1.5, 32.0356123, 118.8146456, 17.25, 1.5, -0.5, 0.25, 200.0)
 

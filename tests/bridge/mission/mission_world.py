@@ -13,8 +13,8 @@ from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from typing import Any
 
-from bridge.guidance.prediction import LinkTiming
 from bridge.guidance.targeting import GuidanceConfig
+from bridge.guidance.track import LinkTiming
 from bridge.mission import (
     Arm,
     CommandAck,

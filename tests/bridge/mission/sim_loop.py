@@ -16,13 +16,13 @@ from typing import Any
 
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
-from bridge.guidance.prediction import LinkTiming
 from bridge.guidance.targeting import GuidanceConfig
+from bridge.guidance.track import LinkTiming
 from bridge.mission import Mission, MissionConfig, OperatorAction, Phase, Record
-from bridge.mission.command_encoder import CommandEncoder
 from bridge.mission.commands import Command
 from bridge.mission.events import Event, StatusIn, SurveyIn, TargetsIn
 from bridge.mission.vehicle_events import events_from_mavlink
+from bridge.pilot.mavlink_side import CommandEncoder
 from protocol.geodesy import local_offset
 from protocol.messages import Status, Survey, Targets
 from sim_vehicle.heli.vehicle import SimVehicle

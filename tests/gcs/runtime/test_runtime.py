@@ -166,3 +166,15 @@ def test_a_pilot_without_its_links_is_a_runtime_configuration_error() -> None:
     lone = replace(rc, links=rc.links[:1])
     with pytest.raises(RuntimeConfigError, match="vehicle link"):
         build_runtime(lone)
+
+
+@pytest.mark.parametrize("command", [bridge, console])
+def test_the_mission_and_the_station_lose_the_vehicle_at_the_same_heartbeat_timeout(
+    command: ModuleType, tmp_path: Path
+) -> None:
+    toml = tmp_path / "deckhand.toml"
+    toml.write_text("[station]\nheartbeat_timeout_s = 5.5\n")
+    args = parse(command, *LINKS, "--config", str(toml))
+    rc = command.runtime_config(args, config_from_args(args))
+    assert rc.station.heartbeat_timeout_s == 5.5
+    assert rc.pilot is not None and rc.pilot.mission.heartbeat_timeout_s == 5.5
