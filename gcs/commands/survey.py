@@ -196,7 +196,7 @@ def _import(engine: Engine, offsets: tuple[tuple[float, float], ...], path: str)
 async def _upload(engine: Engine, which: str, url: str, timeout_s: float) -> int:
     from bridge.links import LinkOpenError, LinkUrlError
     from gcs.commands.common import error
-    from gcs.survey.service import on_platform
+    from gcs.survey.headless import on_platform
     from protocol import Survey
 
     saved = _find(engine, which)

@@ -12,11 +12,12 @@ end of input); ``say`` prints one line. Time is the station's clock.
 from __future__ import annotations
 
 import asyncio
+import contextlib
 import sys
-from collections.abc import Awaitable, Callable
+from collections.abc import AsyncIterator, Awaitable, Callable
 from typing import TYPE_CHECKING
 
-from gcs.survey.service import NoDatabase, SurveyService, on_platform
+from gcs.survey.service import NoDatabase, SurveyService
 from gcs.survey.workflow import SurveyWorkflow
 
 if TYPE_CHECKING:
@@ -133,3 +134,24 @@ async def run_guided(engine: Engine, url: str, duration_s: float) -> int:
     except SurveyAborted as e:
         return error("survey", str(e))
     return 0
+
+
+@contextlib.asynccontextmanager
+async def on_platform(engine: Engine, url: str) -> AsyncIterator[SurveyService]:
+    """A survey service on a station with one platform link at ``url``, for the commands that
+    talk to the platform alone (``deckhand survey --upload``, ``--guided``); closed on exit.
+
+    Raises ``LinkUrlError`` for a bad URL and ``LinkOpenError`` when the link cannot open.
+    """
+    from bridge.station.link_spec import LinkSpec
+    from bridge.station.station import Station
+
+    station = Station([LinkSpec("platform", url, "platform")], silence_s=None)
+    await station.start()
+    service = SurveyService(station, engine, "platform")
+    service.start()
+    try:
+        yield service
+    finally:
+        await service.stop()
+        await station.stop()

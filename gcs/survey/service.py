@@ -31,7 +31,7 @@ import asyncio
 import contextlib
 import logging
 import time
-from collections.abc import AsyncIterator, Callable, Sequence
+from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING
 
 from sqlalchemy import Engine
@@ -397,23 +397,3 @@ class SurveyService:
         log.info("%s: %s", name, detail)
         if self.pilot is not None:
             self.pilot.note(Record(self.station.now(), kind, name, detail))
-
-
-@contextlib.asynccontextmanager
-async def on_platform(engine: Engine, url: str) -> AsyncIterator[SurveyService]:
-    """A survey service on a station with one platform link at ``url``, for the commands that
-    talk to the platform alone (``deckhand survey --upload``, ``--guided``); closed on exit.
-
-    Raises ``LinkUrlError`` for a bad URL and ``LinkOpenError`` when the link cannot open.
-    """
-    from bridge.station.link_spec import LinkSpec
-
-    station = Station([LinkSpec("platform", url, "platform")], silence_s=None)
-    await station.start()
-    service = SurveyService(station, engine, "platform")
-    service.start()
-    try:
-        yield service
-    finally:
-        await service.stop()
-        await station.stop()
