@@ -8,6 +8,15 @@ arrives 57 * 10 / 57600 = 9.9 ms after its first byte was sent, no sooner. Bit e
 data bits independently with probability ``ber``; ``loss`` drops whole frames (they still
 took their time on the air). A frame that would wait longer than ``buffer_s`` behind the
 frames before it overflows the modem's buffer and is dropped.
+
+Beyond the modem (a network bridge to the radio, a busy station): ``jitter_s`` delays each
+frame by a further uniform 0..jitter_s, and ``burst_s`` holds frames and hands them over
+together at the next multiple of ``burst_s`` of the clock (a bridge that forwards in batches:
+at 20 Hz, ``burst_s=0.5`` delivers TARGETS ten at a time). Neither reorders frames: a frame is
+never delivered before the one sent ahead of it, as on a serial line or a TCP bridge. SiK
+radios (ArduPilot's SiK firmware: time-division half-duplex with frequency hopping, each side
+sending only in its own slot) add this kind of delay and bunching of their own
+(ardupilot.org, "SiK Radio - Advanced Configuration").
 """
 
 from __future__ import annotations
@@ -18,6 +27,8 @@ from dataclasses import dataclass
 from typing import Final
 
 DEFAULT_BAUD: Final = 57_600
+#: The least gap between two deliveries, so that frames handed over together keep their order.
+ORDER_S: Final = 1e-6
 
 
 @dataclass(frozen=True, slots=True)
@@ -30,6 +41,8 @@ class RadioConfig:
     loss: float = 0.0
     latency_s: float = 0.0
     buffer_s: float = 1.0
+    jitter_s: float = 0.0
+    burst_s: float = 0.0
 
     def __post_init__(self) -> None:
         if self.baud <= 0:
@@ -38,8 +51,10 @@ class RadioConfig:
             raise ValueError(f"bit error rate must be in [0, 0.5), got {self.ber:g}")
         if not 0.0 <= self.loss <= 1.0:
             raise ValueError(f"loss must be in [0, 1], got {self.loss:g}")
-        if self.latency_s < 0.0:
-            raise ValueError(f"latency must not be negative, got {self.latency_s:g}")
+        for name, value in (("latency", self.latency_s), ("jitter", self.jitter_s),
+                            ("burst period", self.burst_s)):  # fmt: skip
+            if not (math.isfinite(value) and value >= 0.0):
+                raise ValueError(f"{name} must be a non-negative number of seconds, got {value:g}")
 
     def transmission_time_s(self, nbytes: int) -> float:
         return nbytes * self.bits_per_byte / self.baud
@@ -61,12 +76,13 @@ class RadioStats:
 class Radio:
     """One direction of a link through a modem; ``send`` returns what arrives and when."""
 
-    __slots__ = ("_busy_until", "_log1m", "_rng", "config", "stats")
+    __slots__ = ("_busy_until", "_last_delivery", "_log1m", "_rng", "config", "stats")
 
     def __init__(self, config: RadioConfig | None = None, rng: random.Random | None = None) -> None:
         self.config = config or RadioConfig()
         self._rng = rng or random.Random(0)
         self._busy_until = -math.inf
+        self._last_delivery = -math.inf
         self._log1m = math.log1p(-self.config.ber) if self.config.ber > 0 else 0.0
         self.stats = RadioStats()
 
@@ -93,7 +109,19 @@ class Radio:
         if cfg.ber > 0.0:
             data = self._corrupt(data)
         st.frames_out += 1
-        return end + cfg.latency_s, data
+        return self._delivery_time(end + cfg.latency_s), data
+
+    def _delivery_time(self, arrival_s: float) -> float:
+        """``arrival_s`` with the jitter and batching beyond the modem, in order."""
+        cfg = self.config
+        if cfg.jitter_s > 0.0:
+            arrival_s += self._rng.uniform(0.0, cfg.jitter_s)
+        if cfg.burst_s > 0.0:
+            arrival_s = math.ceil(arrival_s / cfg.burst_s) * cfg.burst_s
+        # Strictly after the frame before: the loop's timers do not keep equal times in order.
+        arrival_s = max(arrival_s, self._last_delivery + ORDER_S)
+        self._last_delivery = arrival_s
+        return arrival_s
 
     def _corrupt(self, data: bytes) -> bytes:
         """Flip each of the 8 data bits of every byte with probability ``ber``."""

@@ -110,3 +110,32 @@ def test_runner_delivers_each_frame_at_its_radio_time() -> None:
         [0.05 * k + 57 * 10 / 57600 + 0.1 for k in range(len(arrivals))]
     )
     assert len(arrivals) == 18  # the ones sent by t = 1.0 and arrived by then
+
+
+def test_jitter_spreads_arrivals_without_reordering_them() -> None:
+    radio = Radio(RadioConfig(latency_s=0.1, jitter_s=0.04), random.Random(2))
+    sent = [k * 0.05 for k in range(400)]
+    times = [d[0] for d in (radio.send(FRAME, t) for t in sent) if d]
+    delays = [a - t for a, t in zip(times, sent, strict=True)]
+    frame_s = 57 * 10 / 57600
+    assert min(delays) >= 0.1 + frame_s
+    assert max(delays) <= 0.1 + frame_s + 0.04 + 1e-9
+    assert max(delays) - min(delays) > 0.03  # spread, not a constant
+    assert all(b > a for a, b in itertools.pairwise(times))
+
+
+def test_bursts_hand_frames_over_together_in_order() -> None:
+    radio = Radio(RadioConfig(burst_s=0.5))
+    times = [d[0] for d in (radio.send(FRAME, k * 0.05) for k in range(40)) if d]
+    assert all(b > a for a, b in itertools.pairwise(times))
+    batches = itertools.groupby(times, key=lambda t: round(t * 2))  # per half second
+    sizes = [len(list(group)) for _, group in batches]
+    assert sizes == [10, 10, 10, 10]
+    assert max(times) - min(times[-10:]) < 1e-4  # a batch arrives at one moment
+
+
+@pytest.mark.parametrize("field", ["jitter_s", "burst_s", "latency_s"])
+def test_negative_or_nan_delays_are_refused(field: str) -> None:
+    for bad in (-0.01, float("nan")):
+        with pytest.raises(ValueError, match="non-negative number of seconds"):
+            RadioConfig(**{field: bad})
