@@ -23,6 +23,8 @@ from sim_vehicle.platform.path import Path, PathBuilder, Segment, wrap_pi
 FIELD_LAT_DEG = 32.0356
 FIELD_LON_DEG = 118.8146
 COURSE_NAMES = ("line", "circle", "figure8")
+#: The largest corner radius a waypoint file may ask for.
+MAX_RADIUS_M = 1000.0
 
 
 class CourseError(ValueError):
@@ -37,6 +39,11 @@ class Course:
     path: Path
     origin_lat_deg: float = FIELD_LAT_DEG
     origin_lon_deg: float = FIELD_LON_DEG
+
+    def max_turn_rate_deg_s(self, speed_m_s: float) -> float:
+        """The fastest the path turns at ``speed_m_s``: speed over its tightest arc's radius."""
+        kmax = max((abs(s.curvature_1_m) for s in self.path.segments), default=0.0)
+        return math.degrees(speed_m_s * kmax)
 
 
 def line_course(
@@ -64,13 +71,18 @@ def figure8_course(radius_m: float = 10.0) -> Path:
     return PathBuilder(0.0, 0.0, 0.0).arc(k, 2 * math.pi).arc(-k, 2 * math.pi).build()
 
 
-def waypoint_path(points_ne: Sequence[tuple[float, float]], turn_radius_m: float = 6.0) -> Path:
+def waypoint_path(
+    points_ne: Sequence[tuple[float, float]],
+    turn_radius_m: float = 6.0,
+    radii_m: Sequence[float | None] | None = None,
+) -> Path:
     """A closed loop through the points (north_m, east_m), corners rounded with arcs.
 
+    ``radii_m`` (one per point, None for ``turn_radius_m``) gives each corner its own radius.
     Two points make the back-and-forth line between them. A corner too tight for its arc's
     tangent lengths gets a smaller radius, which the car cannot always hold: it cuts the corner.
     """
-    pts = _dedupe(points_ne)
+    pts, radii = _dedupe(points_ne, radii_m or [None] * len(points_ne))
     if len(pts) < 2:
         raise CourseError("a waypoint course needs at least two distinct points")
     if len(pts) == 2:
@@ -84,7 +96,9 @@ def waypoint_path(points_ne: Sequence[tuple[float, float]], turn_radius_m: float
     tangents = []
     for i in range(m):  # the corner at point i, between edge i-1 and edge i
         turn = wrap_pi(headings[i] - headings[i - 1])
-        t = turn_radius_m * math.tan(abs(turn) / 2.0) if abs(turn) > 1e-6 else 0.0
+        r_i = radii[i]
+        radius = turn_radius_m if r_i is None else r_i
+        t = radius * math.tan(abs(turn) / 2.0) if abs(turn) > 1e-6 else 0.0
         tangents.append((min(t, 0.5 * lengths[i - 1], 0.5 * lengths[i]), turn))
     segments: list[Segment] = []
     for i in range(m):
@@ -111,14 +125,19 @@ def _bearing(a: tuple[float, float], b: tuple[float, float]) -> float:
     return math.atan2(b[1] - a[1], b[0] - a[0])
 
 
-def _dedupe(points: Sequence[tuple[float, float]]) -> list[tuple[float, float]]:
+def _dedupe(
+    points: Sequence[tuple[float, float]], radii: Sequence[float | None]
+) -> tuple[list[tuple[float, float]], list[float | None]]:
     out: list[tuple[float, float]] = []
-    for p in points:
+    out_r: list[float | None] = []
+    for p, r in zip(points, radii, strict=True):
         if not out or math.dist(out[-1], p) > 0.01:
             out.append(p)
+            out_r.append(r)
     if len(out) > 2 and math.dist(out[0], out[-1]) <= 0.01:
         out.pop()
-    return out
+        out_r.pop()
+    return out, out_r
 
 
 def build_course(spec: str, turn_radius_m: float = 6.0) -> Course:
@@ -129,19 +148,30 @@ def build_course(spec: str, turn_radius_m: float = 6.0) -> Course:
         return Course("circle", circle_course())
     if spec == "figure8":
         return Course("figure8", figure8_course())
-    frame, points = read_waypoints(spec)
-    if frame == "ne":
-        return Course(spec, waypoint_path(points, turn_radius_m))
-    lat0, lon0 = points[0]
-    ne = [local_offset(lat0, lon0, lat, lon) for lat, lon in points]
-    return Course(spec, waypoint_path(ne, turn_radius_m), lat0, lon0)
+    wp = read_waypoints(spec)
+    if wp.frame == "ne":
+        return Course(spec, waypoint_path(wp.points, turn_radius_m, wp.radii_m))
+    lat0, lon0 = wp.points[0]
+    ne = [local_offset(lat0, lon0, lat, lon) for lat, lon in wp.points]
+    return Course(spec, waypoint_path(ne, turn_radius_m, wp.radii_m), lat0, lon0)
 
 
-def read_waypoints(filename: str) -> tuple[str, list[tuple[float, float]]]:
-    """("latlon" or "ne", points) from a file; a waypoint file must name its columns.
+@dataclass(frozen=True, slots=True)
+class Waypoints:
+    """A waypoint file's points in its frame ("latlon" or "ne"), and each corner's radius."""
+
+    frame: str
+    points: list[tuple[float, float]]
+    radii_m: list[float | None]
+
+
+def read_waypoints(filename: str) -> Waypoints:
+    """The waypoints of a file; a waypoint file must name its columns.
 
     CSV: a header row ``lat,lon`` or ``north,east`` (metres from the field), then one point a
-    row. JSON: a list of objects with ``lat``/``lon`` or ``north``/``east`` keys.
+    row. JSON: a list of objects with ``lat``/``lon`` or ``north``/``east`` keys. An optional
+    ``radius`` column (key) gives the corner at that point its own radius in metres (blank:
+    the course's default, 6 m).
     """
     path = FilePath(filename)
     try:
@@ -176,7 +206,7 @@ def _csv_rows(filename: str, text: str) -> list[dict[str, object]]:
     return [dict(r) for r in reader]
 
 
-def _points(filename: str, rows: list[dict[str, object]]) -> tuple[str, list[tuple[float, float]]]:
+def _points(filename: str, rows: list[dict[str, object]]) -> Waypoints:
     if not rows:
         raise CourseError(f"{filename}: no waypoints")
     keys = set(rows[0])
@@ -186,7 +216,7 @@ def _points(filename: str, rows: list[dict[str, object]]) -> tuple[str, list[tup
         frame, a, b = "ne", "north", "east"
     else:
         raise CourseError(f"{filename}: columns must be lat,lon or north,east (got {sorted(keys)})")
-    out = []
+    out, radii = [], []
     for i, row in enumerate(rows, start=1):
         try:
             x, y = float(row[a]), float(row[b])  # type: ignore[arg-type]
@@ -197,4 +227,18 @@ def _points(filename: str, rows: list[dict[str, object]]) -> tuple[str, list[tup
         if frame == "latlon" and not (-90 <= x <= 90 and -180 <= y <= 180):
             raise CourseError(f"{filename}: waypoint {i} is not a latitude/longitude")
         out.append((x, y))
-    return frame, out
+        radii.append(_radius(filename, i, row.get("radius")))
+    return Waypoints(frame, out, radii)
+
+
+def _radius(filename: str, i: int, value: object) -> float | None:
+    """A corner's radius from its cell: None when blank, else a positive number of metres."""
+    if value is None or (isinstance(value, str) and not value.strip()):
+        return None
+    try:
+        r = float(value)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        r = math.nan
+    if not (math.isfinite(r) and 0.0 < r <= MAX_RADIUS_M):
+        raise CourseError(f"{filename}: waypoint {i}'s radius must be 0-{MAX_RADIUS_M:g} m")
+    return r
