@@ -34,9 +34,7 @@ from bridge import clock
 from bridge.mission.config import Control
 from gcs.demo.run import DemoRun, run_demo
 from gcs.demo.system import DemoOptions
-from gcs.demo.tracking import tracking_figures
-
-LOW = ("descend", "grab", "release")
+from gcs.demo.tracking import LOW_PHASES, tracking_figures
 
 
 def low_figures(
@@ -55,7 +53,7 @@ def low_figures(
     report = clock.run(run_demo(options, DemoRun(duration_s=seconds, script=keep)), speedup=None)
     report["wall_s"] = time.perf_counter() - start
     tracker = holder["tracker"]
-    low = [e for p in LOW for e in tracker.by_phase.get(p, [])]
+    low = [e for p in LOW_PHASES for e in tracker.by_phase.get(p, [])]
     extra = {"n": len(low), "n_aligned": len(tracker.errors_m)}
     return report, tracking_figures(low) | extra
 

@@ -3,8 +3,12 @@
     deckhand demo [--headless] [--speedup N] [--duration S] [--report FILE] [--db URL]
                   [--flavor ardupilot|px4] [--seed N] [--backend pymavlink|mavsdk]
                   [--mode guided|offboard|follow]
+                  [--course line|circle|figure8|FILE] [--speed M_S] [--gps rtk|float|dgps|gps]
+                  [--radio-loss X] [--radio-ber X] [--radio-latency S] [--radio-jitter S]
+                  [--radio-burst S]
 
-The simulated platform drives its default course and the simulated helicopter (home at the
+The simulated platform drives its course (``--course``, at ``--speed``, with ``--gps`` fix
+quality) and the simulated helicopter (home at the
 platform's take-off point) flies the cargo mission, each on a loopback UDP link to the station
 runtime the bridge runs (``gcs.runtime``); the pilot runs the mission (started at once), the
 recorder writes the session into an SQLite file (``./deckhand-demo.sqlite`` unless ``--db``),
@@ -14,7 +18,9 @@ as fast as the machine allows. The JSON report goes to stdout (and ``--report FI
 exit status is 0 only when all four buckets were delivered. ``--mode follow`` flies the legs
 in the simulated autopilot's own follow mode fed FOLLOW_TARGET; ``--backend mavsdk`` (px4)
 flies through MAVSDK, which keeps real time, so it needs ``--speedup`` (1-4) rather than the
-virtual clock.
+virtual clock. The ``--radio-*`` options shape the platform link's radio: frames lost, bits
+flipped, a constant latency, a further random jitter and batched delivery, none of which the
+bridge's configuration is told of (it knows the baud only), as in the field.
 """
 
 from __future__ import annotations
@@ -30,6 +36,16 @@ if TYPE_CHECKING:
 
 HELP = "the whole system on one machine: simulators, mission, recorder and console"
 DEFAULT_DB = "deckhand-demo.sqlite"
+#: What the demo accepts (the envelope the mission is meant for is 1.0-3.0 m/s, up to 5%
+#: loss, up to 150 ms of latency): (option, attribute, low, high, unit).
+RANGES = (
+    ("--speed", "speed", 0.5, 4.0, " m/s"),
+    ("--radio-loss", "radio_loss", 0.0, 0.5, ""),
+    ("--radio-ber", "radio_ber", 0.0, 1e-2, ""),
+    ("--radio-latency", "radio_latency", 0.0, 1.0, " s"),
+    ("--radio-jitter", "radio_jitter", 0.0, 1.0, " s"),
+    ("--radio-burst", "radio_burst", 0.0, 2.0, " s"),
+)
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -53,6 +69,82 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="autopilot library (mavsdk: px4, needs --speedup N)")  # fmt: skip
     p.add_argument("--mode", choices=("guided", "offboard", "follow"),
                    help="guided/offboard (set-points, the default) or follow")  # fmt: skip
+    _add_platform_arguments(p)
+
+
+def _add_platform_arguments(p: argparse.ArgumentParser) -> None:
+    """The platform's course, speed and GPS, and its radio link to the station."""
+    p.add_argument(
+        "--course",
+        default="line",
+        metavar="line|circle|figure8|FILE",
+        help="the platform's course, or a CSV/JSON waypoint file (default line)",
+    )
+    p.add_argument(
+        "--speed",
+        type=float,
+        default=2.0,
+        metavar="M_S",
+        help="the platform's speed, 0.5-4.0 m/s (default 2.0)",
+    )
+    p.add_argument(
+        "--gps",
+        choices=("rtk", "float", "dgps", "gps"),
+        default="rtk",
+        help="the platform's fix: RTK fixed, RTK float, DGPS, plain GPS (rtk)",
+    )
+    p.add_argument(
+        "--radio-loss",
+        type=float,
+        default=0.0,
+        metavar="X",
+        help="fraction of platform-link frames lost, 0-0.5 (default 0)",
+    )
+    p.add_argument(
+        "--radio-ber",
+        type=float,
+        default=0.0,
+        metavar="X",
+        help="bit error rate of the platform link, 0-0.01 (default 0)",
+    )
+    p.add_argument(
+        "--radio-latency",
+        type=float,
+        default=0.0,
+        metavar="S",
+        help="constant platform-link delay the bridge is not told of (default 0)",
+    )
+    p.add_argument(
+        "--radio-jitter",
+        type=float,
+        default=0.0,
+        metavar="S",
+        help="a further random delay of 0..S on each frame, in order (default 0)",
+    )
+    p.add_argument(
+        "--radio-burst",
+        type=float,
+        default=0.0,
+        metavar="S",
+        help="frames held and delivered together every S seconds (default 0)",
+    )
+
+
+def _check_platform(args: argparse.Namespace) -> None:
+    """The platform's options in their ranges and its course buildable (one line if not)."""
+    import math
+
+    from gcs.cli import UsageError
+    from sim_vehicle.platform.courses import CourseError, build_course
+
+    for option, attr, low, high, unit in RANGES:
+        value = getattr(args, attr)
+        if not (math.isfinite(value) and low <= value <= high):
+            raise UsageError(f"{option} must be {low:g}-{high:g}{unit}, got {value:g}")
+    try:
+        build_course(args.course)
+    except CourseError as e:
+        raise UsageError(f"--course: {e}") from None
 
 
 def _check(args: argparse.Namespace) -> None:
@@ -70,6 +162,7 @@ def _check(args: argparse.Namespace) -> None:
             raise UsageError("--backend mavsdk flies --flavor px4 in offboard mode")
         if not args.speedup:
             raise UsageError("--backend mavsdk keeps real time: give --speedup N (1-4)")
+    _check_platform(args)
 
 
 def _db_url(args: argparse.Namespace) -> str:
@@ -96,11 +189,17 @@ def _write_report(report: dict[str, Any], path: str | None) -> str | None:
 
 def demo_options(args: argparse.Namespace, speedup: float) -> DemoOptions:
     """The demo's options (what its runtime is built from) from the command line."""
-    from gcs.demo.system import DemoOptions
+    from gcs.demo.system import PLATFORM_BAUD, DemoOptions
+    from sim_vehicle.radio import RadioConfig
 
+    radio = RadioConfig(
+        baud=PLATFORM_BAUD, loss=args.radio_loss, ber=args.radio_ber,
+        latency_s=args.radio_latency, jitter_s=args.radio_jitter, burst_s=args.radio_burst,
+    )  # fmt: skip
     return DemoOptions(
         flavor=args.flavor, seed=args.seed, silence_s=None if speedup == 0 else 2.0,
         backend=args.backend, control="follow" if args.mode == "follow" else "setpoints",
+        course=args.course, speed_m_s=args.speed, gps=args.gps, radio=radio,
     )  # fmt: skip
 
 

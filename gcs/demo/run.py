@@ -117,8 +117,10 @@ def demo_report(system: DemoSystem, db_url: str, ended: str) -> dict[str, Any]:
             "invalid_values": stats.invalid_values,
         },
         "db": db_url,
+        "tracking_error_low_m": system.tracker.low_figures(),
         "tracking_error_by_phase_m": system.tracker.phase_figures(),
         "flavor": system.options.flavor,
+        "case": demo_case(system.options),
         "phase": snap.phase,
         "ended": ended,
         "complete": len(rep.delivered) == 4,
@@ -128,3 +130,17 @@ def demo_report(system: DemoSystem, db_url: str, ended: str) -> dict[str, Any]:
         "alarms": rep.alarms,
         "simulator_cargo": system.vehicle.cargo.log.as_dict() if system.vehicle.cargo else {},
     }
+
+
+def demo_case(options: DemoOptions) -> dict[str, Any]:
+    """What the run flew: the platform's course, speed and GPS, and its radio link."""
+    radio = options.radio
+    return {
+        "course": options.course,
+        "speed_m_s": options.speed_m_s,
+        "gps": options.gps,
+        "seed": options.seed,
+        "radio": {"baud": radio.baud, "loss": radio.loss, "ber": radio.ber,
+                  "latency_s": radio.latency_s, "jitter_s": radio.jitter_s,
+                  "burst_s": radio.burst_s},
+    }  # fmt: skip

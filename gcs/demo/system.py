@@ -3,9 +3,11 @@
 ``DemoSystem(options, engine)`` builds the production runtime (``gcs.runtime.core``: the
 station, the pilot flying the cargo mission, the recording when ``engine`` is given) on a
 platform link and a vehicle link, each listening on a free loopback UDP port, and the
-simulators that lead to them: the simulated platform on its course, talking to the platform
-link through its radio model; the simulated helicopter (home at the platform's take-off
-point) talking MAVLink to the vehicle link. The truth tracker is layered on the runtime's
+simulators that lead to them: the simulated platform on its course (``course``, ``speed_m_s``,
+``gps``), talking to the platform link through its radio model (``radio``: loss, bit errors,
+latency, jitter and bursts that the mission's configuration does not know of, only the baud);
+the simulated helicopter (home at the platform's take-off point) talking MAVLink to the
+vehicle link. The truth tracker is layered on the runtime's
 pilot. The faults the tests need (the platform link
 cut, a spoofed TARGETS frame, the platform's GPS degraded, the helicopter's transmitter
 silenced, other MAVLink senders on the helicopter's radio) are methods, so a test or a
@@ -22,7 +24,7 @@ from __future__ import annotations
 
 import asyncio
 import socket
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 from sqlalchemy import Engine
 
@@ -77,6 +79,9 @@ class DemoOptions:
     control: Control = "setpoints"  # or "follow": the autopilot's follow mode
     follow_beacon: bool = False
     vehicle_sysid: int | None = None  # pin this system (else the first autopilot heard)
+    #: The platform link's radio. Only its baud is in the mission's configuration: its
+    #: latency, jitter and bursts are unknown to the bridge, as a real link's are.
+    radio: RadioConfig = field(default_factory=lambda: RadioConfig(baud=PLATFORM_BAUD))
 
 
 class DemoSystem:
@@ -91,7 +96,7 @@ class DemoSystem:
         self.platform_cut = False
         self._platform_link: Link | None = None
         self.platform = PlatformRunner(
-            [Port("gs", self._to_station, RadioConfig(baud=PLATFORM_BAUD), "platform radio")],
+            [Port("gs", self._to_station, options.radio, "platform radio")],
             pconf,
             build_course(options.course),
         )
@@ -153,7 +158,7 @@ class DemoSystem:
         """The mission as an operator would set it up for this platform and helicopter."""
         o, geo = self.options, self.platform_cfg.geometry
         timing = LinkTiming(
-            platform_baud=PLATFORM_BAUD, fix_latency_s=self.platform_cfg.gps_latency_s
+            platform_baud=o.radio.baud, fix_latency_s=self.platform_cfg.gps_latency_s
         )
         guidance = GuidanceConfig(
             timing=timing, compensate=o.compensate, hook_length_m=self.vehicle.params["SIM_HOOK_M"]

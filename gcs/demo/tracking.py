@@ -5,9 +5,10 @@ helicopter's hook and the simulator's true bucket point of the mission's current
 the mission is aligned (in its align phase, within the align tolerances of the predicted point
 and at height, as the mission itself judges it), descending, grabbing or releasing; ``all_phases``
 keeps every sample of those phases (the align phase's approach included) per phase, so a
-report can show both. ``tracking_figures`` turns samples into rms, p95 and max. The hook's
-frame is the simulator's local frame (north/east of home); the point is brought into it the
-same way the cargo model does.
+report can show both; ``low_figures`` is over the low phases only (descend, grab, release:
+the hook near the deck, every sample). ``tracking_figures`` turns samples into rms, p95 and
+max. The hook's frame is the simulator's local frame (north/east of home); the point is
+brought into it the same way the cargo model does.
 """
 
 from __future__ import annotations
@@ -24,6 +25,8 @@ from sim_vehicle.heli.vehicle import SimVehicle
 from sim_vehicle.platform.world import PlatformSim
 
 TRACKED_PHASES = frozenset({Phase.ALIGN, Phase.DESCEND, Phase.GRAB, Phase.RELEASE})
+#: The phases with the hook near the deck: every sample of them counts, aligned or not.
+LOW_PHASES = (Phase.DESCEND.value, Phase.GRAB.value, Phase.RELEASE.value)
 SAMPLE_HZ = 20.0
 
 
@@ -91,6 +94,10 @@ class TruthTracker:
 
     def figures(self) -> dict[str, float | None]:
         return tracking_figures(self.errors_m)
+
+    def low_figures(self) -> dict[str, float | None]:
+        """Over every sample of descend, grab and release (the issue's measure of tracking)."""
+        return tracking_figures([e for p in LOW_PHASES for e in self.by_phase.get(p, [])])
 
     def phase_figures(self) -> dict[str, dict[str, float | None]]:
         return {phase: tracking_figures(errs) for phase, errs in self.by_phase.items()}
