@@ -36,16 +36,19 @@ if TYPE_CHECKING:
 
 HELP = "the whole system on one machine: simulators, mission, recorder and console"
 DEFAULT_DB = "deckhand-demo.sqlite"
-#: What the demo accepts (the envelope the mission is meant for is 1.0-3.0 m/s, up to 5%
-#: loss, up to 150 ms of latency): (option, attribute, low, high, unit).
-RANGES = (
-    ("--speed", "speed", 0.5, 4.0, " m/s"),
-    ("--radio-loss", "radio_loss", 0.0, 0.5, ""),
-    ("--radio-ber", "radio_ber", 0.0, 1e-2, ""),
-    ("--radio-latency", "radio_latency", 0.0, 1.0, " s"),
-    ("--radio-jitter", "radio_jitter", 0.0, 1.0, " s"),
-    ("--radio-burst", "radio_burst", 0.0, 2.0, " s"),
-)
+#: The platform's numeric options: (option, default, metavar, low, high, unit, what it is).
+#: The envelope the mission is meant for is 1.0-3.0 m/s, up to 5% loss and 150 ms latency;
+#: the demo accepts a little more, and refuses what no platform link would do.
+PLATFORM_OPTIONS = (
+    ("--speed", 2.0, "M_S", 0.5, 4.0, " m/s", "the platform's speed"),
+    ("--radio-loss", 0.0, "X", 0.0, 0.5, "", "fraction of platform-link frames lost"),
+    ("--radio-ber", 0.0, "X", 0.0, 1e-2, "", "bit error rate of the platform link"),
+    ("--radio-latency", 0.0, "S", 0.0, 1.0, " s",
+     "constant platform-link delay the bridge is not told of"),
+    ("--radio-jitter", 0.0, "S", 0.0, 1.0, " s",
+     "a further random delay of 0..S on each frame, in order"),
+    ("--radio-burst", 0.0, "S", 0.0, 2.0, " s", "frames held and delivered together every S s"),
+)  # fmt: skip
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -81,53 +84,19 @@ def _add_platform_arguments(p: argparse.ArgumentParser) -> None:
         help="the platform's course, or a CSV/JSON waypoint file (default line)",
     )
     p.add_argument(
-        "--speed",
-        type=float,
-        default=2.0,
-        metavar="M_S",
-        help="the platform's speed, 0.5-4.0 m/s (default 2.0)",
-    )
-    p.add_argument(
         "--gps",
         choices=("rtk", "float", "dgps", "gps"),
         default="rtk",
         help="the platform's fix: RTK fixed, RTK float, DGPS, plain GPS (rtk)",
     )
-    p.add_argument(
-        "--radio-loss",
-        type=float,
-        default=0.0,
-        metavar="X",
-        help="fraction of platform-link frames lost, 0-0.5 (default 0)",
-    )
-    p.add_argument(
-        "--radio-ber",
-        type=float,
-        default=0.0,
-        metavar="X",
-        help="bit error rate of the platform link, 0-0.01 (default 0)",
-    )
-    p.add_argument(
-        "--radio-latency",
-        type=float,
-        default=0.0,
-        metavar="S",
-        help="constant platform-link delay the bridge is not told of (default 0)",
-    )
-    p.add_argument(
-        "--radio-jitter",
-        type=float,
-        default=0.0,
-        metavar="S",
-        help="a further random delay of 0..S on each frame, in order (default 0)",
-    )
-    p.add_argument(
-        "--radio-burst",
-        type=float,
-        default=0.0,
-        metavar="S",
-        help="frames held and delivered together every S seconds (default 0)",
-    )
+    for option, default, metavar, low, high, unit, what in PLATFORM_OPTIONS:
+        p.add_argument(
+            option,
+            type=float,
+            default=default,
+            metavar=metavar,
+            help=f"{what}, {low:g}-{high:g}{unit} (default {default:g})",
+        )
 
 
 def _check_platform(args: argparse.Namespace) -> None:
@@ -137,8 +106,8 @@ def _check_platform(args: argparse.Namespace) -> None:
     from gcs.cli import UsageError
     from sim_vehicle.platform.courses import CourseError, build_course
 
-    for option, attr, low, high, unit in RANGES:
-        value = getattr(args, attr)
+    for option, _default, _metavar, low, high, unit, _what in PLATFORM_OPTIONS:
+        value = getattr(args, option[2:].replace("-", "_"))
         if not (math.isfinite(value) and low <= value <= high):
             raise UsageError(f"{option} must be {low:g}-{high:g}{unit}, got {value:g}")
     try:
