@@ -21,7 +21,8 @@ from sim_vehicle.heli.vehicle import SimVehicle
 
 M = mavlink
 DT = 1.0 / 250.0
-PARAMS = {"SIM_GPS_DELAY": 1.0, "H_RSC_RUNUP_TIME": 2.0, "SIM_WIND_SPD": 3.0,
+PARAMS = {"SIM_GPS_DELAY": 1.0, "H_RSC_RUNUP_TIME": 2.0, "SIM_INTERLOCK_BOOT": 0.0,
+          "SIM_ARM_SETTLE": 0.0, "SIM_WIND_SPD": 3.0,
           "SIM_WIND_TURB": 0.5, "SIM_SEED": 1.0}  # fmt: skip
 
 

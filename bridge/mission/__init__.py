@@ -9,6 +9,7 @@ from bridge.mission.commands import (
     Gripper,
     Land,
     MotorInterlock,
+    ReadParam,
     Record,
     RequestStreams,
     ReturnHome,
@@ -28,7 +29,9 @@ from bridge.mission.events import (
     VehicleEkf,
     VehicleGps,
     VehicleHeartbeat,
+    VehicleParam,
     VehiclePosition,
+    VehiclePrearm,
     VehicleText,
 )
 from bridge.mission.machine import Mission
@@ -50,6 +53,7 @@ __all__ = [
     "MotorInterlock",
     "OperatorAction",
     "Phase",
+    "ReadParam",
     "Record",
     "RequestStreams",
     "ReturnHome",
@@ -62,6 +66,8 @@ __all__ = [
     "VehicleEkf",
     "VehicleGps",
     "VehicleHeartbeat",
+    "VehicleParam",
     "VehiclePosition",
+    "VehiclePrearm",
     "VehicleText",
 ]

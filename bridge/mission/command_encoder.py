@@ -6,7 +6,8 @@ SET_MESSAGE_INTERVAL for streams (ArduPilot sends none until asked), DO_SET_MODE
 autopilot's custom mode (``bridge.modes.MISSION_MODES``: hold is ArduCopter's BRAKE, PX4's
 AUTO.LOITER), COMPONENT_ARM_DISARM, DO_AUX_FUNCTION function 32 for the heli motor
 interlock (param2 0 low, 2 high), NAV_TAKEOFF (ArduPilot: height above home; PX4: altitude
-above mean sea level), DO_GRIPPER, NAV_LAND and NAV_RETURN_TO_LAUNCH. Set-points go through
+above mean sea level), DO_GRIPPER, NAV_LAND and NAV_RETURN_TO_LAUNCH; a parameter is read with
+PARAM_REQUEST_READ by name (index -1). Set-points go through
 ``bridge.guidance.setpoint_message``.
 """
 
@@ -25,6 +26,7 @@ from bridge.mission.commands import (
     Gripper,
     Land,
     MotorInterlock,
+    ReadParam,
     Record,
     RequestStreams,
     ReturnHome,
@@ -75,6 +77,13 @@ class CommandEncoder:
                 return [self._interval(name, hz) for name, hz in cmd.streams]
             case SetMode():
                 return [self._long(mavlink.MAV_CMD_DO_SET_MODE, self._mode_params(cmd.mode))]
+            case ReadParam():
+                name = cmd.name.encode("ascii")
+                return [
+                    self.mav.param_request_read_encode(
+                        self.target_system, self.target_component, name, -1
+                    )
+                ]
             case Record():
                 return []
         return [self._simple(cmd)]

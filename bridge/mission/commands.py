@@ -60,6 +60,13 @@ class MotorInterlock:
 
 
 @dataclass(frozen=True, slots=True)
+class ReadParam:
+    """Ask the vehicle for one parameter's value (PARAM_REQUEST_READ by name)."""
+
+    name: str
+
+
+@dataclass(frozen=True, slots=True)
 class Takeoff:
     """Climb to ``alt_m`` above the take-off point (``alt_amsl_m`` above mean sea level).
 
@@ -110,6 +117,7 @@ Command = (
     | Arm
     | Disarm
     | MotorInterlock
+    | ReadParam
     | Takeoff
     | SendSetPoint
     | Gripper

@@ -64,7 +64,12 @@ class MissionConfig:
     offboard_prestream_s: float = 1.5
     command_retry_s: float = 2.0
     command_attempts: int = 5
-    runup_s: float = 12.0  # ArduPilot H_RSC_RUNUP_TIME is 10 s by default
+    #: The rotor run-up when H_RSC_RUNUP_TIME cannot be read from the vehicle (its default is
+    #: 10 s); a value read is waited for with ``runup_margin_s`` on top.
+    runup_s: float = 12.0
+    runup_margin_s: float = 2.0
+    #: ARMING waits this long at most for the autopilot's pre-arm checks after a refusal.
+    arming_timeout_s: float = 120.0
     home_capture_m: float = 1.0
 
     def __post_init__(self) -> None:
@@ -86,7 +91,7 @@ _POSITIVE = (
     "align_tolerance_m", "align_speed_tolerance_m_s", "descent_abort_m", "gripper_timeout_s",
     "target_stale_s", "target_missing_s", "heartbeat_timeout_s", "fence_radius_m",
     "fence_height_m", "setpoint_period_s", "setpoint_min_interval_s", "command_retry_s",
-    "home_capture_m",
+    "home_capture_m", "arming_timeout_s",
 )  # fmt: skip
 
 

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 from bridge.guidance.targeting import Guidance
-from bridge.mission.commands import Command, Record, RecordKind
+from bridge.mission.commands import Command, MotorInterlock, Record, RecordKind
 from bridge.mission.config import MissionConfig
 from bridge.mission.events import VehiclePosition
 from bridge.mission.phases import Leg, MissionReport, Phase, legs_for
@@ -22,6 +22,33 @@ from bridge.mission.state import World
 
 if TYPE_CHECKING:
     from bridge.mission.triggers import Transition, Trigger
+
+
+@dataclass(slots=True)
+class Refusal:
+    """A command the vehicle refused (COMMAND_ACK not accepted) and the autopilot's reason: the
+    STATUSTEXT that arrived around the refusal ("Arm: Accels inconsistent"), once known."""
+
+    command: str
+    result: str  # "MAV_RESULT 4"
+    at_s: float
+    reason: str = ""
+
+    @property
+    def prearm(self) -> bool:
+        """A pre-arm check failed ("PreArm: ...", or "Arm: ..." when checked at the arm)."""
+        return self.reason.startswith(("PreArm", "Arm:"))
+
+    def line(self) -> str:
+        return f"{self.reason} ({self.result})" if self.reason else self.result
+
+
+@dataclass(slots=True)
+class PrearmWait:
+    """ARMING after a pre-arm refusal: the next attempt waits for the pre-arm checks to pass."""
+
+    since_s: float
+    saw_failing: bool = False
 
 
 @dataclass(slots=True)
@@ -45,8 +72,14 @@ class MissionContext:
     # --- command retries in the current phase
     sent_at: float | None = None
     tries: int = 0
+    # --- refusals (bridge.mission.refusals): waiting for their STATUSTEXT, and the last one
+    refusals: list[Refusal] = field(default_factory=list)
+    last_refusal: Refusal | None = None
+    prearm_wait: PrearmWait | None = None
+    interlock_sent: bool | None = None  # the last MotorInterlock sent: enabled or not
     # --- ground phases
     runup_done: bool = False
+    params_at: float | None = None
     autopilot_return: bool = False  # RETURNING flown by the autopilot's RTL, not set-points
     preflight_seen: tuple[str, ...] = ()
     streams_at: float | None = None
@@ -109,6 +142,15 @@ class MissionContext:
         self.sent_at = self.now
         self.out.extend(commands)
         return True
+
+    def take_out(self) -> list[Command]:
+        """The step's commands, handed over (the list starts empty again); the last motor
+        interlock asked for is remembered, so its acknowledgement can be read."""
+        out, self.out = self.out, []
+        for cmd in out:
+            if isinstance(cmd, MotorInterlock):
+                self.interlock_sent = cmd.enabled
+        return out
 
     def since(self) -> float:
         """Time spent in the current phase."""

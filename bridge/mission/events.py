@@ -78,6 +78,21 @@ class VehicleEkf:
 
 
 @dataclass(frozen=True, slots=True)
+class VehiclePrearm:
+    """Whether the autopilot's pre-arm checks pass (SYS_STATUS, MAV_SYS_STATUS_PREARM_CHECK)."""
+
+    ok: bool
+
+
+@dataclass(frozen=True, slots=True)
+class VehicleParam:
+    """A parameter the vehicle reported (PARAM_VALUE), such as H_RSC_RUNUP_TIME."""
+
+    name: str
+    value: float
+
+
+@dataclass(frozen=True, slots=True)
 class VehicleText:
     """A STATUSTEXT from the helicopter."""
 
@@ -118,6 +133,8 @@ Event = (
     | VehiclePosition
     | VehicleGps
     | VehicleEkf
+    | VehiclePrearm
+    | VehicleParam
     | VehicleText
     | CommandAck
     | GripperOutcome

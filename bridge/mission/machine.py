@@ -18,7 +18,7 @@ from collections.abc import Iterable
 from bridge.guidance.gates import Geofence
 from bridge.guidance.setpoint import SetPoint
 from bridge.guidance.targeting import Guidance
-from bridge.mission import checks, failsafes, heights
+from bridge.mission import checks, failsafes, heights, refusals
 from bridge.mission.commands import Command, SendSetPoint
 from bridge.mission.config import MissionConfig
 from bridge.mission.context import MissionContext
@@ -33,7 +33,9 @@ from bridge.mission.events import (
     VehicleEkf,
     VehicleGps,
     VehicleHeartbeat,
+    VehicleParam,
     VehiclePosition,
+    VehiclePrearm,
     VehicleText,
 )
 from bridge.mission.operator import on_operator
@@ -78,6 +80,7 @@ class Mission:
         ctx = self.ctx
         ctx.out = []
         ctx.now = now
+        refusals.settle(ctx)
         if ctx.phase not in FINAL_PHASES and ctx.phase is not Phase.IDLE:
             failsafes.watch_vehicle(ctx, now)
             if not ctx.vehicle_lost:
@@ -185,7 +188,12 @@ class Mission:
                 w.vehicle_fix = event.fix_type
             case VehicleEkf():
                 w.ekf_ready = event.ready
+            case VehiclePrearm():
+                refusals.prearm_heard(ctx, event.ok)
+            case VehicleParam():
+                w.params[event.name] = event.value
             case VehicleText():
+                refusals.heard_text(ctx, event.severity, event.text)
                 runup.on_text(ctx, event.text)
                 outcome = gripper_outcome_from_text(event.text)
                 if outcome is not None:
@@ -202,9 +210,18 @@ class Mission:
         if ack.command == "gripper":
             fire_verdict(ctx, cargo.on_ack(ctx, ack))
         elif not ack.accepted:
-            ctx.note(f"{ack.command} refused", ack.detail)
+            refusals.refused(ctx, ack.command, ack.detail)
+        elif ack.command == "interlock" and ctx.interlock_sent is False:
+            self._interlock_lowered()
         elif ack.command in _ACK_TRIGGERS:
+            ctx.world.interlock_low = ctx.world.interlock_low and ack.command != "interlock"
             fire(ctx, *_ACK_TRIGGERS[ack.command])
+
+    def _interlock_lowered(self) -> None:
+        """The lowering of the motor interlock is acknowledged: the pre-arm checks run now."""
+        if not self.ctx.world.interlock_low:
+            self.ctx.note("motor interlock low", "acknowledged")
+        self.ctx.world.interlock_low = True
 
     def _on_targets(self, event: TargetsIn, now: float) -> None:
         ctx = self.ctx
@@ -249,5 +266,4 @@ class Mission:
         return sp
 
     def _flush(self) -> list[Command]:
-        out, self.ctx.out = self.ctx.out, []
-        return out
+        return self.ctx.take_out()

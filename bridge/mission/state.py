@@ -7,7 +7,8 @@ alignment, freshness) are functions here, so the state machine itself stays abou
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from collections import deque
+from dataclasses import dataclass, field
 
 from bridge.guidance.targeting import Guidance
 from bridge.mission.config import MissionConfig
@@ -29,6 +30,15 @@ class World:
     position_s: float = 0.0  # when the position was heard
     vehicle_fix: int = 0
     ekf_ready: bool = False
+    #: The autopilot's pre-arm checks (SYS_STATUS): None until it reports them.
+    prearm_ok: bool | None = None
+    prearm_s: float = -math.inf  # when they were last reported
+    prearm_text: str = ""  # the last "PreArm: ..." STATUSTEXT
+    #: ArduPilot heli: the motor interlock is known to be low (its lowering acknowledged).
+    interlock_low: bool = False
+    params: dict[str, float] = field(default_factory=dict)
+    #: The latest STATUSTEXTs as (when, severity, text): a refusal's reason is among them.
+    texts: deque[tuple[float, int, str]] = field(default_factory=lambda: deque(maxlen=16))
 
 
 def deck_alt_m(cfg: MissionConfig, world: World) -> float | None:
@@ -77,6 +87,18 @@ def preflight_problems(
         problems.append(f"vehicle GPS fix below {cfg.vehicle_min_fix}")
     if cfg.ekf_required and not world.ekf_ready:
         problems.append("EKF not ready")
+    return problems + prearm_problems(cfg, world)
+
+
+def prearm_problems(cfg: MissionConfig, world: World) -> list[str]:
+    """The autopilot's own readiness: ArduPilot's heli interlock lowered (its pre-arm checks do
+    not run while it is engaged), and the pre-arm checks passing where they are reported."""
+    problems: list[str] = []
+    if cfg.flavor == "ardupilot" and not world.interlock_low and not world.armed:
+        problems.append("motor interlock not lowered")
+    if world.prearm_ok is False:
+        why = f" ({world.prearm_text})" if world.prearm_text else ""
+        problems.append(f"vehicle pre-arm checks not passing{why}")
     return problems
 
 

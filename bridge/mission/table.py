@@ -72,6 +72,7 @@ TICK: Mapping[Phase, Callable[[MissionContext], Fire | None]] = {
 
 #: Each phase's entry action.
 ENTRY: Mapping[Phase, Callable[[MissionContext], None]] = {
+    Phase.RUNUP: runup.enter,
     Phase.OFFBOARD_PREP: offboard_prep.enter,
     Phase.TRANSIT: transit.enter,
     Phase.GRAB: cargo.enter_grab,
@@ -107,7 +108,10 @@ def build_table(cfg: MissionConfig) -> dict[tuple[Phase, Trigger], Transition]:
     row([Phase.PREFLIGHT], Trigger.CHECKS_PASSED, after_checks, preflight.passed)
     row([Phase.SET_GUIDED], Trigger.MODE_SET, Phase.ARMING)
     row(
-        [Phase.SET_GUIDED, Phase.ARMING, Phase.INTERLOCK], Trigger.REFUSED, Phase.FAILED, final.fail
+        [Phase.PREFLIGHT, Phase.SET_GUIDED, Phase.ARMING, Phase.INTERLOCK],
+        Trigger.REFUSED,
+        Phase.FAILED,
+        final.fail,
     )
     row([Phase.ARMING], Trigger.ARMED, Phase.INTERLOCK if ardupilot else Phase.TAKEOFF)
     row([Phase.INTERLOCK, Phase.RUNUP, Phase.TAKEOFF], Trigger.DISARMED, Phase.ARMING)

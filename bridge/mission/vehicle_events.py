@@ -11,7 +11,9 @@ module only maps those parts to the mission's events, with no field decoding of 
 - ``VehicleAck`` for a mission command -> ``CommandAck``: given ``to`` (our system and
   component), an answer addressed to another ground station (target not 0 and not ours) gives
   no event: it answers someone else's command;
-- ``StatusText`` -> ``VehicleText``.
+- ``StatusText`` -> ``VehicleText``;
+- ``Battery`` from SYS_STATUS -> ``VehiclePrearm`` when the vehicle reports its pre-arm checks
+  (MAV_SYS_STATUS_PREARM_CHECK present); ``ParamValue`` -> ``VehicleParam``.
 
 ``mission_events(part, flavor, to)`` is the mapping; ``events_from_mavlink(msg, flavor, to)``
 interprets a message first (for loops without a station, such as the simulator tests). Which
@@ -32,15 +34,19 @@ from bridge.mission.events import (
     VehicleEkf,
     VehicleGps,
     VehicleHeartbeat,
+    VehicleParam,
     VehiclePosition,
+    VehiclePrearm,
     VehicleText,
 )
 from bridge.modes import flavor_mode_name
 from bridge.station.vehicle_state import (
     EKF_READY,
+    Battery,
     Estimator,
     Gps,
     Heartbeat,
+    ParamValue,
     Position,
     StatusText,
     VehicleAck,
@@ -86,6 +92,10 @@ def mission_events(
             return [CommandAck(acked, part.accepted, detail)]
         case StatusText():
             return [VehicleText(part.text, part.severity)]
+        case Battery() if part.prearm_ok is not None:
+            return [VehiclePrearm(part.prearm_ok)]
+        case ParamValue():
+            return [VehicleParam(part.name, part.value)]
     return []
 
 

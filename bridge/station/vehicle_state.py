@@ -14,7 +14,9 @@ configurations take their defaults from it).
 
 This is the one place a MAVLink message from the vehicle becomes meaning: ``interpret(msg, t)``
 turns a message into its typed part (``VehicleUpdate``: Heartbeat with armed and mode name,
-Position, Attitude, Gps, Battery, Estimator with its readiness, StatusText, VehicleAck) or None,
+Position, Attitude, Gps, Battery with the pre-arm health, Estimator with its readiness,
+StatusText, VehicleAck, ParamValue; the values are defined in ``bridge.station.vehicle_parts``
+and re-exported here) or None,
 and ``update(msg, t)`` returns the part it took. Wire units become SI and degrees here, once.
 The station publishes the part with the message (``VehicleMessage.update``); the mission's
 events are a mapping of these parts (``bridge.mission.vehicle_events``), and the console reads the
@@ -29,149 +31,66 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any, Final, Literal
 
-from bridge.modes import MAV_AUTOPILOT_PX4, mode_name
+from bridge.modes import mode_name
+from bridge.station.vehicle_parts import (
+    ACCEPTED_RESULTS,
+    EKF_ATTITUDE,
+    EKF_BAD,
+    EKF_CONST_POS_MODE,
+    EKF_GPS_GLITCH,
+    EKF_NEEDED,
+    EKF_POS_HORIZ_ABS,
+    EKF_POS_VERT_ABS,
+    EKF_READY,
+    EKF_VELOCITY_HORIZ,
+    PREARM_CHECK,
+    Attitude,
+    Battery,
+    Estimator,
+    Gps,
+    Heartbeat,
+    ParamValue,
+    Position,
+    StatusText,
+    VehicleAck,
+    VehicleUpdate,
+)
+
+__all__ = [
+    "ACCEPTED_RESULTS",
+    "EKF_ATTITUDE",
+    "EKF_BAD",
+    "EKF_CONST_POS_MODE",
+    "EKF_GPS_GLITCH",
+    "EKF_NEEDED",
+    "EKF_POS_HORIZ_ABS",
+    "EKF_POS_VERT_ABS",
+    "EKF_READY",
+    "EKF_VELOCITY_HORIZ",
+    "PREARM_CHECK",
+    "Attitude",
+    "Battery",
+    "Estimator",
+    "Gps",
+    "Heartbeat",
+    "ParamValue",
+    "Position",
+    "StatusText",
+    "VehicleAck",
+    "VehicleSnapshot",
+    "VehicleState",
+    "VehicleUpdate",
+    "interpret",
+]
 
 MAV_TYPE_GCS: Final = 6
 MAV_AUTOPILOT_INVALID: Final = 8
 #: HEARTBEAT types that are not the vehicle itself, whatever autopilot they name.
 NOT_VEHICLES: Final = frozenset({MAV_TYPE_GCS, 18, 26, 27})  # + onboard controller, gimbal, ADS-B
 MAV_MODE_FLAG_SAFETY_ARMED: Final = 128
-#: Estimator flags (EKF_STATUS_REPORT and ESTIMATOR_STATUS share the bits).
-EKF_ATTITUDE: Final = 1
-EKF_VELOCITY_HORIZ: Final = 2
-EKF_POS_HORIZ_ABS: Final = 16
-EKF_POS_VERT_ABS: Final = 32
-EKF_CONST_POS_MODE: Final = 128
-#: ESTIMATOR_GPS_GLITCH in ESTIMATOR_STATUS, EKF_UNINITIALIZED in EKF_STATUS_REPORT: bad in both.
-EKF_GPS_GLITCH: Final = 1024
-EKF_NEEDED: Final = EKF_ATTITUDE | EKF_VELOCITY_HORIZ | EKF_POS_HORIZ_ABS
-EKF_BAD: Final = EKF_CONST_POS_MODE | EKF_GPS_GLITCH
-#: What ArduPilot's pre-arm check wants of the EKF: also absolute vertical position.
-EKF_READY: Final = EKF_NEEDED | EKF_POS_VERT_ABS
 UINT16_MAX: Final = 0xFFFF
-#: MAV_RESULT_ACCEPTED and MAV_RESULT_IN_PROGRESS: the command is being carried out.
-ACCEPTED_RESULTS: Final = frozenset({0, 5})
 #: Three missed 1 Hz heartbeats: the vehicle is lost (the station's and the mission's default).
 HEARTBEAT_TIMEOUT_S: Final = 3.0
-
-
-@dataclass(frozen=True, slots=True)
-class Heartbeat:
-    system: int
-    component: int
-    mav_type: int
-    autopilot: int
-    base_mode: int
-    custom_mode: int
-    system_status: int
-    mode: str
-    armed: bool
-    t: float
-
-    @property
-    def is_px4(self) -> bool:
-        return self.autopilot == MAV_AUTOPILOT_PX4
-
-
-@dataclass(frozen=True, slots=True)
-class Position:
-    """GLOBAL_POSITION_INT: the fused position; heading None when unknown."""
-
-    lat_deg: float
-    lon_deg: float
-    alt_msl_m: float
-    alt_rel_m: float
-    v_north_m_s: float
-    v_east_m_s: float
-    v_down_m_s: float
-    heading_deg: float | None
-    t: float
-
-
-@dataclass(frozen=True, slots=True)
-class Attitude:
-    roll_deg: float
-    pitch_deg: float
-    yaw_deg: float
-    roll_rate_deg_s: float
-    pitch_rate_deg_s: float
-    yaw_rate_deg_s: float
-    t: float
-
-
-@dataclass(frozen=True, slots=True)
-class Gps:
-    """GPS_RAW_INT: the receiver's own fix (GPS_FIX_TYPE numbers); None where unknown."""
-
-    fix_type: int
-    lat_deg: float
-    lon_deg: float
-    alt_m: float
-    satellites: int | None
-    hdop: float | None
-    t: float
-
-
-@dataclass(frozen=True, slots=True)
-class Battery:
-    voltage_v: float | None
-    current_a: float | None
-    remaining_pct: int | None
-    t: float
-
-
-@dataclass(frozen=True, slots=True)
-class Estimator:
-    """EKF_STATUS_REPORT (ArduPilot) or ESTIMATOR_STATUS (PX4) flags; ``source`` says which."""
-
-    flags: int
-    t: float
-    source: str = "EKF_STATUS_REPORT"
-
-    @property
-    def position_ok(self) -> bool:
-        """Attitude, horizontal velocity and absolute position good, no glitch."""
-        return (self.flags & EKF_NEEDED) == EKF_NEEDED and not self.flags & EKF_BAD
-
-    @property
-    def ready(self) -> bool:
-        """Ready to arm (ArduPilot's pre-arm): ``position_ok`` and absolute vertical position."""
-        return self.position_ok and bool(self.flags & EKF_POS_VERT_ABS)
-
-
-@dataclass(frozen=True, slots=True)
-class StatusText:
-    severity: int
-    text: str
-    t: float
-
-
-@dataclass(frozen=True, slots=True)
-class VehicleAck:
-    """COMMAND_ACK: the MAV_CMD answered, its MAV_RESULT, and whom the answer is for."""
-
-    command: int
-    result: int
-    target_system: int
-    target_component: int
-    t: float
-
-    @property
-    def accepted(self) -> bool:
-        return self.result in ACCEPTED_RESULTS
-
-    def addressed_to(self, to: tuple[int, int] | None) -> bool:
-        """Whether the answer is for ``to`` (system, component; 0 is everyone); True without."""
-        if to is None:
-            return True
-        system, component = to
-        return self.target_system in (0, system) and self.target_component in (0, component)
-
-
-#: What one vehicle message means, as ``interpret`` and ``VehicleState.update`` give it.
-VehicleUpdate = (
-    Heartbeat | Position | Attitude | Gps | Battery | Estimator | StatusText | VehicleAck
-)
 
 
 @dataclass(frozen=True, slots=True)
@@ -268,11 +187,13 @@ def _gps(msg: Any, now: float) -> Gps:
 
 
 def _sys_status(msg: Any, now: float) -> Battery:
+    present = bool(msg.onboard_control_sensors_present & PREARM_CHECK)
     return Battery(
         voltage_v=_opt(msg.voltage_battery, UINT16_MAX, 0.001),
         current_a=_opt(msg.current_battery, -1, 0.01),
         remaining_pct=None if msg.battery_remaining < 0 else int(msg.battery_remaining),
         t=now,
+        prearm_ok=bool(msg.onboard_control_sensors_health & PREARM_CHECK) if present else None,
     )
 
 
@@ -285,6 +206,13 @@ def _statustext(msg: Any, now: float) -> StatusText:
     if isinstance(text, bytes):
         text = text.decode("utf-8", "replace")
     return StatusText(int(msg.severity), text.rstrip("\x00"), now)
+
+
+def _param_value(msg: Any, now: float) -> ParamValue:
+    name = msg.param_id
+    if isinstance(name, bytes):
+        name = name.decode("ascii", "replace")
+    return ParamValue(name.rstrip("\x00"), float(msg.param_value), now)
 
 
 def _ack(msg: Any, now: float) -> VehicleAck:
@@ -303,6 +231,7 @@ _INTERPRETERS: Final[dict[str, Callable[[Any, float], VehicleUpdate | None]]] = 
     "ESTIMATOR_STATUS": _estimator,
     "STATUSTEXT": _statustext,
     "COMMAND_ACK": _ack,
+    "PARAM_VALUE": _param_value,
 }
 
 
@@ -335,6 +264,7 @@ class VehicleState:
         self.estimator: Estimator | None = None
         self.status_texts: deque[StatusText] = deque(maxlen=texts)
         self.acks: deque[VehicleAck] = deque(maxlen=texts)
+        self.params: dict[str, ParamValue] = {}
 
     @property
     def pinned(self) -> tuple[int, int] | None:
@@ -378,6 +308,8 @@ class VehicleState:
                 self.status_texts.append(part)
             case VehicleAck():
                 self.acks.append(part)
+            case ParamValue():
+                self.params[part.name] = part
         return part
 
     def heartbeat_age_s(self, now: float) -> float | None:

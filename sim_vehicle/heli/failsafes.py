@@ -30,7 +30,10 @@ class Failsafes:
 
     def __init__(self, v: SimVehicle) -> None:
         self.v = v
-        self.aux_interlock = False
+        ardupilot = v.flavor == "ardupilot"
+        self.aux_interlock = ardupilot and v.params["SIM_INTERLOCK_BOOT"] >= 0.5
+        #: When ArduPilot's pre-arm checks first ran: the first tick with the interlock low.
+        self.checks_from: float | None = None
         self.rc8: tuple[int, float] | None = None
         self.last_sp: float | None = None
         self.gcs_lost = False
@@ -73,6 +76,8 @@ class Failsafes:
     def check(self, now: float) -> None:
         v = self.v
         v.flight.interlock = self.interlock(now)
+        if self.checks_from is None and not v.flight.interlock:
+            self.checks_from = now
         if not v.flight.armed:
             self.gcs_lost = self.fence_breached = False
             v.failsafe = ""

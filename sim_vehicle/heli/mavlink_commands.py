@@ -84,7 +84,7 @@ def arm_disarm(v: SimVehicle, a: Args, now: float, extra: list[Any]) -> Result:
         return ACCEPTED, 0
     if f.armed:
         return ACCEPTED, 0
-    reason = v.prearm_failure(now)
+    reason = v.arm_failure(now)
     if reason and not (force and v.flavor == "px4"):
         code = INTERLOCK if "Interlock" in reason else (BAD_MODE if "ode" in reason else NOT_READY)
         return _refuse(v, reason, FAILED if v.flavor == "ardupilot" else DENIED, code)

@@ -73,6 +73,11 @@ ARDUPILOT: Final[dict[str, float]] = {
     "H_RSC_SETPOINT": 70.0,
     "ARMING_CHECK": 1.0,
     "DISARM_DELAY": 10.0,  # s: armed with the interlock low this long -> disarm
+    # As ArduPilot's heli SITL: the interlock engaged at boot (its RC8 is held at 1500), and
+    # arming refused ("Accels inconsistent") until the pre-arm checks have run this long; they
+    # first run once the interlock is low (AP_Arming::ins_accels_consistent's 10 s).
+    "SIM_INTERLOCK_BOOT": 1.0,
+    "SIM_ARM_SETTLE": 10.0,  # s
     "RTL_ALT": 1500.0,  # cm
     "RTL_ALT_FINAL": 0.0,
     "FS_GCS_ENABLE": 1.0,  # 0 off, 1 RTL, 5 land

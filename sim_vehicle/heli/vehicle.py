@@ -153,10 +153,12 @@ class SimVehicle:
     def prearm_failure(self, now: float) -> str | None:
         """Why the helicopter may not arm now, or None (ardupilot wording; px4 its own)."""
         if self.flavor == "ardupilot":
+            if self.interlock_engaged(now):  # ArduPilot checks nothing else while engaged
+                return "PreArm: Motor Interlock Enabled"
             if not self.gps_ready(now):
                 return "PreArm: GPS and EKF not ready (need 3D fix)"
-            if self.interlock_engaged(now):
-                return "PreArm: Motor Interlock Enabled"
+            if self._settling(now):
+                return "PreArm: Accels inconsistent"
             if self.flight.behaviour in (modes.RTL, modes.LAND, modes.FOLLOW):
                 return "PreArm: Mode not armable"
             return None
@@ -165,6 +167,21 @@ class SimVehicle:
         if self.flight.behaviour in (modes.RTL, modes.LAND):
             return "Arming denied: mode not armable"
         return None
+
+    def _settling(self, now: float) -> bool:
+        """Within SIM_ARM_SETTLE of the first pre-arm check with the interlock low (a check
+        asked for now, as at an arming command, is a first one too)."""
+        if self.failsafes.checks_from is None:
+            self.failsafes.checks_from = now
+        return now - self.failsafes.checks_from < self.params["SIM_ARM_SETTLE"]
+
+    def arm_failure(self, now: float) -> str | None:
+        """Why an arming command is refused now: the pre-arm failure, worded as ArduPilot does
+        when it checks at the command ("Arm: Accels inconsistent")."""
+        reason = self.prearm_failure(now)
+        if self.flavor == "ardupilot" and reason == "PreArm: Accels inconsistent":
+            return "Arm: Accels inconsistent"
+        return reason
 
     def interlock_engaged(self, now: float) -> bool:
         return self.failsafes.interlock(now)

@@ -3,6 +3,7 @@ it is acknowledged; FAILED if refused."""
 
 from __future__ import annotations
 
+from bridge.mission import refusals
 from bridge.mission.commands import MotorInterlock
 from bridge.mission.context import MissionContext
 from bridge.mission.phases.arming import disarmed_early
@@ -14,7 +15,7 @@ def tick(ctx: MissionContext) -> Fire | None:
     if fire is not None:
         return fire
     if not ctx.retry(MotorInterlock(True)):
-        return Trigger.REFUSED, "motor interlock refused"
+        return Trigger.REFUSED, refusals.why(ctx, "motor interlock refused", "interlock")
     return None
 
 

@@ -1,16 +1,23 @@
 """PREFLIGHT: ask for streams until the helicopter is heard, then wait for every check.
 
 The checks (``bridge.mission.state.preflight_problems``): fresh platform link, platform GPS,
-the matching survey, the deck altitude, the vehicle's heartbeat, position, GPS and EKF. Each
-new set of problems is noted once; when none is left the take-off point is the helicopter's
-position.
+the matching survey, the deck altitude, the vehicle's heartbeat, position, GPS and EKF, and
+the autopilot's own pre-arm checks where it reports them (SYS_STATUS). Each new set of
+problems is noted once; when none is left the take-off point is the helicopter's position.
+
+ArduPilot heli: a fresh one boots with the motor interlock engaged, and its pre-arm checks do
+not run until it is lowered (then "Accels inconsistent" for 10 s): the interlock is lowered
+here (MAV_CMD_DO_AUX_FUNCTION 32, low) as soon as the vehicle is heard disarmed, so those
+seconds pass while its EKF waits for GPS; and H_RSC_RUNUP_TIME is asked for, for RUNUP.
 """
 
 from __future__ import annotations
 
+from bridge.mission import refusals
 from bridge.mission import state as st
-from bridge.mission.commands import RequestStreams
+from bridge.mission.commands import MotorInterlock, ReadParam, RequestStreams
 from bridge.mission.context import MissionContext
+from bridge.mission.phases.runup import RUNUP_PARAM
 from bridge.mission.triggers import Fire, Trigger
 
 STREAMS_EVERY_S = 5.0
@@ -22,12 +29,24 @@ def tick(ctx: MissionContext) -> Fire | None:
     ):
         ctx.streams_at = ctx.now
         ctx.out.append(RequestStreams())
+    if ctx.ardupilot and st.heartbeat_ok(ctx.cfg, ctx.world, ctx.now):
+        _ask_runup_time(ctx)
+        if not (ctx.world.interlock_low or ctx.world.armed or ctx.retry(MotorInterlock(False))):
+            return Trigger.REFUSED, refusals.why(ctx, "motor interlock not lowered", "interlock")
     problems = tuple(st.preflight_problems(ctx.cfg, ctx.world, ctx.guidance, ctx.now))
     if problems != ctx.preflight_seen:
         ctx.preflight_seen = problems
         if problems:
             ctx.note("preflight waiting", "; ".join(problems))
     return None if problems else (Trigger.CHECKS_PASSED, "")
+
+
+def _ask_runup_time(ctx: MissionContext) -> None:
+    if RUNUP_PARAM in ctx.world.params:
+        return
+    if ctx.params_at is None or ctx.now - ctx.params_at >= STREAMS_EVERY_S:
+        ctx.params_at = ctx.now
+        ctx.out.append(ReadParam(RUNUP_PARAM))
 
 
 def started(ctx: MissionContext, why: str) -> None:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from bridge.mission import refusals
 from bridge.mission.commands import Takeoff
 from bridge.mission.context import MissionContext
 from bridge.mission.heights import takeoff_rel_alt_m
@@ -16,7 +17,7 @@ def tick(ctx: MissionContext) -> Fire | None:
     rel = takeoff_rel_alt_m(ctx)
     amsl = rel + (ctx.home.alt_m if ctx.home else 0.0)
     if not ctx.retry(Takeoff(rel, amsl)):
-        return Trigger.REFUSED, "take-off refused"
+        return Trigger.REFUSED, refusals.why(ctx, "take-off refused", "takeoff")
     return None
 
 

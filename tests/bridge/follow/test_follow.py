@@ -24,7 +24,12 @@ HOME = (32.0356, 118.8146, 10.0)
 DT = 1.0 / 200.0
 CENTRE_N, RADIUS_M, SPEED_M_S, HEIGHT_M = 15.0, 8.0, 2.0, 10.0
 FAST = {
-    "ardupilot": {"SIM_GPS_DELAY": 1.0, "H_RSC_RUNUP_TIME": 2.0},
+    "ardupilot": {
+        "SIM_GPS_DELAY": 1.0,
+        "H_RSC_RUNUP_TIME": 2.0,
+        "SIM_INTERLOCK_BOOT": 0.0,
+        "SIM_ARM_SETTLE": 0.0,
+    },
     "px4": {"SIM_GPS_DELAY": 1.0, "COM_SPOOLUP_TIME": 2.0},
 }
 

@@ -27,6 +27,7 @@ from bridge.mission import (
     MissionConfig,
     MotorInterlock,
     OperatorAction,
+    ReadParam,
     Record,
     ReturnHome,
     SendSetPoint,
@@ -38,7 +39,9 @@ from bridge.mission import (
     VehicleEkf,
     VehicleGps,
     VehicleHeartbeat,
+    VehicleParam,
     VehiclePosition,
+    VehiclePrearm,
     VehicleText,
 )
 from bridge.mission.commands import Command
@@ -121,6 +124,12 @@ class Heli:
     release_failures: int = 0
     silent_gripper: int = 0
     refuse: set[str] = field(default_factory=set)
+    #: H_RSC_RUNUP_TIME as the helicopter reports it (None: it does not answer).
+    runup_param_s: float | None = 1.0
+    #: Its pre-arm checks at a time, reported in SYS_STATUS (None: not reported).
+    prearm_ok: Callable[[float], bool] | None = None
+    #: The STATUSTEXT sent after a refusal's COMMAND_ACK (ArduPilot's order), by command.
+    refusal_text: dict[str, str] = field(default_factory=dict)
 
     def position(self) -> VehiclePosition:
         lat, lon = local_point(LAT0, LON0, self.north_m, self.east_m)
@@ -192,6 +201,8 @@ class World:
                     VehicleGps(3, 12),
                     VehicleEkf(True),
                 ]
+                if self.heli.prearm_ok is not None:
+                    evs.append(VehiclePrearm(self.heli.prearm_ok(self.now)))
         return evs
 
     def run(self, until: Callable[[World], bool], max_s: float = 400.0) -> None:
@@ -223,7 +234,9 @@ class World:
             case Arm():
                 ok = not (h.flavor == "ardupilot" and h.interlock) and "arm" not in h.refuse
                 h.armed = h.armed or ok
-                self.pending.append(CommandAck("arm", ok))
+                self.pending.append(CommandAck("arm", ok, "" if ok else "MAV_RESULT 4"))
+                if not ok and "arm" in h.refusal_text:
+                    self.pending.append(VehicleText(h.refusal_text["arm"], 2))
             case Disarm():
                 h.armed = False
             case MotorInterlock():
@@ -237,6 +250,8 @@ class World:
                 self.pending.append(CommandAck("takeoff", ok))
                 if ok:
                     h.target = (h.north_m, h.east_m, GROUND_ALT + cmd.alt_m, 0.0, 0.0, 0.0)
+            case ReadParam(name="H_RSC_RUNUP_TIME") if h.runup_param_s is not None:
+                self.pending.append(VehicleParam(cmd.name, h.runup_param_s))
             case SendSetPoint():
                 sp = cmd.setpoint
                 n, e = local_offset(LAT0, LON0, sp.lat_deg, sp.lon_deg)

@@ -43,6 +43,7 @@ class SimRun:
     compensate: bool = True
     course: str = "line"
     mission_kw: dict[str, Any] = field(default_factory=dict)
+    heli_params: dict[str, float] = field(default_factory=dict)
     now: float = 0.0
     records: list[Record] = field(default_factory=list)
     errors_m: list[float] = field(default_factory=list)
@@ -54,7 +55,7 @@ class SimRun:
         self.platform.controller.apply_survey(Survey(SURVEY_ID, offsets))
         geo = self.platform.geometry
         home = (*self.platform.latlon(*self.platform.takeoff_ne_m), geo.ground_alt_m)
-        self.heli = SimVehicle(self.flavor, home=home, deck=self.platform)
+        self.heli = SimVehicle(self.flavor, home=home, deck=self.platform, params=self.heli_params)
         hook = self.heli.params["SIM_HOOK_M"]
         timing = LinkTiming(platform_baud=None, fix_latency_s=0.05)
         cfg = MissionConfig(

@@ -87,8 +87,10 @@ def test_ardupilot_arms_with_interlock_low_then_raises_it(world_factory: Factory
     w.run(_until(Phase.CLIMB_OUT), max_s=30)
     seq = [c for c in w.commands if isinstance(c, (SetMode, Arm, MotorInterlock, Takeoff))]
     kinds = [type(c).__name__ for c in seq]
-    assert kinds[:4] == ["SetMode", "MotorInterlock", "Arm", "MotorInterlock"]
-    assert seq[1] == MotorInterlock(False) and seq[3] == MotorInterlock(True)
+    # the interlock is lowered first, in the preflight (ArduPilot's pre-arm checks only run
+    # with it low), then GUIDED, arm, and the interlock raised
+    assert kinds[:4] == ["MotorInterlock", "SetMode", "Arm", "MotorInterlock"]
+    assert seq[0] == MotorInterlock(False) and seq[3] == MotorInterlock(True)
     assert isinstance(seq[4], Takeoff)
     runup = next(r for r in w.records if r.name == "runup")
     takeoff = next(r for r in w.records if r.name == "takeoff")
@@ -122,7 +124,7 @@ def test_takeoff_refused_is_retried(world_factory: Factory) -> None:
     for _ in range(60):
         w.step()
     assert w.mission.phase is Phase.TAKEOFF
-    assert "takeoff refused" in w.names("info")
+    assert "takeoff refused" in w.names("alarm")  # every refusal is an alarm now
     w.heli.refuse.clear()
     w.run(_until(Phase.CLIMB_OUT), max_s=5)
 
@@ -190,7 +192,7 @@ def test_guided_refused_fails_on_the_ground(world_factory: Factory) -> None:
     w.heli.refuse.add("mode")
     w.operator("start")
     w.run(_until(Phase.FAILED), max_s=30)
-    assert "mode refused" in w.names("info") and not w.heli.armed
+    assert "mode refused" in w.names("alarm") and not w.heli.armed  # an alarm now
     assert sum(isinstance(c, SetMode) for c in w.commands) == 2
 
 

@@ -22,7 +22,9 @@ from bridge.mission.events import (
     VehicleEkf,
     VehicleGps,
     VehicleHeartbeat,
+    VehicleParam,
     VehiclePosition,
+    VehiclePrearm,
     VehicleText,
 )
 from bridge.mission.vehicle_events import ACKED, events_from_mavlink, mission_events
@@ -95,6 +97,10 @@ def agrees(event: Event, state: VehicleState, flavor: str) -> None:
         case VehicleText():
             last = state.status_texts[-1]
             assert (event.text, event.severity) == (last.text, last.severity)
+        case VehiclePrearm():
+            assert state.battery is not None and event.ok == state.battery.prearm_ok
+        case VehicleParam():
+            assert event.value == state.params[event.name].value
         case CommandAck():
             ack = state.acks[-1]
             assert event.command == ACKED[ack.command] and event.accepted == ack.accepted
@@ -116,9 +122,8 @@ def test_mission_events_are_the_vehicle_state_s_reading(flavor: str) -> None:
         replayed += events
     assert replayed == run.heard  # exactly what the mission heard in the run
     kinds = {type(e) for e in replayed}
-    assert kinds == {VehicleHeartbeat, VehiclePosition, VehicleGps, VehicleText, CommandAck} | (
-        {VehicleEkf} if flavor == "ardupilot" else set()
-    )
+    heard = {VehicleHeartbeat, VehiclePosition, VehicleGps, VehicleText, CommandAck, VehiclePrearm}
+    assert kinds == heard | ({VehicleEkf, VehicleParam} if flavor == "ardupilot" else set())
     modes = {e.mode for e in replayed if isinstance(e, VehicleHeartbeat) and e.armed}
     assert MISSION_MODES[flavor]["guided"] in modes
     assert state.heartbeat is not None and state.heartbeat.armed

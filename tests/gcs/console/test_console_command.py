@@ -179,7 +179,15 @@ def test_quit_armed_keep_running_headless_flies_on_until_sigterm_then_holds(tmp_
     sims = [
         sim("platform", "--gs", f"udpout:127.0.0.1:{p_port}"),
         # Armed on the ground without the interlock, it would disarm itself after 10 s.
-        sim("heli", "--mavlink", f"udpout:127.0.0.1:{relay.port}", "--param", "DISARM_DELAY=600"),
+        sim(
+            "heli",
+            "--mavlink",
+            f"udpout:127.0.0.1:{relay.port}",
+            "--param",
+            "DISARM_DELAY=600",
+            "--param",
+            "SIM_INTERLOCK_BOOT=0",
+        ),
     ]
     try:
         wait_until(lambda: "STABILIZE" in term.text, 40, "the helicopter's mode on screen")

@@ -10,7 +10,14 @@ from typing import Any
 from pymavlink import mavutil
 
 SPEEDUP = "4"
-FAST = ("--param", "SIM_GPS_DELAY=3", "--param", "H_RSC_RUNUP_TIME=4")
+FAST = (
+    "--param",
+    "SIM_GPS_DELAY=3",
+    "--param",
+    "H_RSC_RUNUP_TIME=4",
+    "--param",
+    "SIM_ARM_SETTLE=0",
+)
 
 
 def wait_for(m: Any, kind: str, cond: Callable[[Any], bool], timeout_s: float) -> Any:

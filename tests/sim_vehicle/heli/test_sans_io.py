@@ -14,7 +14,9 @@ from sim_vehicle.heli.vehicle import SimVehicle
 M = mavlink
 DT = 1.0 / 250.0
 HOME = (32.0356, 118.8146, 10.0)
-FAST = {"SIM_GPS_DELAY": 1.0, "H_RSC_RUNUP_TIME": 2.0}
+#: Booting with the interlock low and no accelerometer settling: these tests arm at once.
+OLD_BOOT = {"SIM_INTERLOCK_BOOT": 0.0, "SIM_ARM_SETTLE": 0.0}
+FAST = {"SIM_GPS_DELAY": 1.0, "H_RSC_RUNUP_TIME": 2.0, **OLD_BOOT}
 FAST_PX4 = {"SIM_GPS_DELAY": 1.0, "COM_SPOOLUP_TIME": 2.0}
 
 
@@ -99,7 +101,7 @@ def test_signed_commands_work_unsigned_and_wrong_key_refused() -> None:
 
 
 def test_ardupilot_refuses_to_arm_before_gps_and_disarms_without_interlock() -> None:
-    v = SimVehicle("ardupilot", HOME, params={"SIM_GPS_DELAY": 5.0})
+    v = SimVehicle("ardupilot", HOME, params={"SIM_GPS_DELAY": 5.0, **OLD_BOOT})
     g = Gcs(v)
     ack = g.command(M.MAV_CMD_COMPONENT_ARM_DISARM, 1)
     assert ack.result == M.MAV_RESULT_FAILED and ack.result_param2 == 1
