@@ -39,7 +39,16 @@ from bridge.mission.events import (
     VehicleText,
 )
 from bridge.mission.operator import on_operator
-from bridge.mission.phases import FINAL_PHASES, LEG_PHASES, Leg, MissionReport, Phase, cargo, runup
+from bridge.mission.phases import (
+    FINAL_PHASES,
+    LEG_PHASES,
+    Leg,
+    MissionReport,
+    Phase,
+    cargo,
+    preflight,
+    runup,
+)
 from bridge.mission.state import World
 from bridge.mission.table import TICK, build_table, fire, fire_verdict
 from bridge.mission.text import gripper_outcome_from_text
@@ -194,6 +203,7 @@ class Mission:
                 w.params[event.name] = event.value
             case VehicleText():
                 refusals.heard_text(ctx, event.severity, event.text)
+                preflight.on_text(ctx, event.text)
                 runup.on_text(ctx, event.text)
                 outcome = gripper_outcome_from_text(event.text)
                 if outcome is not None:

@@ -3,7 +3,7 @@
     deckhand bridge --platform URL --vehicle URL [--mode guided|offboard|follow]
                     [--flavor ardupilot|px4] [--backend pymavlink|mavsdk]
                     [--signing-key FILE] [--vehicle-sysid N] [--fault-action hold|return|land]
-                    [--db URL] [--config FILE] [--start]
+                    [--db URL] [--config FILE] [--start] [--speedup N]
 
 The station opens the platform link(s) and the vehicle link; the pilot flies the mission on
 them (GUIDED set-points for ArduPilot, OFFBOARD for PX4; ``--mode`` picks the flavour's mode,
@@ -23,7 +23,10 @@ URL itself; ``--mode follow`` flies the legs in the autopilot's own follow mode 
 FOLLOW_TARGET; ``--signing-key FILE`` signs the vehicle link (pymavlink only) and prints the
 one-line reason when the vehicle refuses our signature. The bridge flies one vehicle: the
 first autopilot heard on the vehicle link, or system ``--vehicle-sysid N``; any other system
-changes nothing and raises one alarm. See docs/guidance.md.
+changes nothing and raises one alarm. ``--speedup N`` (simulation only: refused with a serial
+link or MAVSDK) runs the bridge's clock N times faster than real time, to fly a simulator run
+with the same ``--speedup N`` (ArduPilot's SITL, ``deckhand sim platform``). See
+docs/guidance.md and docs/simulation.md.
 """
 
 from __future__ import annotations
@@ -53,6 +56,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--status-interval", type=float, default=5.0, metavar="S",
                    help="seconds between status lines (5)")  # fmt: skip
     p.add_argument("--log-format", choices=("kv", "json"), default="kv", help="log line format")
+    p.add_argument("--speedup", type=float, default=1.0, metavar="N",
+                   help="simulation only: run N times faster than real time, as the simulators "
+                   "given the same --speedup N (1)")  # fmt: skip
 
 
 async def _run(args: argparse.Namespace, rc: RuntimeConfig, engine: Engine) -> int:
@@ -145,6 +151,30 @@ def run(args: argparse.Namespace) -> int:
         rc = runtime_config(args, config)
     except (ConfigError, RuntimeConfigError) as e:
         raise UsageError(str(e)) from None
+    problem = speedup_problem(args.speedup, config, getattr(args, "backend", None))
+    if problem:
+        raise UsageError(problem)
     setup_logging(config.log_level, args.log_format)
     db = args.db or (config.database.url if args.config else None)
-    return run_on_database("bridge", db, lambda engine: _run(args, rc, engine))
+    return run_on_database("bridge", db, lambda engine: _run(args, rc, engine), args.speedup)
+
+
+def speedup_problem(speedup: float, config: Config, backend: str | None) -> str | None:
+    """Why ``--speedup`` cannot be had (None if it can): a scaled clock is for simulators on
+    network links only; a serial line, a real radio, runs in real time, and so does MAVSDK."""
+    from bridge.links import LinkUrlError, parse_link_url
+
+    if not speedup > 0:
+        return f"--speedup must be positive, got {speedup:g}"
+    if speedup == 1.0:
+        return None
+    if backend == "mavsdk":
+        return "--speedup is for simulation on the pymavlink backend: MAVSDK keeps real time"
+    for link in config.links:
+        try:
+            serial = parse_link_url(link.url, link.baud).kind == "serial"
+        except LinkUrlError:
+            continue  # the runtime names a bad URL when it opens the links
+        if serial:
+            return f"--speedup is for simulation only: link {link.name} ({link.url}) is serial"
+    return None

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import asyncio
 import sys
 from collections.abc import Callable, Coroutine, Iterator
 from contextlib import contextmanager
@@ -19,15 +18,20 @@ def error(command: str, message: str) -> int:
 
 
 def run_on_database(
-    command: str, db: str | None, main: Callable[[Engine], Coroutine[Any, Any, int]]
+    command: str,
+    db: str | None,
+    main: Callable[[Engine], Coroutine[Any, Any, int]],
+    speedup: float = 1.0,
 ) -> int:
     """Open the database, run ``main(engine)`` to the end, and dispose of the engine.
 
     What the recording commands (log, bridge, console) share: a database that cannot be opened
-    or written is a one-line error and exit status 1, never a traceback.
+    or written is a one-line error and exit status 1, never a traceback. ``speedup`` other than
+    1 runs ``main`` on a clock that many times faster than real time (``bridge.clock``).
     """
     from sqlalchemy import exc
 
+    from bridge import clock
     from gcs.storage.db import StorageError, describe_error, open_database, safe_url
 
     try:
@@ -35,7 +39,7 @@ def run_on_database(
     except StorageError as e:
         return error(command, str(e))
     try:
-        return asyncio.run(main(engine))
+        return clock.run(main(engine), speedup=speedup)
     except StorageError as e:
         return error(command, str(e))
     except exc.SQLAlchemyError as e:

@@ -66,6 +66,11 @@ def prepare(options: PlatformOptions) -> Setup:
     o = options
     urls: list[tuple[Role, LinkUrl]] = [("heli", parse_link_url(u, o.baud)) for u in o.heli_urls]
     urls += [("gs", parse_link_url(u, o.baud)) for u in o.gs_urls]
+    serial = [u for _, u in urls if u.kind == "serial"]
+    if serial and o.speedup != 1.0:
+        raise ValueError(
+            f"--speedup is for simulation on network links only: {serial[0]} is serial"
+        )
     radio = RadioConfig(baud=o.baud, ber=o.ber, loss=o.loss, latency_s=o.latency_s)
     if o.seq_scope not in ("link", "sender"):
         raise ValueError(f"sequence scope must be link or sender, got {o.seq_scope!r}")

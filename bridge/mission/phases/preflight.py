@@ -8,7 +8,9 @@ problems is noted once; when none is left the take-off point is the helicopter's
 ArduPilot heli: a fresh one boots with the motor interlock engaged, and its pre-arm checks do
 not run until it is lowered (then "Accels inconsistent" for 10 s): the interlock is lowered
 here (MAV_CMD_DO_AUX_FUNCTION 32, low) as soon as the vehicle is heard disarmed, so those
-seconds pass while its EKF waits for GPS; and H_RSC_RUNUP_TIME is asked for, for RUNUP.
+seconds pass while its EKF waits for GPS, and again when the vehicle says it is engaged (at
+boot its RC8 sets the switch a second or so after it answers: ``on_text``); and
+H_RSC_RUNUP_TIME is asked for, for RUNUP.
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ from bridge.mission import state as st
 from bridge.mission.commands import MotorInterlock, ReadParam, RequestStreams
 from bridge.mission.context import MissionContext
 from bridge.mission.phases.runup import RUNUP_PARAM
+from bridge.mission.text import interlock_engaged
 from bridge.mission.triggers import Fire, Trigger
 
 STREAMS_EVERY_S = 5.0
@@ -47,6 +50,15 @@ def _ask_runup_time(ctx: MissionContext) -> None:
     if ctx.params_at is None or ctx.now - ctx.params_at >= STREAMS_EVERY_S:
         ctx.params_at = ctx.now
         ctx.out.append(ReadParam(RUNUP_PARAM))
+
+
+def on_text(ctx: MissionContext, text: str) -> None:
+    """ArduPilot says the interlock is engaged (its RC8 setting the switch at boot, after our
+    lowering was acknowledged): not low any more, so it is lowered again."""
+    w = ctx.world
+    if w.interlock_low and not w.armed and interlock_engaged(text):
+        w.interlock_low = False
+        ctx.note("motor interlock engaged", text)
 
 
 def started(ctx: MissionContext, why: str) -> None:

@@ -8,7 +8,7 @@ from typing import Any
 
 from sim_loop import SimRun
 
-from bridge.mission import Arm, MotorInterlock, Phase, Record, SetMode
+from bridge.mission import Arm, MotorInterlock, Phase, Record, SetMode, VehicleText
 
 Factory = Callable[..., Any]
 
@@ -104,3 +104,19 @@ def test_a_fresh_simulated_heli_is_armed_unaided() -> None:
     texts = run.heli.statustexts
     assert texts.index("Motor interlock disabled") < texts.index("Arming motors")
     assert _first(run.records, "run-up").detail == "H_RSC_RUNUP_TIME 10 s + 2 s margin"
+
+
+def test_an_interlock_engaged_again_by_the_vehicle_is_lowered_again(
+    world_factory: Factory,
+) -> None:
+    """ArduPilot's SITL sets the interlock from its RC8 a second after boot, over a lowering
+    it already acknowledged ("RC8: MotorInterlock MIDDLE"): the preflight lowers it again."""
+    w = world_factory()
+    w.operator("start")
+    w.run(lambda w: "motor interlock low" in w.names("info"), max_s=5)
+    w.pending.append(VehicleText("RC8: MotorInterlock MIDDLE"))
+    w.run(_until(Phase.INTERLOCK), max_s=10)
+    assert w.names("info").count("motor interlock low") == 2
+    lowered = [i for i, c in enumerate(w.commands) if c == MotorInterlock(False)]
+    arm = next(i for i, c in enumerate(w.commands) if isinstance(c, Arm))
+    assert len(lowered) == 2 and lowered[1] < arm

@@ -1,0 +1,153 @@
+"""A fresh ArduPilot heli SITL armed and taken off unaided, on the production path.
+
+``deckhand bridge`` and ``deckhand sim platform`` run as subprocesses with the SITL's
+``--speedup``; the bridge connects to SERIAL0 and must lower the interlock, wait out the
+pre-arm checks (10 s of "Accels inconsistent", the EKF's ~40 s for GPS), switch to GUIDED, arm,
+raise the interlock, wait the rotor run-up it reads from the vehicle and take off. The test
+reads the altitude from the SITL's own telemetry on SERIAL1, not from the bridge.
+"""
+
+from __future__ import annotations
+
+import json
+import signal
+import socket
+import sqlite3
+import subprocess
+import sys
+import time
+from collections.abc import Callable, Iterator
+from pathlib import Path
+
+import pytest
+from pymavlink import mavutil
+
+from gcs.storage.db import open_database
+from gcs.storage.models_vehicle import SurveyPointRow, SurveyRow
+from sim_vehicle.platform.world import PlatformSim
+
+pytestmark = [pytest.mark.sitl, pytest.mark.slow, pytest.mark.timeout(300)]
+SURVEY_ID = 3
+SPEEDUP = 5.0
+#: Sim seconds the SITL may take from its first connection to the take-off altitude: the EKF
+#: uses GPS after about 42 s, then GUIDED, arming, 10 s of run-up (+2 s margin), the climb.
+TAKEOFF_WITHIN_S = 150.0
+
+
+def free_udp_port() -> int:
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+def seed_survey(url: str) -> None:
+    """A saved survey with the simulated platform's true offsets (a perfect survey's)."""
+    from sqlalchemy import insert
+
+    offsets = PlatformSim().geometry.survey_offsets()
+    engine = open_database(url)
+    with engine.begin() as conn:
+        row = conn.execute(insert(SurveyRow).values(
+            version=1, survey_id=SURVEY_ID, created_at_s=time.time(), heading0_deg=0.0,
+            ref_lat_deg=0.0, ref_lon_deg=0.0, ref_alt_m=0.0, ref_spread_m=0.0, ref_n_fixes=1,
+        ))  # fmt: skip
+        key = row.inserted_primary_key
+        assert key is not None
+        conn.execute(insert(SurveyPointRow), [
+            {"survey_row_id": key[0], "point": i, "lat_deg": 0.0, "lon_deg": 0.0, "alt_m": 0.0,
+             "spread_m": 0.0, "n_fixes": 1, "forward_m": f, "right_m": r}
+            for i, (f, r) in enumerate(offsets, start=1)
+        ])  # fmt: skip
+    engine.dispose()
+
+
+def mission_records(db: Path, kind: str) -> list[dict[str, str]]:
+    with sqlite3.connect(db) as conn:
+        rows = conn.execute(
+            "select detail from events where kind = ? order by id", (f"mission.{kind}",)
+        ).fetchall()
+    return [json.loads(d) for (d,) in rows]
+
+
+@pytest.fixture
+def procs() -> Iterator[list[subprocess.Popen[str]]]:
+    started: list[subprocess.Popen[str]] = []
+    yield started
+    for p in started:
+        if p.poll() is None:
+            p.kill()
+        p.wait(timeout=10)
+
+
+def watch(url: str) -> mavutil.mavfile:
+    """A second ground station on SERIAL1 (system 250), streaming positions to the test."""
+    m = mavutil.mavlink_connection(url, source_system=250, source_component=190)
+    m.wait_heartbeat(timeout=30)
+    m.mav.request_data_stream_send(
+        m.target_system, m.target_component, mavutil.mavlink.MAV_DATA_STREAM_POSITION, 10, 1
+    )
+    return m
+
+
+def climb_to(
+    m: mavutil.mavfile, rel_alt_m: float, sim_s: float, alive: Callable[[], None]
+) -> float:
+    """Read GLOBAL_POSITION_INT until the height above home reaches ``rel_alt_m``; returns it."""
+    best = -1e9
+    deadline = time.monotonic() + sim_s / SPEEDUP
+    while time.monotonic() < deadline:
+        alive()
+        msg = m.recv_match(type="GLOBAL_POSITION_INT", blocking=True, timeout=1.0)
+        if msg is None:
+            continue
+        best = max(best, msg.relative_alt / 1000.0)
+        if best >= rel_alt_m:
+            return best
+    return best
+
+
+def test_a_fresh_sitl_is_armed_and_taken_off_unaided(
+    sitl: Callable[..., object], tmp_path: Path, procs: list[subprocess.Popen[str]]
+) -> None:
+    s = sitl(speedup=SPEEDUP)
+    db = tmp_path / "bridge.sqlite"
+    url = f"sqlite:///{db}"
+    seed_survey(url)
+    pport = free_udp_port()
+    cli = [sys.executable, "-m", "gcs.cli"]
+    speed = ("--speedup", f"{SPEEDUP:g}")
+    bridge = subprocess.Popen(
+        [*cli, "bridge", "--platform", f"udp:127.0.0.1:{pport}", "--vehicle", s.url,  # type: ignore[attr-defined]
+         "--mode", "guided", "--db", url, "--start", "--hook-length", "1.0",
+         "--antenna-above-deck", "0.6", *speed],
+        stderr=subprocess.PIPE, text=True,
+    )  # fmt: skip
+    procs.append(bridge)
+    procs.append(subprocess.Popen(
+        [*cli, "sim", "platform", "--gs", f"udpout:127.0.0.1:{pport}", *speed],
+        stderr=subprocess.DEVNULL, text=True,
+    ))  # fmt: skip
+
+    def alive() -> None:
+        assert bridge.poll() is None, bridge.communicate()[1][-3000:]
+
+    s.await_serial1()  # type: ignore[attr-defined]
+    m = watch(s.watch_url)  # type: ignore[attr-defined]
+    geo = PlatformSim().geometry
+    target = geo.deck_height_m + 4.0 + 1.0  # the deck, transit height 4 m, a 1 m hook
+    reached = climb_to(m, target - 0.5, TAKEOFF_WITHIN_S, alive)
+    m.close()
+    bridge.send_signal(signal.SIGTERM)
+    _, err = bridge.communicate(timeout=30)
+    said = [line for line in err.splitlines() if "mission" in line]
+    print("\n".join(said))  # the bridge's account, for -s
+    assert reached >= target - 0.5, "\n".join(said[-30:])
+    seen = [r["name"] for r in mission_records(db, "state")]
+    assert seen[:7] == [
+        "preflight", "set_guided", "arming", "interlock", "runup", "takeoff", "climb_out",
+    ], seen  # fmt: skip
+    alarms = [(r["name"], r.get("detail", "")) for r in mission_records(db, "alarm")]
+    assert not [a for a in alarms if a[0] == "mission failed"], alarms
+    infos = {r["name"]: r.get("detail", "") for r in mission_records(db, "info")}
+    assert infos.get("run-up") == "H_RSC_RUNUP_TIME 10 s + 2 s margin", infos
+    assert "motor interlock low" in infos
