@@ -80,6 +80,13 @@ class LinkUrl:
         """True for links that wait for peers (udp listen, tcp server)."""
         return self.kind in _LISTENERS
 
+    @property
+    def real_time(self) -> bool:
+        """A serial device that is not a pseudo-terminal: a real line, which no scaled clock
+        can speed up (a pseudo-terminal, ``/dev/pts/N``, is a simulator's serial line)."""
+        device = self.device or ""
+        return self.kind == "serial" and not device.startswith("/dev/pts/")
+
     def __str__(self) -> str:
         if self.kind == "serial":
             return f"serial:{self.device}:{self.baud}"

@@ -24,9 +24,9 @@ FOLLOW_TARGET; ``--signing-key FILE`` signs the vehicle link (pymavlink only) an
 one-line reason when the vehicle refuses our signature. The bridge flies one vehicle: the
 first autopilot heard on the vehicle link, or system ``--vehicle-sysid N``; any other system
 changes nothing and raises one alarm. ``--speedup N`` (simulation only: refused with a serial
-link or MAVSDK) runs the bridge's clock N times faster than real time, to fly a simulator run
-with the same ``--speedup N`` (ArduPilot's SITL, ``deckhand sim platform``). See
-docs/guidance.md and docs/simulation.md.
+line other than a pseudo-terminal, or MAVSDK) runs the bridge's clock N times faster than real
+time, to fly simulators run with the same ``--speedup N`` (ArduPilot's SITL, ``deckhand sim
+platform``). See docs/guidance.md and docs/simulation.md.
 """
 
 from __future__ import annotations
@@ -161,7 +161,8 @@ def run(args: argparse.Namespace) -> int:
 
 def speedup_problem(speedup: float, config: Config, backend: str | None) -> str | None:
     """Why ``--speedup`` cannot be had (None if it can): a scaled clock is for simulators on
-    network links only; a serial line, a real radio, runs in real time, and so does MAVSDK."""
+    network links (or pseudo-terminals) only; a serial line, a real radio, runs in real time,
+    and so does MAVSDK."""
     from bridge.links import LinkUrlError, parse_link_url
 
     if not speedup > 0:
@@ -172,7 +173,7 @@ def speedup_problem(speedup: float, config: Config, backend: str | None) -> str 
         return "--speedup is for simulation on the pymavlink backend: MAVSDK keeps real time"
     for link in config.links:
         try:
-            serial = parse_link_url(link.url, link.baud).kind == "serial"
+            serial = parse_link_url(link.url, link.baud).real_time
         except LinkUrlError:
             continue  # the runtime names a bad URL when it opens the links
         if serial:

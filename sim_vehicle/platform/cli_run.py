@@ -66,7 +66,7 @@ def prepare(options: PlatformOptions) -> Setup:
     o = options
     urls: list[tuple[Role, LinkUrl]] = [("heli", parse_link_url(u, o.baud)) for u in o.heli_urls]
     urls += [("gs", parse_link_url(u, o.baud)) for u in o.gs_urls]
-    serial = [u for _, u in urls if u.kind == "serial"]
+    serial = [u for _, u in urls if u.real_time]  # a pseudo-terminal is simulated
     if serial and o.speedup != 1.0:
         raise ValueError(
             f"--speedup is for simulation on network links only: {serial[0]} is serial"

@@ -10,6 +10,7 @@ reads the altitude from the SITL's own telemetry on SERIAL1, not from the bridge
 from __future__ import annotations
 
 import json
+import os
 import signal
 import socket
 import sqlite3
@@ -28,7 +29,8 @@ from sim_vehicle.platform.world import PlatformSim
 
 pytestmark = [pytest.mark.sitl, pytest.mark.slow, pytest.mark.timeout(300)]
 SURVEY_ID = 3
-SPEEDUP = 5.0
+#: The SITL's, the bridge's and the platform's --speedup (DECKHAND_SITL_SPEEDUP to measure).
+SPEEDUP = float(os.environ.get("DECKHAND_SITL_SPEEDUP", "5"))
 #: Sim seconds the SITL may take from its first connection to the take-off altitude: the EKF
 #: uses GPS after about 42 s, then GUIDED, arming, 10 s of run-up (+2 s margin), the climb.
 TAKEOFF_WITHIN_S = 150.0
@@ -91,19 +93,39 @@ def watch(url: str) -> mavutil.mavfile:
 
 def climb_to(
     m: mavutil.mavfile, rel_alt_m: float, sim_s: float, alive: Callable[[], None]
-) -> float:
-    """Read GLOBAL_POSITION_INT until the height above home reaches ``rel_alt_m``; returns it."""
-    best = -1e9
+) -> tuple[float, float]:
+    """Read GLOBAL_POSITION_INT until the height above home reaches ``rel_alt_m``; returns the
+    best height and the speed-up the SITL kept (its boot clock against the wall clock)."""
+    best, first, last = -1e9, None, None
     deadline = time.monotonic() + sim_s / SPEEDUP
     while time.monotonic() < deadline:
         alive()
         msg = m.recv_match(type="GLOBAL_POSITION_INT", blocking=True, timeout=1.0)
         if msg is None:
             continue
+        last = (time.monotonic(), msg.time_boot_ms / 1000.0)
+        first = first or last
         best = max(best, msg.relative_alt / 1000.0)
         if best >= rel_alt_m:
-            return best
-    return best
+            break
+    kept = 0.0
+    if first and last and last[0] > first[0]:
+        kept = (last[1] - first[1]) / (last[0] - first[0])
+    return best, kept
+
+
+def timeline(db: Path) -> str:
+    """The mission's states, alarms and notes, in seconds of the bridge's clock."""
+    with sqlite3.connect(db) as conn:
+        rows = conn.execute(
+            "select t_s, kind, detail from events where kind like 'mission.%' order by id"
+        ).fetchall()
+    t0 = rows[0][0] if rows else 0.0
+    return "\n".join(
+        f"{t - t0:7.1f} {k[8:]:6} {json.loads(d)['name']}: {json.loads(d).get('detail', '')}"
+        for t, k, d in rows
+        if "preflight waiting" not in d
+    )
 
 
 def test_a_fresh_sitl_is_armed_and_taken_off_unaided(
@@ -135,12 +157,12 @@ def test_a_fresh_sitl_is_armed_and_taken_off_unaided(
     m = watch(s.watch_url)  # type: ignore[attr-defined]
     geo = PlatformSim().geometry
     target = geo.deck_height_m + 4.0 + 1.0  # the deck, transit height 4 m, a 1 m hook
-    reached = climb_to(m, target - 0.5, TAKEOFF_WITHIN_S, alive)
+    reached, kept = climb_to(m, target - 0.5, TAKEOFF_WITHIN_S, alive)
     m.close()
     bridge.send_signal(signal.SIGTERM)
     _, err = bridge.communicate(timeout=30)
     said = [line for line in err.splitlines() if "mission" in line]
-    print("\n".join(said))  # the bridge's account, for -s
+    print(f"speedup {SPEEDUP:g}: the SITL kept {kept:.2f}x\n{timeline(db)}")  # for -s
     assert reached >= target - 0.5, "\n".join(said[-30:])
     seen = [r["name"] for r in mission_records(db, "state")]
     assert seen[:7] == [

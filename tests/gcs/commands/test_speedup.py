@@ -1,5 +1,5 @@
-"""``--speedup N`` is for simulation: with a serial link (a real radio) or MAVSDK it is one line
-and exit 2, before anything is opened."""
+"""``--speedup N`` is for simulation: with a serial line (a real radio; a pseudo-terminal is a
+simulator's and allowed) or MAVSDK it is one line and exit 2, before anything is opened."""
 
 from __future__ import annotations
 
