@@ -47,6 +47,9 @@ class MissionConfig:
     grab_retries: int = 2
     gripper_timeout_s: float = 4.0
     gripper_ack_confirms: bool = False  # True: an accepted DO_GRIPPER ack is the outcome
+    #: A gripper report answers the newest command of its action sent at most this long
+    #: before; later than the phase's wait (a late grab) it still counts: the bucket is on.
+    gripper_report_window_s: float = 10.0
     # --- failsafes
     target_stale_s: float = 0.5
     target_missing_s: float = 5.0
@@ -84,6 +87,7 @@ class MissionConfig:
 _POSITIVE = (
     "descend_speed_m_s", "climb_speed_m_s", "alt_tolerance_m", "transit_capture_m",
     "align_tolerance_m", "align_speed_tolerance_m_s", "descent_abort_m", "gripper_timeout_s",
+    "gripper_report_window_s",
     "target_stale_s", "target_missing_s", "heartbeat_timeout_s", "fence_radius_m",
     "fence_height_m", "setpoint_period_s", "setpoint_min_interval_s", "command_retry_s",
     "home_capture_m",

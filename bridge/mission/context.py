@@ -16,12 +16,22 @@ from typing import TYPE_CHECKING
 from bridge.guidance.targeting import Guidance
 from bridge.mission.commands import Command, Record, RecordKind
 from bridge.mission.config import MissionConfig
-from bridge.mission.events import VehiclePosition
+from bridge.mission.events import GripperAction, VehiclePosition
 from bridge.mission.phases import Leg, MissionReport, Phase, legs_for
 from bridge.mission.state import World
 
 if TYPE_CHECKING:
     from bridge.mission.triggers import Transition, Trigger
+
+
+@dataclass(frozen=True, slots=True)
+class GripperSent:
+    """A DO_GRIPPER the mission sent: which action, on which leg (and bucket), when."""
+
+    action: GripperAction
+    leg_index: int
+    bucket: int
+    sent_s: float
 
 
 @dataclass(slots=True)
@@ -62,6 +72,9 @@ class MissionContext:
     resume_to: Phase = Phase.TRANSIT
     attempts: dict[int, int] = field(default_factory=dict)
     land_acked: bool = False
+    # --- the gripper command awaiting its report (bridge.mission.gripper_reports)
+    gripper_sent: GripperSent | None = None
+    late_grab: GripperSent | None = None
     # --- failsafe latches (one alarm per episode)
     vehicle_lost: bool = False
     stale_alarmed: bool = False
@@ -109,6 +122,12 @@ class MissionContext:
         self.sent_at = self.now
         self.out.extend(commands)
         return True
+
+    def sent_gripper(self, action: GripperAction) -> None:
+        """Remember a gripper command as it is sent, for its report to be matched to it."""
+        leg = self.leg
+        if leg is not None:
+            self.gripper_sent = GripperSent(action, self.leg_index, leg.bucket, self.now)
 
     def since(self) -> float:
         """Time spent in the current phase."""

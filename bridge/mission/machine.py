@@ -18,7 +18,7 @@ from collections.abc import Iterable
 from bridge.guidance.gates import Geofence
 from bridge.guidance.setpoint import SetPoint
 from bridge.guidance.targeting import Guidance
-from bridge.mission import checks, failsafes, heights
+from bridge.mission import checks, failsafes, gripper_reports, heights
 from bridge.mission.commands import Command, SendSetPoint
 from bridge.mission.config import MissionConfig
 from bridge.mission.context import MissionContext
@@ -37,7 +37,7 @@ from bridge.mission.events import (
     VehicleText,
 )
 from bridge.mission.operator import on_operator
-from bridge.mission.phases import FINAL_PHASES, LEG_PHASES, Leg, MissionReport, Phase, cargo, runup
+from bridge.mission.phases import FINAL_PHASES, LEG_PHASES, Leg, MissionReport, Phase, runup
 from bridge.mission.state import World
 from bridge.mission.table import TICK, build_table, fire, fire_verdict
 from bridge.mission.text import gripper_outcome_from_text
@@ -189,18 +189,18 @@ class Mission:
                 runup.on_text(ctx, event.text)
                 outcome = gripper_outcome_from_text(event.text)
                 if outcome is not None:
-                    fire_verdict(ctx, cargo.on_outcome(ctx, outcome))
+                    fire_verdict(ctx, gripper_reports.on_report(ctx, outcome))
             case CommandAck():
                 self._on_ack(event)
             case GripperOutcome():
-                fire_verdict(ctx, cargo.on_outcome(ctx, event))
+                fire_verdict(ctx, gripper_reports.on_report(ctx, event))
             case OperatorAction():
                 on_operator(ctx, event)
 
     def _on_ack(self, ack: CommandAck) -> None:
         ctx = self.ctx
         if ack.command == "gripper":
-            fire_verdict(ctx, cargo.on_ack(ctx, ack))
+            fire_verdict(ctx, gripper_reports.on_ack(ctx, ack))
         elif not ack.accepted:
             ctx.note(f"{ack.command} refused", ack.detail)
         elif ack.command in _ACK_TRIGGERS:

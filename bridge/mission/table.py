@@ -13,6 +13,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Mapping
 
+from bridge.mission import gripper_reports
 from bridge.mission.config import MissionConfig
 from bridge.mission.context import MissionContext
 from bridge.mission.phases import (
@@ -139,6 +140,12 @@ def build_table(cfg: MissionConfig) -> dict[tuple[Phase, Trigger], Transition]:
     row([Phase.GRAB], Trigger.GRAB_GIVE_UP, Phase.CLIMB, cargo.given_up)
     row([Phase.RELEASE], Trigger.RELEASE_FAILED, Phase.CLIMB, cargo.dropped)
     row([Phase.CLIMB], Trigger.AT_HEIGHT, Phase.TRANSIT)
+    # a grab reported after its phase gave up (bridge.mission.gripper_reports): carry the bucket
+    carry = gripper_reports.carry
+    row(LEG_PHASES - {Phase.CLIMB}, Trigger.LATE_GRAB, Phase.CLIMB, carry)
+    row([Phase.CLIMB], Trigger.LATE_GRAB, "stay", carry)
+    row([Phase.HOLD], Trigger.LATE_GRAB, "stay", carry, hold.skip_while_holding)
+    row(ACTIVE_PHASES - LEG_PHASES - {Phase.HOLD}, Trigger.LATE_GRAB, "stay", carry)
     row([Phase.CLIMB], Trigger.LEGS_DONE, Phase.RETURNING)
     # --- home
     row([Phase.RETURNING], Trigger.HOME_REACHED, Phase.LANDING)

@@ -49,6 +49,7 @@ class Trigger(enum.Enum):
     GRAB_RETRY = "grab failed, retrying"
     GRAB_GIVE_UP = "grab failed, giving up"
     RELEASE_FAILED = "release failed"
+    LATE_GRAB = "grab reported late"  # after the phase gave up: the bucket is on the hook
     LEGS_DONE = "all legs done"
     HOME_REACHED = "home reached"
     LANDED = "landed"

@@ -23,10 +23,12 @@ def enter_grab(ctx: MissionContext) -> None:
         ctx.report.grab_attempts += 1
         ctx.attempts[leg.bucket] = ctx.attempts.get(leg.bucket, 0) + 1
     ctx.out.append(Gripper(True))
+    ctx.sent_gripper("grab")
 
 
 def enter_release(ctx: MissionContext) -> None:
     ctx.out.append(Gripper(False))
+    ctx.sent_gripper("release")
 
 
 def tick(ctx: MissionContext) -> Fire | None:

@@ -120,6 +120,11 @@ class Heli:
     grab_failures: int = 0
     release_failures: int = 0
     silent_gripper: int = 0
+    #: The next this many gripper commands are answered (ack and report) ``late_by_s`` late,
+    #: ArduPilot's way when ``ardupilot_text``: STATUSTEXT "Gripper load grabbed"/"released".
+    late_gripper: int = 0
+    late_by_s: float = 0.0
+    ardupilot_text: bool = False
     refuse: set[str] = field(default_factory=set)
 
     def position(self) -> VehiclePosition:
@@ -164,6 +169,7 @@ class World:
     platform_fix: Callable[[float], int] = lambda t: 6
     spoof_at: set[int] = field(default_factory=set)
     pending: list[Event] = field(default_factory=list)
+    later: list[tuple[float, Event]] = field(default_factory=list)
 
     def status(self) -> Status:
         lat, lon = self.platform.antenna()
@@ -174,6 +180,8 @@ class World:
     def events(self) -> list[Event]:
         evs: list[Event] = self.pending
         self.pending = []
+        evs += [ev for t, ev in self.later if t <= self.now]
+        self.later = [(t, ev) for t, ev in self.later if t > self.now]
         tick = round(self.now / self.dt)
         if not self.targets_off(self.now):
             self.seq = (self.seq + 1) % 256
@@ -242,11 +250,16 @@ class World:
                 n, e = local_offset(LAT0, LON0, sp.lat_deg, sp.lon_deg)
                 h.target = (n, e, sp.alt_m, sp.v_north_m_s, sp.v_east_m_s, sp.v_down_m_s)
             case Gripper():
-                self.pending.append(CommandAck("gripper", True))
+                answer: list[Event] = [CommandAck("gripper", True)]
                 if h.silent_gripper > 0:
                     h.silent_gripper -= 1
                 else:
-                    self.pending.append(self.gripper(cmd.grab))
+                    answer.append(self.gripper(cmd.grab))
+                if h.late_gripper > 0:
+                    h.late_gripper -= 1
+                    self.later += [(self.now + h.late_by_s, ev) for ev in answer]
+                else:
+                    self.pending += answer
             case Land():
                 h.landing = True
                 h.mode = "LAND"
@@ -278,6 +291,8 @@ class World:
         if grab:
             if ok:
                 self.heli.carrying = leg.bucket
+            if self.heli.ardupilot_text and ok:
+                return VehicleText("Gripper load grabbed")
             return GripperOutcome("grab", ok, f"d={dist:.2f} hook={hook:.2f}")
         delivered = ok and self.heli.carrying == leg.bucket
         if self.heli.release_failures > 0:
