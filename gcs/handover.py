@@ -113,7 +113,8 @@ class Flight:
             mode = self.pilot.mission.world.mode
             if mode in modes:
                 return f"{action}: the helicopter reports {mode}"
-            result = _ack_result(sub, SAFE_COMMANDS[action]) if sub is not None else None
+            ours = (self.pilot.config.system_id, self.pilot.config.component_id)
+            result = _ack_result(sub, SAFE_COMMANDS[action], ours) if sub is not None else None
             if result is not None and result not in ACCEPTED_RESULTS:
                 return f"{action}: the helicopter refused it (MAV_RESULT {result}), mode {mode}"
             acked = acked or result is not None
@@ -128,12 +129,13 @@ class Flight:
         )
 
 
-def _ack_result(sub: Any, command: int) -> int | None:
-    """The result of the newest COMMAND_ACK for ``command`` queued on ``sub``, or None (the
-    vehicle state's reading, ``VehicleMessage.update``: only the pinned vehicle's count)."""
+def _ack_result(sub: Any, command: int, ours: tuple[int, int]) -> int | None:
+    """The result of the newest COMMAND_ACK for ``command`` addressed to ``ours`` queued on
+    ``sub``, or None (the vehicle state's reading, ``VehicleMessage.update``: only the pinned
+    vehicle's count; an answer to another ground station's command is not ours)."""
     result = None
     for event in sub.drain():
         ack = event.update
-        if isinstance(ack, VehicleAck) and ack.command == command:
+        if isinstance(ack, VehicleAck) and ack.command == command and ack.addressed_to(ours):
             result = ack.result
     return result

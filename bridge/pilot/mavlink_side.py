@@ -138,7 +138,8 @@ class MavlinkSide:
             advance_timestamp(self.mav)
         if self.parser is None:
             return None
-        line = self.watch.observe(self.parser.signing_counts(), now)
+        ours = (self.mav.srcSystem, self.mav.srcComponent)
+        line = self.watch.observe(self.parser.signing_counts(ours), now)
         if line == self._problem:
             return None
         self._problem = line

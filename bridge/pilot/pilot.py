@@ -61,6 +61,7 @@ from bridge.pilot.mavlink_side import MavlinkSide
 from bridge.pilot.snapshot import PilotSnapshot, mission_snapshot
 from bridge.pilot.supervisor import Supervisor
 from bridge.station.station import PlatformMessage, Station, VehicleMessage
+from bridge.station.vehicle_state import for_us
 from protocol import Status, Survey, Targets
 
 Listener = Callable[[Record], None]
@@ -271,11 +272,11 @@ class Pilot:
         if isinstance(event, PlatformMessage):
             self._apply(self._platform_events(event), now)
         elif isinstance(event, VehicleMessage):
-            if not event.trusted:
-                return  # not the pinned vehicle's, or bad values: the station counted it
-            self._note_vehicle(event.msg)
             ours = (self.config.system_id, self.config.component_id)
-            self._apply(mission_events(event.update, self.flavor, ours), now)
+            if not event.trusted or not for_us(event.msg, ours):
+                return  # not the pinned vehicle's, bad values, or for another ground station
+            self._note_vehicle(event.msg)
+            self._apply(mission_events(event.update, self.flavor), now)
         elif isinstance(event, LinkEvent) and event.kind in ALARM_KINDS:
             record = self._link_alarms.alarm(event)
             if record is not None:

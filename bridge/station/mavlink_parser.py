@@ -12,18 +12,21 @@ cannot carry a signature: a downgrade is refused). The parser is a
 ``bridge.signing_check.VerifyingMAVLink``: a frame's timestamp counts for its stream only once its
 signature verified, so a forged frame cannot push the stream's timestamp ahead of the
 vehicle's; frames with the wrong key and replayed frames are counted apart.
-``signing_counts()`` feeds a ``bridge.signing.SigningWatch``.
+``signing_counts(to)`` feeds a ``bridge.signing.SigningWatch``: its ``acks`` are the
+COMMAND_ACKs addressed to ``to`` (an answer to another ground station is no answer to us).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections import Counter
+from dataclasses import dataclass, field
 from typing import Any
 
 from pymavlink.dialects.v20 import ardupilotmega as mavlink2
 
 from bridge.signing import SigningCounts, sign_outgoing
 from bridge.signing_check import VerifyingMAVLink
+from bridge.station.vehicle_state import addressed
 
 SIGNED_FLAG = 0x01  # MAVLINK_IFLAG_SIGNED
 
@@ -43,6 +46,8 @@ class MavlinkStats:
     replay_rejected: int = 0  # of those, a good signature on a timestamp already seen
     mavlink1_rejected: int = 0
     acks: int = 0
+    #: COMMAND_ACKs by their (target_system, target_component)
+    acks_to: Counter[tuple[int, int]] = field(default_factory=Counter)
 
 
 class MavlinkParser:
@@ -60,10 +65,16 @@ class MavlinkParser:
         self.mav.signing.sign_outgoing = False  # the parser only checks; senders sign
         self.signing = True
 
-    def signing_counts(self) -> SigningCounts:
+    def signing_counts(self, to: tuple[int, int] | None = None) -> SigningCounts:
+        """The counts, with the COMMAND_ACKs addressed to ``to`` (all of them for None)."""
         s = self.stats
+        acks = (
+            s.acks
+            if to is None
+            else sum(n for (system, comp), n in s.acks_to.items() if addressed(system, comp, to))
+        )
         return SigningCounts(s.signed, self.mav.signing.goodsig_count, s.unsigned_rejected,
-                             s.badsig_rejected, s.mavlink1_rejected, s.acks,
+                             s.badsig_rejected, s.mavlink1_rejected, acks,
                              s.replay_rejected)  # fmt: skip
 
     def feed(self, data: bytes) -> list[Any]:
@@ -97,6 +108,7 @@ class MavlinkParser:
             stats.signed += 1
         if m.get_msgId() == mavlink2.MAVLINK_MSG_ID_COMMAND_ACK:
             stats.acks += 1
+            stats.acks_to[(m.target_system, m.target_component)] += 1
 
     def _reject(self, m: Any) -> None:
         data = bytes(m.data)

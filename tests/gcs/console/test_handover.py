@@ -4,6 +4,7 @@ confirmed by the mode it reports."""
 
 from __future__ import annotations
 
+import asyncio
 from typing import Any
 
 import pytest
@@ -45,3 +46,30 @@ def test_hand_over_waits_for_the_helicopter_to_report_the_safe_mode(
     assert seen["transit"] == "the helicopter is airborne (transit)"
     assert seen["line"] == f"{action}: the helicopter reports {mode}"
     assert seen["sim_mode"] == mode
+
+
+def test_an_answer_to_another_ground_station_is_no_answer_to_the_hand_over() -> None:
+    """MAVProxy (255, 230) shares the radio: the helicopter's ACK of MAVProxy's DO_SET_MODE
+    must not count as the answer to ours while the helicopter does not answer us."""
+    from pymavlink.dialects.v20 import ardupilotmega as mavlink
+
+    from bridge.pilot.mavlink_side import pack_next
+
+    seen: dict[str, Any] = {}
+
+    async def script(ctx: DemoContext) -> None:
+        system = ctx.system
+        flight = Flight(system.station, system.pilot)
+        await wait_for(ctx, lambda: system.pilot.mission.phase.value == "transit")
+        system.mute_vehicle()  # the helicopter still hears, but we no longer hear it
+        task = asyncio.get_running_loop().create_task(flight.hand_over("hold", timeout_s=2.0))
+        await asyncio.sleep(0.5)
+        heli = mavlink.MAVLink(None, 1, 1)  # the helicopter's own identity, on its own radio
+        ack = heli.command_ack_encode(mavlink.MAV_CMD_DO_SET_MODE, mavlink.MAV_RESULT_ACCEPTED,
+                                      0, 0, 255, 230)  # fmt: skip
+        system.inject_vehicle_link(pack_next(ack, heli))
+        seen["line"] = await task
+        seen["done"] = True
+
+    run_virtual(DemoOptions(), DemoRun(script=script, until=lambda c: "done" in seen))
+    assert seen["line"].startswith("hold: sent, no answer from the helicopter within 2 s")
