@@ -4,8 +4,10 @@
 its heartbeat, or the mission in a flying phase: quitting asks first) and ``survey_refusal()``
 (airborne, or a bucket on the hook: the survey must not start). ``hand_over(action)`` puts the
 helicopter in its autopilot's hold, return or land (``Pilot.safe_state``) and waits, bounded on
-the run's clock, for the vehicle to report that mode or acknowledge the command; it returns one
-line saying what happened. No Textual here: the console, the demo and the headless run use it.
+the run's clock, for the vehicle to acknowledge the command (a COMMAND_ACK addressed to us) and
+report that mode; it returns one line saying what happened (``hold: the helicopter reports
+BRAKE`` once both came, ``..., no COMMAND_ACK`` when only the mode did). No Textual here:
+the console, the demo, the headless run and ``deckhand bridge`` use it.
 """
 
 from __future__ import annotations
@@ -104,25 +106,30 @@ class Flight:
                 sub.close()
 
     async def _await_answer(self, action: FailsafeAction, sub: Any, timeout_s: float) -> str:
-        """Poll the mission's view of the mode and the link's COMMAND_ACKs until one answers."""
+        """Poll the mission's view of the mode and the link's COMMAND_ACKs until both answer
+        (the mode alone where there is no link to read acknowledgements from), a refusal, or
+        ``timeout_s``."""
         loop = asyncio.get_running_loop()
         modes = SAFE_MODES[(self.pilot.flavor, action)]
+        ours = (self.pilot.config.system_id, self.pilot.config.component_id)
         deadline = loop.time() + timeout_s
-        acked: bool | None = None
+        acked: int | None = None
         while True:
             mode = self.pilot.mission.world.mode
-            if mode in modes:
-                return f"{action}: the helicopter reports {mode}"
-            ours = (self.pilot.config.system_id, self.pilot.config.component_id)
             result = _ack_result(sub, SAFE_COMMANDS[action], ours) if sub is not None else None
-            if result is not None and result not in ACCEPTED_RESULTS:
-                return f"{action}: the helicopter refused it (MAV_RESULT {result}), mode {mode}"
-            acked = acked or result is not None
-            if loop.time() >= deadline:
+            acked = acked if result is None else result
+            if acked is not None and acked not in ACCEPTED_RESULTS:
+                return f"{action}: the helicopter refused it (MAV_RESULT {acked}), mode {mode}"
+            late = loop.time() >= deadline
+            if mode in modes and (acked is not None or sub is None or late):
+                unacked = sub is not None and acked is None
+                return f"{action}: the helicopter reports {mode}" + (
+                    ", no COMMAND_ACK" if unacked else "")  # fmt: skip
+            if late:
                 break
             await asyncio.sleep(POLL_S)
-        if acked:
-            return f"{action}: accepted by the helicopter, mode {mode or 'unknown'} so far"
+        if acked is not None:
+            return f"{action}: COMMAND_ACK accepted, mode {mode or 'unknown'} so far"
         return (
             f"{action}: sent, no answer from the helicopter within {timeout_s:g} s "
             f"(mode {mode or 'unknown'})"

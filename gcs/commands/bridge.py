@@ -11,12 +11,15 @@ them (GUIDED set-points for ArduPilot, OFFBOARD for PX4; ``--mode`` picks the fl
 in the database, and everything (links, messages, the mission's states, alarms and operator
 actions) is recorded into one session. ``--start`` starts the mission at once; otherwise the
 pilot waits, streaming the GCS heartbeat, until SIGUSR1 starts it. SIGTERM and SIGINT stop the
-run cleanly. The run also ends when the mission has ended with the helicopter disarmed; the
-exit status is 0 unless the mission failed, the links could not be opened, or the recording
-lost rows (shed from a full backlog, or unwritten at close: one line says which). Nothing else
-ends it: an internal fault (anything that raises inside the pilot, even its run ending) puts
-the helicopter in the ``--fault-action`` safe state with the heartbeat going on, until a
-signal stops the bridge.
+run cleanly: with the helicopter airborne (or armed) the bridge first hands it to the
+``--fault-action`` safe state (hold, return or land, ``[pilot] fault_action``) and waits, at
+most 5 s, for the autopilot's COMMAND_ACK and its report of that mode, logging one line
+(``hand-over: hold: the helicopter reports BRAKE``), then exits. The run also ends when the mission
+has ended with the helicopter disarmed; the exit status is 0 unless the mission failed, the links
+could not be opened, or the recording lost rows (shed from a full backlog, or unwritten at close:
+one line says which). Nothing else ends it: an internal fault (anything that raises inside the
+pilot, even its run ending) puts the helicopter in the ``--fault-action`` safe state with the
+heartbeat going on, until a signal stops the bridge.
 
 ``--backend mavsdk`` (PX4 only) flies the same mission through MAVSDK, which opens the vehicle
 URL itself; ``--mode follow`` flies the legs in the autopilot's own follow mode fed
@@ -104,6 +107,10 @@ async def _fly(args: argparse.Namespace, rt: Runtime) -> int:
     if args.start:
         pilot.start()
     await rt.run_until(lambda: _ended_on_the_ground(pilot), stop, keep_pilot_running=True)
+    if stop.is_set():
+        from gcs.runtime.headless import hand_over_if_flying
+
+        await hand_over_if_flying(rt, "bridge", pilot.config.fault_action)
     snap = pilot.snapshot()
     await rt.aclose()
     log.info("stopped phase=%s delivered=%d attempts=%d", snap.phase, snap.delivered, snap.attempts)
