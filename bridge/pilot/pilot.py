@@ -60,8 +60,8 @@ from bridge.pilot.link_alarms import LinkAlarms
 from bridge.pilot.mavlink_side import MavlinkSide
 from bridge.pilot.snapshot import PilotSnapshot, mission_snapshot
 from bridge.pilot.supervisor import Supervisor
+from bridge.station.addressing import for_us
 from bridge.station.station import PlatformMessage, Station, VehicleMessage
-from bridge.station.vehicle_state import for_us
 from protocol import Status, Survey, Targets
 
 Listener = Callable[[Record], None]

@@ -26,7 +26,7 @@ from pymavlink.dialects.v20 import ardupilotmega as mavlink2
 
 from bridge.signing import SigningCounts, sign_outgoing
 from bridge.signing_check import VerifyingMAVLink
-from bridge.station.vehicle_state import addressed
+from bridge.station.addressing import addressed
 
 SIGNED_FLAG = 0x01  # MAVLINK_IFLAG_SIGNED
 

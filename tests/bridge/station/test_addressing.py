@@ -9,8 +9,9 @@ from __future__ import annotations
 
 from mav_helpers import MAV, Sender
 
+from bridge.station.addressing import for_us
 from bridge.station.mavlink_parser import MavlinkParser
-from bridge.station.vehicle_state import for_us, interpret
+from bridge.station.vehicle_state import interpret
 
 OURS = (255, 190)
 MAVPROXY = (255, 230)
