@@ -20,7 +20,12 @@ value of the wrong type is a ``ConfigError`` whose one-line message names the ke
     vehicle_sysid = 1          # optional: fly only this MAVLink system (else the first heard)
 
     [pilot]                    # deckhand bridge and console
-    fault_action = "hold"      # safe state after an internal fault: hold | return | land
+    fault_action = "hold"      # after an internal fault or a signal: hold | return | land
+
+    [mission]                  # every guidance and mission parameter: bridge.config_mission
+    antenna_above_deck_m = 0.6 # measured on the platform (docs/guidance.md)
+    hook_length_m = 1.0
+    fix_latency_s = 0.05
 
     [[links]]
     name = "platform"
@@ -41,7 +46,9 @@ database, ``--log-level`` the log level; ``--max-backlog-rows`` and ``--max-back
 ``--vehicle-sysid N`` (the bridge's and the console's, ``bridge.pilot.options``) the station's
 ``vehicle_sysid``; ``--silence S`` (``deckhand log``'s) the station's ``silence_s``, the one
 silence detector's; ``--fault-action`` (the bridge's and the console's option) the pilot's
-``fault_action``. ``to_toml(config)`` writes the effective configuration back (``deckhand
+``fault_action``; the ``[mission]`` options (``bridge.config_mission.add_mission_options``:
+``--hook-length``, ``--antenna-above-deck``, ``--fix-latency``, ``--set KEY=VALUE``...) its
+keys. ``to_toml(config)`` writes the effective configuration back (``deckhand
 config show``). This module imports neither Textual nor SQLAlchemy.
 """
 
@@ -50,12 +57,13 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import tomllib
-import types
 import typing
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Final, get_args, get_origin
+from typing import Any, Final
 
+from bridge.config_mission import MissionSettings, cli_mission, mission_settings, mission_toml
+from bridge.config_values import ConfigError, build_table, toml_value
 from bridge.links.url import LinkUrlError, parse_link_url
 from bridge.station.link_spec import ROLES, LinkSpec, Role
 from bridge.station.vehicle_state import HEARTBEAT_TIMEOUT_S
@@ -67,10 +75,6 @@ if typing.TYPE_CHECKING:
 LOG_LEVELS: Final = ("debug", "info", "warning", "error")
 SYSID_MAX: Final = 255
 FaultAction = typing.Literal["hold", "return", "land"]
-
-
-class ConfigError(ValueError):
-    """A configuration that cannot be used; the message is one line naming the key."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -125,6 +129,8 @@ class Config:
     recorder: RecorderConfig = field(default_factory=RecorderConfig)
     station: StationConfig = field(default_factory=StationConfig)
     pilot: PilotSettings = field(default_factory=PilotSettings)
+    #: Every guidance and mission parameter given (``bridge.config_mission``).
+    mission: MissionSettings = field(default_factory=MissionSettings)
     log_level: str = "info"
 
     def link_specs(self) -> tuple[LinkSpec, ...]:
@@ -144,57 +150,6 @@ class Config:
             silence_s=s.silence_s,
             vehicle_system=s.vehicle_sysid,
         )
-
-
-# --- building typed values from TOML tables --------------------------------------------------
-
-
-def _type_name(tp: Any) -> str:
-    names = {int: "an integer", float: "a number", str: "a string", bool: "true or false"}
-    return names.get(tp, getattr(tp, "__name__", str(tp)))
-
-
-def _value(tp: Any, value: Any, key: str) -> Any:
-    origin = get_origin(tp)
-    if origin in (types.UnionType, typing.Union):
-        inner = [a for a in get_args(tp) if a is not type(None)]
-        return _value(inner[0], value, key)
-    if origin is tuple:
-        if not isinstance(value, list):
-            raise ConfigError(f"{key}: expected a list of tables")
-        item = get_args(tp)[0]
-        return tuple(_value(item, v, f"{key}[{i}]") for i, v in enumerate(value))
-    if origin is typing.Literal:
-        if value not in get_args(tp):
-            allowed = ", ".join(str(a) for a in get_args(tp))
-            raise ConfigError(f"{key}: expected one of {allowed}, got {value!r}")
-        return value
-    if dataclasses.is_dataclass(tp):
-        if not isinstance(value, dict):
-            raise ConfigError(f"{key}: expected a table")
-        return _build(tp, value, key)
-    ok = isinstance(value, tp) and not (tp is not bool and isinstance(value, bool))
-    if tp is float and isinstance(value, int) and not isinstance(value, bool):
-        return float(value)
-    if not ok:
-        raise ConfigError(f"{key}: expected {_type_name(tp)}, got {value!r}")
-    return value
-
-
-def _build(cls: Any, table: dict[str, Any], where: str) -> Any:
-    hints = typing.get_type_hints(cls)
-    names = {f.name for f in dataclasses.fields(cls)}
-    prefix = f"{where}." if where else ""
-    for key in table:
-        if key not in names:
-            raise ConfigError(f"unknown key {prefix}{key}")
-    kwargs: dict[str, Any] = {}
-    for f in dataclasses.fields(cls):
-        if f.name in table:
-            kwargs[f.name] = _value(hints[f.name], table[f.name], prefix + f.name)
-        elif f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING:
-            raise ConfigError(f"missing key {prefix}{f.name}")
-    return cls(**kwargs)
 
 
 def _check(config: Config) -> Config:
@@ -218,12 +173,18 @@ def _check(config: Config) -> Config:
     sysid = config.station.vehicle_sysid
     if sysid is not None and not 1 <= sysid <= SYSID_MAX:
         raise ConfigError(f"station.vehicle_sysid: a MAVLink system id is 1-255, got {sysid}")
+    config.mission.mission_config("ardupilot", "setpoints", config.station.heartbeat_timeout_s)
     return config
 
 
 def config_from_dict(table: dict[str, Any]) -> Config:
     """A checked Config from a parsed TOML document."""
-    return _check(_build(Config, table, ""))
+    table = dict(table)
+    mission = table.pop("mission", {})
+    if not isinstance(mission, dict):
+        raise ConfigError("mission: expected a table")
+    config = build_table(Config, table, "")
+    return _check(dataclasses.replace(config, mission=mission_settings(mission)))
 
 
 def load_config(path: str | Path | None) -> Config:
@@ -339,6 +300,7 @@ def apply_overrides(config: Config, args: argparse.Namespace) -> Config:
     pilot = config.pilot
     if getattr(args, "fault_action", None):
         pilot = PilotSettings(args.fault_action)  # argparse has checked the choice
+    mission = cli_mission(config.mission, args)
     return _check(
         dataclasses.replace(
             config,
@@ -348,6 +310,7 @@ def apply_overrides(config: Config, args: argparse.Namespace) -> Config:
             recorder=recorder,
             station=station,
             pilot=pilot,
+            mission=mission,
         )
     )
 
@@ -360,18 +323,9 @@ def config_from_args(args: argparse.Namespace) -> Config:
 # --- writing TOML --------------------------------------------------------------------------
 
 
-def _toml_value(value: Any) -> str:
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, int | float):
-        return repr(value)
-    text = str(value).replace("\\", "\\\\").replace('"', '\\"')
-    return f'"{text}"'
-
-
 def _toml_table(obj: Any) -> list[str]:
     return [
-        f"{f.name} = {_toml_value(getattr(obj, f.name))}"
+        f"{f.name} = {toml_value(getattr(obj, f.name))}"
         for f in dataclasses.fields(obj)
         if getattr(obj, f.name) is not None
     ]
@@ -379,9 +333,10 @@ def _toml_table(obj: Any) -> list[str]:
 
 def to_toml(config: Config) -> str:
     """The configuration as a TOML document that ``load_config`` reads back equal."""
-    lines = [f"log_level = {_toml_value(config.log_level)}"]
+    lines = [f"log_level = {toml_value(config.log_level)}"]
     for name in ("database", "recorder", "station", "pilot"):
         lines += ["", f"[{name}]", *_toml_table(getattr(config, name))]
+    lines += ["", *mission_toml(config.mission)]
     for link in config.links:
         lines += ["", "[[links]]", *_toml_table(link)]
     return "\n".join(lines) + "\n"

@@ -28,6 +28,7 @@ from bridge.guidance.track import (
     predicted_heading_deg,
     velocity_ne,
 )
+from bridge.rig import HOOK_LENGTH_M
 from protocol.geodesy import body_to_ned, local_offset, local_point
 from protocol.messages import N_POINTS, LatLon, Targets
 
@@ -38,7 +39,7 @@ class GuidanceConfig:
 
     timing: LinkTiming = field(default_factory=LinkTiming)
     compensate: bool = True
-    hook_length_m: float = 2.0
+    hook_length_m: float = HOOK_LENGTH_M  # bridge.rig: one default, measured on the rig
     turn_window_s: float = 0.3
     #: How far ahead of the position the velocity feed-forward is taken: an autopilot's
     #: velocity loop lags its command, so a turning point's velocity is sent that much early.

@@ -6,6 +6,7 @@ from dataclasses import dataclass, field
 from typing import Literal
 
 from bridge.guidance.targeting import GuidanceConfig
+from bridge.rig import ANTENNA_ABOVE_DECK_M
 from bridge.station.vehicle_state import HEARTBEAT_TIMEOUT_S
 
 FailsafeAction = Literal["hold", "return", "land"]
@@ -26,7 +27,7 @@ class MissionConfig:
     vehicle_min_fix: int = 3
     require_ekf: bool | None = None  # None: ArduPilot yes, PX4 no
     deck_alt_m: float | None = None  # None: STATUS antenna altitude - antenna_above_deck_m
-    antenna_above_deck_m: float = 1.0
+    antenna_above_deck_m: float = ANTENNA_ABOVE_DECK_M  # bridge.rig: one default, measured
     # --- heights and speeds
     transit_height_m: float = 4.0
     grab_height_m: float = 0.3

@@ -7,6 +7,7 @@ import contextlib
 import sys
 
 from bridge.config import ConfigError, add_config_arguments, config_from_args, to_toml
+from bridge.config_mission import add_mission_options
 from gcs.cli import UsageError
 
 HELP = "show the effective configuration (a --config file with options over it) as TOML"
@@ -16,6 +17,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     sub = p.add_subparsers(dest="config_action", metavar="ACTION", parser_class=type(p))
     show = sub.add_parser("show", help="print the effective configuration as TOML")
     add_config_arguments(show)
+    add_mission_options(show)
 
 
 def run(args: argparse.Namespace) -> int:

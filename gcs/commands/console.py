@@ -29,6 +29,7 @@ if TYPE_CHECKING:
     from sqlalchemy import Engine
 
     from bridge.config import Config
+    from bridge.mission.config import FailsafeAction
     from gcs.runtime.core import Runtime, RuntimeConfig
 
 HELP = "the operator console on real links: links, map, mission controls, survey, recording"
@@ -56,6 +57,7 @@ async def _run(
         return error("console", str(e))
     # the console's runtime has all three
     assert rt.pilot is not None and rt.recording is not None and rt.survey is not None
+    safe_action = rt.pilot.mission.cfg.missing_action
     try:
         rt.start_pilot()
         backend = pilot_backend(rt.station, rt.pilot, rt.survey, recording=rt.recording,
@@ -64,14 +66,14 @@ async def _run(
         try:
             app = make_app(backend, args.refresh_hz)
             loop = asyncio.get_running_loop()
-            loop.add_signal_handler(signal.SIGTERM, app.signalled, args.missing_action)
+            loop.add_signal_handler(signal.SIGTERM, app.signalled, safe_action)
             await app.run_async()
             loop.remove_signal_handler(signal.SIGTERM)
             await backend.stop()
             if app.farewell:
                 print(f"deckhand console: {app.farewell}", file=sys.stderr, flush=True)
             if app.headless:
-                await _headless(args, rt, log_level)
+                await _headless(rt, log_level, safe_action)
         finally:
             await backend.stop()
     finally:
@@ -80,13 +82,13 @@ async def _run(
     return error("console", lost) if lost else 0
 
 
-async def _headless(args: argparse.Namespace, rt: Runtime, log_level: str) -> None:
+async def _headless(rt: Runtime, log_level: str, safe_action: FailsafeAction) -> None:
     """The console is gone; the same runtime flies on, logging as the bridge does."""
     from gcs.logsetup import setup_logging
     from gcs.runtime.headless import run_headless
 
     setup_logging(log_level)
-    await run_headless(rt, "console", args.missing_action)
+    await run_headless(rt, "console", safe_action)
 
 
 def runtime_config(args: argparse.Namespace, config: Config) -> RuntimeConfig:

@@ -16,6 +16,7 @@ import argparse
 import sys
 from typing import Any
 
+from bridge.rig import FIX_LATENCY_S, PLATFORM_BAUD
 from gcs.cli import UsageError
 
 HELP = "run a simulator: the moving platform (sim platform) or the helicopter (sim heli)"
@@ -77,9 +78,10 @@ def _add_platform(sub: Any) -> None:
     p.add_argument(
         "--gps-latency",
         type=float,
-        default=0.05,
+        default=FIX_LATENCY_S,
         metavar="S",
-        help="age of a fix when it is output (default 0.05 s)",
+        help=f"age of a fix when it is output (default {FIX_LATENCY_S:g} s, the bridge's "
+        "default fix latency)",
     )
     p.add_argument(
         "--dropout",
@@ -88,7 +90,8 @@ def _add_platform(sub: Any) -> None:
         metavar="START:SECONDS",
         help="no GPS fix (no TARGETS) from START for SECONDS (repeatable)",
     )
-    p.add_argument("--baud", type=int, default=57600, help="radio baud rate (default 57600)")
+    p.add_argument("--baud", type=int, default=PLATFORM_BAUD,
+                   help=f"radio baud rate (default {PLATFORM_BAUD})")  # fmt: skip
     p.add_argument("--ber", type=float, default=0.0, help="bit error rate (default 0)")
     p.add_argument("--loss", type=float, default=0.0, help="whole-frame loss rate (default 0)")
     p.add_argument(

@@ -35,6 +35,7 @@ from bridge.mission import MissionConfig
 from bridge.mission.config import Control, FailsafeAction
 from bridge.pilot.config import PilotConfig
 from bridge.pilot.pilot import Pilot
+from bridge.rig import PLATFORM_BAUD
 from bridge.station.link_spec import LinkSpec
 from bridge.station.station import Station
 from gcs.demo.tracking import TruthTracker
@@ -55,7 +56,6 @@ from sim_vehicle.platform.runner import PlatformRunner, Port
 from sim_vehicle.radio import RadioConfig
 
 DEMO_SURVEY_ID = 1
-PLATFORM_BAUD = 57_600
 DESCEND_M_S = 1.0
 ALIGN_DWELL_S = 0.5
 

@@ -1,6 +1,7 @@
 """The runtime's configuration from the command line of ``deckhand bridge`` and ``console``.
 
-``add_mission_arguments`` adds the mission's options (mode, flavour, failsafe, geometry) and
+``add_mission_arguments`` adds the mission's options (mode, flavour, and every ``[mission]``
+key: ``bridge.config_mission.add_mission_options``) and
 the pilot's (``--backend``, ``--signing-key``, ``--fault-action``, ``--follow-beacon``,
 ``--vehicle-sysid``: ``bridge.pilot.options``; the last reaches the station through the
 configuration); ``runtime_config(args, config, source=...)`` turns the parsed options and the
@@ -16,6 +17,7 @@ import argparse
 from typing import TYPE_CHECKING, Literal
 
 from bridge.config import add_config_arguments, add_recorder_arguments
+from bridge.config_mission import MissionSettings, add_mission_options, cli_mission
 from bridge.pilot.options import add_pilot_arguments
 from bridge.station.vehicle_state import HEARTBEAT_TIMEOUT_S
 
@@ -37,23 +39,7 @@ def add_mission_arguments(p: argparse.ArgumentParser) -> None:
                    help="guided (ArduPilot), offboard (PX4), or follow (the autopilot's own "
                    "FOLLOW / AUTO.FOLLOW_TARGET fed FOLLOW_TARGET)")  # fmt: skip
     p.add_argument("--flavor", choices=("ardupilot", "px4"), help="the autopilot's rules")
-    p.add_argument(
-        "--missing-action",
-        choices=("hold", "return", "land"),
-        default="hold",
-        help="what to do when targets are missing for 5 s (default hold)",
-    )
-    p.add_argument(
-        "--platform-baud",
-        type=int,
-        metavar="N",
-        help="baud of the platform's radio when the link is a network bridge to it "
-        "(serial links use their own; for the latency compensation)",
-    )
-    p.add_argument("--hook-length", type=float, default=2.0, metavar="M",
-                   help="hook below the helicopter's reference point, metres (2)")  # fmt: skip
-    p.add_argument("--antenna-above-deck", type=float, default=1.0, metavar="M",
-                   help="platform GPS antenna above the deck, metres (1)")  # fmt: skip
+    add_mission_options(p)
     add_pilot_arguments(p)
 
 
@@ -83,24 +69,21 @@ def links_of(config: Config, command: str) -> tuple[LinkSpec, LinkSpec]:
 def mission_config(
     args: argparse.Namespace,
     flavor: str,
-    platform_baud: int | None,
+    platform_baud: int | None = None,
     heartbeat_timeout_s: float = HEARTBEAT_TIMEOUT_S,
+    settings: MissionSettings | None = None,
 ) -> MissionConfig:
-    """The mission as the command line sets it up (``platform_baud`` None: the runtime takes
-    the platform link's own; ``heartbeat_timeout_s`` the station's, so the mission and the
-    vehicle state call the vehicle lost at the same moment)."""
-    from bridge.guidance.targeting import GuidanceConfig
-    from bridge.guidance.track import LinkTiming
-    from bridge.mission import MissionConfig
-
-    timing = LinkTiming(platform_baud=platform_baud)
-    return MissionConfig(
-        flavor="px4" if flavor == "px4" else "ardupilot",
-        control="follow" if getattr(args, "mode", None) == "follow" else "setpoints",
-        guidance=GuidanceConfig(timing=timing, hook_length_m=args.hook_length),
-        missing_action=args.missing_action,
-        antenna_above_deck_m=args.antenna_above_deck,
-        heartbeat_timeout_s=heartbeat_timeout_s,
+    """The mission as the file's ``[mission]`` (``settings``) and the options over it set it
+    up (``platform_baud`` None and none given: the runtime takes the platform link's own;
+    ``heartbeat_timeout_s`` the station's, so the mission and the vehicle state call the
+    vehicle lost at the same moment). ``ConfigError`` for a value the mission refuses."""
+    given = cli_mission(settings or MissionSettings(), args)
+    if platform_baud is not None:
+        given = given.with_values({"platform_baud": platform_baud})
+    return given.mission_config(
+        "px4" if flavor == "px4" else "ardupilot",
+        "follow" if getattr(args, "mode", None) == "follow" else "setpoints",
+        heartbeat_timeout_s,
     )
 
 
@@ -133,7 +116,7 @@ def runtime_config(
         station=config.station,
         recording=RecordingSettings(source, config.recorder, status_interval_s=status_interval_s),
         pilot=PilotSettings(
-            mission_config(args, flavor, args.platform_baud, config.station.heartbeat_timeout_s),
+            mission_config(args, flavor, None, config.station.heartbeat_timeout_s, config.mission),
             pilot,
             backend,
         ),

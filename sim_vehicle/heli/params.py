@@ -13,6 +13,8 @@ from __future__ import annotations
 from collections.abc import Iterator
 from typing import Final
 
+from bridge.rig import HOOK_LENGTH_M
+
 #: Gains and limits of the cascaded loops (autopilot.py), shared by both flavours.
 GAINS: Final[dict[str, float]] = {
     # angular-rate stability augmentation: per-unit cyclic (or pedal) per rad/s of error
@@ -56,7 +58,7 @@ GAINS: Final[dict[str, float]] = {
 SIM: Final[dict[str, float]] = {
     "SIM_MASS_KG": 12.0,
     "SIM_BUCKET_KG": 1.5,
-    "SIM_HOOK_M": 1.0,  # hook line length below the helicopter's reference point
+    "SIM_HOOK_M": HOOK_LENGTH_M,  # hook line below the reference point (the bridge's default)
     "SIM_WIND_SPD": 0.0,  # m/s mean wind
     "SIM_WIND_DIR": 0.0,  # deg, direction the wind comes from
     "SIM_WIND_TURB": 0.0,  # m/s standard deviation of the gusts

@@ -16,6 +16,7 @@ from typing import TextIO
 
 from bridge import clock
 from bridge.links import Link, LinkOpenError, LinkUrl, make_link, parse_link_url
+from bridge.rig import FIX_LATENCY_S
 from protocol.geodesy import local_offset
 from sim_vehicle.gps import QUALITIES
 from sim_vehicle.platform.config import PlatformConfig
@@ -35,7 +36,7 @@ class PlatformOptions:
     course: str = "line"
     speed_m_s: float = 2.0
     gps: str = "rtk"
-    gps_latency_s: float = 0.05
+    gps_latency_s: float = FIX_LATENCY_S
     dropouts: tuple[tuple[float, float], ...] = ()
     baud: int = 57600
     ber: float = 0.0

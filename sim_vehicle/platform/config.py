@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from bridge.rig import FIX_LATENCY_S
 from sim_vehicle.gps import QUALITIES
 from sim_vehicle.platform.car import CarParams
 from sim_vehicle.platform.controller import ControllerConfig
@@ -23,7 +24,7 @@ class PlatformConfig:
     controller: ControllerConfig = field(default_factory=ControllerConfig)
     speed_m_s: float = 2.0
     gps: str = "rtk"
-    gps_latency_s: float = 0.05
+    gps_latency_s: float = FIX_LATENCY_S  # the bridge's default fix latency too
     #: RTK float instead of fixed for this long after a dropout.
     gps_reconverge_s: float = 10.0
     ins_bias_deg: float = 0.15

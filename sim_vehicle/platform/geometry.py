@@ -12,6 +12,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from bridge.rig import ANTENNA_ABOVE_DECK_M, DECK_ABOVE_GROUND_M
+
 BodyXY = tuple[float, float]
 
 
@@ -32,9 +34,10 @@ class PlatformGeometry:
     point_spacing_across_m: float = 0.6
     #: The GPS antenna on its mount.
     antenna: BodyXY = (0.5, 0.0)
-    antenna_height_m: float = 1.6
+    #: Its height above the ground (``bridge.rig``: the bridge's default of antenna over deck).
+    antenna_height_m: float = DECK_ABOVE_GROUND_M + ANTENNA_ABOVE_DECK_M
     #: Height of the deck surface the buckets stand on, above the ground.
-    deck_height_m: float = 1.0
+    deck_height_m: float = DECK_ABOVE_GROUND_M
     #: Ground height above mean sea level at the field.
     ground_alt_m: float = 10.0
 

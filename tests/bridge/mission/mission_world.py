@@ -313,7 +313,8 @@ class World:
 
 
 def make_config(**kw: Any) -> MissionConfig:
-    guidance = GuidanceConfig(timing=LinkTiming(platform_baud=None, lead_s=0.0))
+    # This world's kinematic helicopter hangs a 2 m hook (the rig's default is bridge.rig's).
+    guidance = GuidanceConfig(timing=LinkTiming(platform_baud=None, lead_s=0.0), hook_length_m=2.0)
     base: dict[str, Any] = {
         "guidance": guidance,
         "runup_s": 3.0,
