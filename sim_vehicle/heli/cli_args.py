@@ -26,6 +26,11 @@ def add_arguments(p: Any) -> None:
         metavar="FILE",
         help="sign MAVLink 2 and refuse unsigned messages (32 bytes, hex or passphrase)",
     )
+    p.add_argument("--deck-from", metavar="URL",
+                   help="listen for the platform's TARGETS (and STATUS) on this link and judge "
+                   "DO_GRIPPER against them, e.g. udp:127.0.0.1:14601 fed by deckhand sim "
+                   "platform --out udpout:127.0.0.1:14601 (without it, every DO_GRIPPER is "
+                   "refused: no deck)")  # fmt: skip
     p.add_argument("--seed", type=int, default=None, help="random seed of the gusts")
     p.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
                    help="set a parameter at start (repeatable), e.g. SIM_GPS_DELAY=2")  # fmt: skip

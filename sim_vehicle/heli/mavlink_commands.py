@@ -139,7 +139,10 @@ def do_set_mode(v: SimVehicle, a: Args, now: float, extra: list[Any]) -> Result:
 
 def gripper(v: SimVehicle, a: Args, now: float, extra: list[Any]) -> Result:
     if v.cargo is None:
-        return _refuse(v, "Gripper: no deck to work on", FAILED, NOT_READY)
+        return _refuse(v, "Gripper: no deck to work on (deckhand sim heli --deck-from URL)",
+                       FAILED, NOT_READY)  # fmt: skip
+    if not v.cargo.deck.point_positions():
+        return _refuse(v, "Gripper: no platform frames heard (--deck-from)", FAILED, NOT_READY)
     grab = _i(a[1]) == M.GRIPPER_ACTION_GRAB
     _ok, text = v.cargo.grab(v.hook()) if grab else v.cargo.release(v.hook())
     v.say(text)
