@@ -6,6 +6,7 @@ from dataclasses import dataclass, field
 from typing import Literal
 
 from bridge.guidance.targeting import GuidanceConfig
+from bridge.rig import ANTENNA_ABOVE_DECK_M
 from bridge.station.vehicle_state import HEARTBEAT_TIMEOUT_S
 
 FailsafeAction = Literal["hold", "return", "land"]
@@ -26,7 +27,7 @@ class MissionConfig:
     vehicle_min_fix: int = 3
     require_ekf: bool | None = None  # None: ArduPilot yes, PX4 no
     deck_alt_m: float | None = None  # None: STATUS antenna altitude - antenna_above_deck_m
-    antenna_above_deck_m: float = 1.0
+    antenna_above_deck_m: float = ANTENNA_ABOVE_DECK_M  # bridge.rig: one default, measured
     # --- heights and speeds
     transit_height_m: float = 4.0
     grab_height_m: float = 0.3
@@ -47,6 +48,9 @@ class MissionConfig:
     grab_retries: int = 2
     gripper_timeout_s: float = 4.0
     gripper_ack_confirms: bool = False  # True: an accepted DO_GRIPPER ack is the outcome
+    #: A gripper report answers the newest command of its action sent at most this long
+    #: before; later than the phase's wait (a late grab) it still counts: the bucket is on.
+    gripper_report_window_s: float = 10.0
     # --- failsafes
     target_stale_s: float = 0.5
     target_missing_s: float = 5.0
@@ -89,6 +93,7 @@ class MissionConfig:
 _POSITIVE = (
     "descend_speed_m_s", "climb_speed_m_s", "alt_tolerance_m", "transit_capture_m",
     "align_tolerance_m", "align_speed_tolerance_m_s", "descent_abort_m", "gripper_timeout_s",
+    "gripper_report_window_s",
     "target_stale_s", "target_missing_s", "heartbeat_timeout_s", "fence_radius_m",
     "fence_height_m", "setpoint_period_s", "setpoint_min_interval_s", "command_retry_s",
     "home_capture_m", "arming_timeout_s",

@@ -158,7 +158,8 @@ def _write_report(report: dict[str, Any], path: str | None) -> str | None:
 
 def demo_options(args: argparse.Namespace, speedup: float) -> DemoOptions:
     """The demo's options (what its runtime is built from) from the command line."""
-    from gcs.demo.system import PLATFORM_BAUD, DemoOptions
+    from bridge.rig import PLATFORM_BAUD
+    from gcs.demo.system import DemoOptions
     from sim_vehicle.radio import RadioConfig
 
     radio = RadioConfig(
