@@ -19,6 +19,7 @@
 from __future__ import annotations
 
 import math
+from collections import deque
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from typing import Final
@@ -31,6 +32,8 @@ from protocol.messages import Targets
 #: What ``Geofence.outside`` allows past the edge: a clamped set-point sits on it, and the wire
 #: rounds a latitude to 1e-7 degrees (1.1 cm).
 FENCE_SLACK_M = 0.05
+#: How many accepted frames' residuals the jump gate keeps (3 s at 20 Hz) for the descent gate.
+RESIDUALS_KEPT = 60
 
 
 @dataclass(frozen=True, slots=True)
@@ -138,6 +141,9 @@ class JumpGate:
         self._fix_type: int | None = None
         self.rejected = 0
         self.episodes = 0
+        #: (fix time, worst point's distance from the track) of the accepted frames: how well
+        #: the track predicted each one (``hook_error.HookErrorGate`` reads them).
+        self.residuals: deque[tuple[float, float]] = deque(maxlen=RESIDUALS_KEPT)
 
     # --- what the gate is told -------------------------------------------------------------
 
@@ -180,10 +186,12 @@ class JumpGate:
         growth_s = time_s - track.time_s
         if self.episode is not None:  # no growth while frames keep being rejected
             growth_s = min(growth_s, max(self.episode.start_s - track.time_s, 0.0))
-        why = self._disagreement(track.predicted(time_s).residual(targets), targets, growth_s)
+        res = track.predicted(time_s).residual(targets)
+        why = self._disagreement(res, targets, growth_s)
         if why:
             return self._reject(targets, time_s, why, note_name, note, True)
         self.track = track.corrected(targets, time_s, self.config.budget())
+        self.residuals.append((time_s, res.position_m))
         if self.episode is not None:
             self.episode = replace(self.episode, last_accept_s=time_s)
         return GateVerdict(True, "", note_name, note)
@@ -192,6 +200,7 @@ class JumpGate:
         self.track = None
         self.episode = None
         self._candidate = None
+        self.residuals.clear()
 
     # --- inside ----------------------------------------------------------------------------
 

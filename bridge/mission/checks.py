@@ -1,8 +1,12 @@
-"""The questions several phases ask: may we descend, is the platform turning, how far off
-the point are we, is the autopilot in the mode we fly in."""
+"""The questions several phases ask: may we descend (and if not, why), what error does the
+hook's descent gate predict, how far off the point are we, is the autopilot in the mode we fly
+in."""
 
 from __future__ import annotations
 
+import math
+
+from bridge.guidance.hook_error import HookErrorVerdict
 from bridge.mission import state as st
 from bridge.mission.context import MissionContext
 from bridge.modes import MISSION_MODES
@@ -12,19 +16,39 @@ GUIDED_MODE = {flavor: modes["guided"] for flavor, modes in MISSION_MODES.items(
 FOLLOW_MODE = {flavor: modes["follow"] for flavor, modes in MISSION_MODES.items()}
 
 
-def turning(ctx: MissionContext) -> bool:
-    """The platform turns faster than a descent allows."""
-    limit, fix = ctx.cfg.max_descent_turn_deg_s, ctx.guidance.fix
-    return limit is not None and fix is not None and abs(fix.motion.turn_rate_deg_s) > limit
+def hook_error(ctx: MissionContext) -> HookErrorVerdict:
+    """The descent gate's verdict over the leg's point (``bridge.guidance.hook_error``): the
+    latest fix's turn rate and the point's speed observed, the jump gate's residuals judged."""
+    g, leg, gate = ctx.guidance, ctx.leg, ctx.hook_gate
+    fix = g.fix
+    if fix is not None and leg is not None:
+        p = g.predict(leg.point, fix.fix_time_s)
+        speed = math.hypot(p.v_north_m_s, p.v_east_m_s)
+        gate.observe(fix.fix_time_s, fix.motion.turn_rate_deg_s, speed)
+    return gate.verdict(g.gate.residuals)
+
+
+def descent_refusal(ctx: MissionContext, now: float) -> str:
+    """Why no descent may start or go on now ("" when one may): targets stale or disagreeing
+    with the platform's track, platform GPS not good enough, the helicopter not heard, or the
+    hook's predicted error over the descent gate's budget."""
+    g, cfg = ctx.guidance, ctx.cfg
+    age = g.age_s(now)
+    if age > cfg.target_stale_s:
+        return f"targets {age:.2f} s old"
+    if g.disagreeing(now):
+        return "targets disagree with the platform's track"
+    if not st.platform_gps_ok(cfg, ctx.world):
+        fix = ctx.world.status.fix_type if ctx.world.status else None
+        return f"platform GPS fix {fix} below {cfg.platform_min_fix}"
+    if ctx.vehicle_lost:
+        return "vehicle heartbeat lost"
+    return hook_error(ctx).reason
 
 
 def descent_allowed(ctx: MissionContext, now: float) -> bool:
-    """Targets fresh and agreeing with the platform's track, platform GPS good enough, not
-    turning hard, and the helicopter heard."""
-    g = ctx.guidance
-    fresh = g.age_s(now) <= ctx.cfg.target_stale_s and not g.disagreeing(now)
-    gps = st.platform_gps_ok(ctx.cfg, ctx.world)
-    return fresh and gps and not turning(ctx) and not ctx.vehicle_lost
+    """No reason to refuse a descent (``descent_refusal``)."""
+    return not descent_refusal(ctx, now)
 
 
 def alignment(ctx: MissionContext) -> tuple[float, float] | None:

@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Literal
 
+from bridge.guidance.hook_error import HookErrorConfig
 from bridge.guidance.targeting import GuidanceConfig
 from bridge.station.vehicle_state import HEARTBEAT_TIMEOUT_S
 
@@ -40,9 +41,18 @@ class MissionConfig:
     align_speed_tolerance_m_s: float = 0.2
     align_dwell_s: float = 1.0
     descent_abort_m: float = 0.4
-    #: No descent while the platform turns faster than this (None: no limit): in a turn the
-    #: points accelerate and a grab there asks the most of the helicopter's tracking.
-    max_descent_turn_deg_s: float | None = 5.0
+    #: No descent (and a descent climbs back) while the hook's predicted error is over budget:
+    #: the prediction's residuals, the turn and a swerve (``bridge.guidance.hook_error``).
+    descent_gate: HookErrorConfig = field(default_factory=HookErrorConfig)
+    # --- at the deck: the gripper acts only after the hook has been within the place
+    #: tolerance (and the align speed tolerance, at height) for the dwell. The simulator's and
+    #: the original design's rule is 0.25 m of the true point; the mission sees its own
+    #: estimate (the prediction and the helicopter's position), so it asks for less.
+    place_tolerance_m: float = 0.15
+    place_dwell_s: float = 0.5
+    #: Not settled within this long at the deck (or drifted past ``descent_abort_m``): climb
+    #: back to ALIGN and try again (a realign, counted in the report), the gripper unopened.
+    place_timeout_s: float = 3.0
     # --- gripper
     grab_retries: int = 2
     gripper_timeout_s: float = 4.0
@@ -84,6 +94,7 @@ class MissionConfig:
 _POSITIVE = (
     "descend_speed_m_s", "climb_speed_m_s", "alt_tolerance_m", "transit_capture_m",
     "align_tolerance_m", "align_speed_tolerance_m_s", "descent_abort_m", "gripper_timeout_s",
+    "place_tolerance_m", "place_timeout_s",
     "target_stale_s", "target_missing_s", "heartbeat_timeout_s", "fence_radius_m",
     "fence_height_m", "setpoint_period_s", "setpoint_min_interval_s", "command_retry_s",
     "home_capture_m",
@@ -104,6 +115,8 @@ def config_problems(cfg: MissionConfig) -> list[str]:
     problems += [f"{name} must be positive" for name in _POSITIVE if not getattr(cfg, name) > 0]
     if cfg.grab_retries < 0 or cfg.command_attempts < 1:
         problems.append("grab_retries must be >= 0 and command_attempts >= 1")
+    if not cfg.place_dwell_s >= 0:
+        problems.append("place_dwell_s must be >= 0")
     if cfg.target_missing_s < cfg.target_stale_s:
         problems.append("target_missing_s must not be shorter than target_stale_s")
     if cfg.setpoint_period_s >= 0.5:

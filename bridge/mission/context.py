@@ -13,6 +13,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
+from bridge.guidance.hook_error import HookErrorGate
 from bridge.guidance.targeting import Guidance
 from bridge.mission.commands import Command, Record, RecordKind
 from bridge.mission.config import MissionConfig
@@ -59,6 +60,11 @@ class MissionContext:
     climb_point: int | None = None
     # --- legs, hold, landing
     align_since: float | None = None
+    # --- at the deck: since when the hook is within the place tolerance; the gripper command
+    cargo_since: float | None = None
+    gripper_sent_s: float | None = None
+    #: What the current phase waits for ("" when nothing): the reason of a refusal.
+    waiting: str = ""
     resume_to: Phase = Phase.TRANSIT
     attempts: dict[int, int] = field(default_factory=dict)
     land_acked: bool = False
@@ -67,13 +73,16 @@ class MissionContext:
     stale_alarmed: bool = False
     missing_handled: bool = False
     gps_alarmed: bool = False
-    turn_noted: bool = False
+    hook_error_noted: bool = False
     fence_alarmed: bool = False
     last_sp_s: float = -1e9
+
+    hook_gate: HookErrorGate = field(init=False)
 
     def __post_init__(self) -> None:
         if not self.legs:
             self.legs = legs_for(self.cfg.buckets)
+        self.hook_gate = HookErrorGate(self.cfg.descent_gate)
 
     @property
     def leg(self) -> Leg | None:

@@ -5,17 +5,18 @@ table says what the trigger does in each phase (near the deck: back to ALIGN; wi
 missing: the configured hold, return or landing).
 
 - heartbeat lost / back (every phase after PREFLIGHT): while lost the mission waits;
-- platform GPS degraded, platform turning, targets stale, targets missing (over a leg);
+- platform GPS degraded, targets stale, targets missing (over a leg); the descent gate
+  (the hook's predicted error) near the deck, until the gripper acts;
 - target jump: guidance's track gate rejected a frame (the first of an episode).
 """
 
 from __future__ import annotations
 
 from bridge.mission import state as st
-from bridge.mission.checks import turning
+from bridge.mission.checks import hook_error
 from bridge.mission.context import MissionContext
 from bridge.mission.heights import freeze_anchor
-from bridge.mission.phases import LEG_PHASES, Phase
+from bridge.mission.phases import LEG_PHASES, LOW_PHASES, Phase
 from bridge.mission.table import fire
 from bridge.mission.triggers import Trigger
 
@@ -43,7 +44,7 @@ def watch_platform(ctx: MissionContext, now: float) -> None:
     if ctx.phase not in LEG_PHASES:
         return
     watch_gps(ctx)
-    watch_turn(ctx)
+    watch_descent(ctx)
     cfg, age = ctx.cfg, ctx.guidance.age_s(now)
     if age > cfg.target_missing_s:
         if not ctx.missing_handled:
@@ -63,15 +64,20 @@ def watch_platform(ctx: MissionContext, now: float) -> None:
     ctx.stale_alarmed = ctx.missing_handled = False
 
 
-def watch_turn(ctx: MissionContext) -> None:
-    now_turning = turning(ctx)
-    if now_turning and not ctx.turn_noted:
-        fix = ctx.guidance.fix
-        rate = fix.motion.turn_rate_deg_s if fix else 0.0
-        ctx.note("platform turning", f"{rate:+.1f} deg/s: no descent until it straightens")
-    ctx.turn_noted = now_turning
-    if now_turning:
-        fire(ctx, Trigger.TURNING, "platform turning")
+def watch_descent(ctx: MissionContext) -> None:
+    """Near the deck, until the gripper has been commanded, the descent gate must keep allowing
+    the descent: otherwise climb back to ALIGN (one note per episode, with the reason)."""
+    if ctx.phase not in LOW_PHASES or ctx.gripper_sent_s is not None:
+        ctx.hook_error_noted = False
+        return
+    verdict = hook_error(ctx)
+    if verdict.allowed:
+        ctx.hook_error_noted = False
+        return
+    if not ctx.hook_error_noted:
+        ctx.note("descent refused", f"{verdict.reason}: climbing to realign")
+    ctx.hook_error_noted = True
+    fire(ctx, Trigger.HOOK_ERROR, verdict.reason)
 
 
 def watch_gps(ctx: MissionContext) -> None:

@@ -154,6 +154,12 @@ class Mission:
     def descent_allowed(self, now: float) -> bool:
         return checks.descent_allowed(self.ctx, now)
 
+    @property
+    def waiting_for(self) -> str:
+        """What the current phase waits for, as its guard last said ("" when nothing): in
+        TRANSIT, ALIGN, GRAB and RELEASE the reason a descent or the gripper is held back."""
+        return self.ctx.waiting
+
     def geofence(self) -> Geofence | None:
         """The fence around the take-off point (None before the take-off point is known)."""
         home, cfg = self.ctx.home, self.ctx.cfg

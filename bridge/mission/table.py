@@ -74,8 +74,8 @@ TICK: Mapping[Phase, Callable[[MissionContext], Fire | None]] = {
 ENTRY: Mapping[Phase, Callable[[MissionContext], None]] = {
     Phase.OFFBOARD_PREP: offboard_prep.enter,
     Phase.TRANSIT: transit.enter,
-    Phase.GRAB: cargo.enter_grab,
-    Phase.RELEASE: cargo.enter_release,
+    Phase.GRAB: cargo.enter,
+    Phase.RELEASE: cargo.enter,
     Phase.HOLD: hold.enter,
     Phase.RETURNING: returning.enter,
     Phase.LANDING: landing.enter,
@@ -135,6 +135,7 @@ def build_table(cfg: MissionConfig) -> dict[tuple[Phase, Trigger], Transition]:
     row([Phase.DESCEND], Trigger.AT_GRAB_HEIGHT, Phase.GRAB)
     row([Phase.DESCEND], Trigger.AT_RELEASE_HEIGHT, Phase.RELEASE)
     row([Phase.GRAB, Phase.RELEASE], Trigger.GRIPPER_OK, Phase.CLIMB, cargo.done)
+    row([Phase.GRAB, Phase.RELEASE], Trigger.REALIGN, Phase.ALIGN)
     row([Phase.GRAB], Trigger.GRAB_RETRY, Phase.ALIGN)
     row([Phase.GRAB], Trigger.GRAB_GIVE_UP, Phase.CLIMB, cargo.given_up)
     row([Phase.RELEASE], Trigger.RELEASE_FAILED, Phase.CLIMB, cargo.dropped)
@@ -159,7 +160,7 @@ def build_table(cfg: MissionConfig) -> dict[tuple[Phase, Trigger], Transition]:
     # --- failsafes (bridge.mission.failsafes)
     low_to_align(ACTIVE_PHASES - {Phase.PREFLIGHT}, Trigger.HEARTBEAT_BACK)
     low_to_align(Phase, Trigger.TARGET_JUMP)
-    for trigger in (Trigger.TARGETS_STALE, Trigger.GPS_DEGRADED, Trigger.TURNING):
+    for trigger in (Trigger.TARGETS_STALE, Trigger.GPS_DEGRADED, Trigger.HOOK_ERROR):
         low_to_align(LEG_PHASES, trigger)
     if cfg.missing_action == "hold":
         row(LEG_PHASES, Trigger.TARGETS_MISSING, Phase.HOLD, hold.remember)
@@ -195,11 +196,14 @@ def go(ctx: MissionContext, phase: Phase, why: str = "") -> None:
     leg = ctx.leg
     where = f" bucket {leg.bucket} point {leg.point}" if leg and phase in _LEGGED else ""
     ctx.record("state", phase.value, (why + where).strip())
+    if phase is Phase.ALIGN and ctx.phase in LOW_PHASES:
+        ctx.report.realigns += 1
     ctx.phase = phase
     ctx.phase_since = ctx.now
     ctx.sent_at = None
     ctx.tries = 0
     ctx.align_since = None
+    ctx.waiting = ""
     enter = ENTRY.get(phase)
     if enter is not None:
         enter(ctx)

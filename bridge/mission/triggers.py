@@ -46,6 +46,7 @@ class Trigger(enum.Enum):
     AT_GRAB_HEIGHT = "at grab height"
     AT_RELEASE_HEIGHT = "at release height"
     GRIPPER_OK = "gripper ok"
+    REALIGN = "not settled over the point"  # at the deck, before the gripper acts
     GRAB_RETRY = "grab failed, retrying"
     GRAB_GIVE_UP = "grab failed, giving up"
     RELEASE_FAILED = "release failed"
@@ -58,7 +59,7 @@ class Trigger(enum.Enum):
     TARGETS_STALE = "targets stale"
     TARGETS_MISSING = "targets missing"
     GPS_DEGRADED = "platform GPS degraded"
-    TURNING = "platform turning"
+    HOOK_ERROR = "predicted hook error"  # the descent gate refuses
 
 
 #: What a transition does before it enters the next phase: ``action(ctx, why)``.

@@ -35,6 +35,7 @@ class PilotSnapshot:
     setpoint: SetPoint | None
     tracking_error_m: float | None
     finished: bool
+    waiting_for: str = ""  # what the phase waits for (a descent refused, and why)
 
 
 def bucket_states(mission: Mission, carrying: int | None) -> tuple[BucketState, ...]:
@@ -101,4 +102,5 @@ def mission_snapshot(
         setpoint=setpoint,
         tracking_error_m=tracking_estimate_m(mission),
         finished=finished,
+        waiting_for=mission.waiting_for,
     )

@@ -107,6 +107,8 @@ def demo_report(system: DemoSystem, db_url: str, ended: str) -> dict[str, Any]:
     return {
         "buckets_delivered": len(rep.delivered),
         "grab_attempts": rep.grab_attempts,
+        "place_attempts": rep.place_attempts,
+        "realigns": rep.realigns,
         "mission_time_s": round(mission_time, 1),
         "tracking_error_m": system.tracker.figures(),
         "platform_link": {
@@ -120,6 +122,7 @@ def demo_report(system: DemoSystem, db_url: str, ended: str) -> dict[str, Any]:
         "tracking_error_by_phase_m": system.tracker.phase_figures(),
         "flavor": system.options.flavor,
         "phase": snap.phase,
+        "waiting_for": snap.waiting_for,
         "ended": ended,
         "complete": len(rep.delivered) == 4,
         "buckets": dict(zip(("1", "2", "3", "4"), snap.buckets, strict=True)),

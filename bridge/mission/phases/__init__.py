@@ -85,6 +85,11 @@ class MissionReport:
     skipped: list[int] = field(default_factory=list)
     dropped: list[int] = field(default_factory=list)
     grab_attempts: int = 0
+    #: Releases commanded (the gripper opened over a place point).
+    place_attempts: int = 0
+    #: Times the hook climbed back from near the deck to align again (drifted, the descent
+    #: gate refused, not settled within the place tolerance, a failed grab).
+    realigns: int = 0
     alarms: int = 0
     started_s: float | None = None
     finished_s: float | None = None

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from bridge.mission.checks import alignment, descent_allowed
+from bridge.mission.checks import alignment, descent_refusal
 from bridge.mission.context import MissionContext
 from bridge.mission.triggers import Fire, Trigger
 
@@ -14,6 +14,14 @@ def enter(ctx: MissionContext) -> None:
 
 def tick(ctx: MissionContext) -> Fire | None:
     a = alignment(ctx)
-    if a is not None and descent_allowed(ctx, ctx.now) and a[0] <= ctx.cfg.transit_capture_m:
+    refusal = descent_refusal(ctx, ctx.now)
+    cap = ctx.cfg.transit_capture_m
+    if a is None:
+        ctx.waiting = "the helicopter's position and the platform's targets"
+    elif refusal:
+        ctx.waiting = f"descent refused: {refusal}"
+    elif a[0] > cap:
+        ctx.waiting = f"capture: {a[0]:.1f} m off the point (within {cap:.1f} m)"
+    else:
         return Trigger.CAPTURED, f"{a[0]:.2f} m off"
     return None

@@ -56,7 +56,7 @@ def test_targets_missing_trigger_the_configured_action(
     _start_and_reach(w, Phase.TRANSIT, leg=1)
     cut = w.now
     w.targets_off = lambda t: t >= cut
-    w.run(lambda w: w.now >= cut + 20.0, max_s=25)
+    w.run(lambda w: w.now >= cut + 25.0, max_s=30)  # the flight home takes about 20 s
     alarms = [r for r in w.records if r.name == "targets missing"]
     assert len(alarms) == 1 and alarms[0].time_s - cut == pytest.approx(5.0, abs=0.1)
     after = [r.name for r in w.records if r.kind == "state" and r.time_s >= alarms[0].time_s]
