@@ -53,6 +53,11 @@ class MissionConfig:
     #: Not settled within this long at the deck (or drifted past ``descent_abort_m``): climb
     #: back to ALIGN and try again (a realign, counted in the report), the gripper unopened.
     place_timeout_s: float = 3.0
+    #: The trim (``bridge.mission.heights.trimmed``): how fast guidance moves the set-point
+    #: against the error the helicopter keeps in the platform's frame (0: no trim), and how far.
+    trim_rate_1_s: float = 0.3
+    trim_max_m: float = 0.5
+    trim_min_turn_deg_s: float = 2.0
     # --- gripper
     grab_retries: int = 2
     gripper_timeout_s: float = 4.0
@@ -115,8 +120,9 @@ def config_problems(cfg: MissionConfig) -> list[str]:
     problems += [f"{name} must be positive" for name in _POSITIVE if not getattr(cfg, name) > 0]
     if cfg.grab_retries < 0 or cfg.command_attempts < 1:
         problems.append("grab_retries must be >= 0 and command_attempts >= 1")
-    if not cfg.place_dwell_s >= 0:
-        problems.append("place_dwell_s must be >= 0")
+    for name in ("place_dwell_s", "trim_rate_1_s", "trim_max_m", "trim_min_turn_deg_s"):
+        if not getattr(cfg, name) >= 0:
+            problems.append(f"{name} must be >= 0")
     if cfg.target_missing_s < cfg.target_stale_s:
         problems.append("target_missing_s must not be shorter than target_stale_s")
     if cfg.setpoint_period_s >= 0.5:

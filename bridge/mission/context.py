@@ -62,6 +62,9 @@ class MissionContext:
     align_since: float | None = None
     # --- at the deck: since when the hook is within the place tolerance; the gripper command
     cargo_since: float | None = None
+    #: The set-point's trim over the point, (forward_m, right_m) of the platform's heading.
+    trim_m: tuple[float, float] = (0.0, 0.0)
+    trim_at: float | None = None
     gripper_sent_s: float | None = None
     #: What the current phase waits for ("" when nothing): the reason of a refusal.
     waiting: str = ""

@@ -9,10 +9,17 @@ on the way home it is an anchor (a fixed position) or the take-off point. Functi
 
 from __future__ import annotations
 
+import math
+from dataclasses import replace
+
 from bridge.guidance.setpoint import SetPoint
 from bridge.mission import state as st
 from bridge.mission.context import MissionContext
 from bridge.mission.phases import LEG_PHASES, Phase
+from protocol.geodesy import body_to_ned, local_offset, local_point, ned_to_body
+
+#: The phases over the point in which the trim learns (``trimmed``).
+TRIM_PHASES = frozenset({Phase.ALIGN, Phase.DESCEND, Phase.GRAB, Phase.RELEASE})
 
 
 def deck(ctx: MissionContext) -> float:
@@ -101,7 +108,7 @@ def desired_setpoint(ctx: MissionContext, now: float) -> SetPoint | None:
     if phase in LEG_PHASES and point is not None:
         g = ctx.guidance
         if g.age_s(now) <= ctx.cfg.target_stale_s and g.fix is not None:
-            return g.setpoint(point, ctx.hook_cmd_m, deck(ctx), now, ctx.v_down_m_s)
+            return trimmed(ctx, g.setpoint(point, ctx.hook_cmd_m, deck(ctx), now, ctx.v_down_m_s))
         return _anchored(ctx, return_alt(ctx))
     if phase is Phase.HOLD or phase in LEG_PHASES:
         return _anchored(ctx, max(return_alt(ctx), alt_for(ctx, ctx.hook_cmd_m)))
@@ -111,3 +118,47 @@ def desired_setpoint(ctx: MissionContext, now: float) -> SetPoint | None:
         home = ctx.home
         return SetPoint(now, home.lat_deg, home.lon_deg, return_alt(ctx))
     return None
+
+
+# The trim: the error that stands still in the platform's frame, removed by guidance.
+#
+# On a steady turn the air's drag on the helicopter turns with it, and a position controller
+# whose integrators hold north and east cannot hold a turning force without an error: the
+# simulated helicopter trailed the 15 m circle's points by 0.26 m (mostly behind). (An
+# acceleration feed-forward, which ArduPilot's GUIDED takes, removed only a fifth of it and
+# made the line course worse: the turn rate's estimate lags at each reversal.) In the
+# platform's frame (forward/right of its heading) that error stands still, so an integrator
+# there removes it: over the point, while the platform turns (``trim_min_turn_deg_s`` or more),
+# the set-point is moved against the error the helicopter shows (when within
+# ``descent_abort_m``: not the approach), at ``trim_rate_1_s``, within ``trim_max_m``.
+# Otherwise the trim bleeds off at the same rate: on a straight the autopilot's own integrators
+# remove a steady error, and two integrators on one error would fight. The alignment checks
+# still measure the helicopter against the untrimmed point.
+
+
+def trimmed(ctx: MissionContext, sp: SetPoint) -> SetPoint:
+    """``sp`` moved by the trim, after the trim has learned from the latest position."""
+    cfg, leg, pos = ctx.cfg, ctx.leg, ctx.world.position
+    dt = 0.0 if ctx.trim_at is None else min(max(ctx.now - ctx.trim_at, 0.0), 0.2)
+    ctx.trim_at = ctx.now
+    f, r = ctx.trim_m
+    fix = ctx.guidance.fix
+    turning = fix is not None and abs(fix.motion.turn_rate_deg_s) >= cfg.trim_min_turn_deg_s
+    if turning and ctx.phase in TRIM_PHASES and leg is not None and pos is not None:
+        p = ctx.guidance.predict(leg.point, ctx.world.position_s)
+        en, ee = local_offset(p.lat_deg, p.lon_deg, pos.lat_deg, pos.lon_deg)
+        ef, er = ned_to_body(en, ee, p.heading_deg)
+        if math.hypot(ef, er) <= cfg.descent_abort_m:  # near the point, not approaching it
+            f, r = f - cfg.trim_rate_1_s * dt * ef, r - cfg.trim_rate_1_s * dt * er
+        size = math.hypot(f, r)
+        if size > cfg.trim_max_m:
+            f, r = f * cfg.trim_max_m / size, r * cfg.trim_max_m / size
+    else:
+        keep = max(1.0 - cfg.trim_rate_1_s * dt, 0.0)
+        f, r = f * keep, r * keep
+    ctx.trim_m = (f, r)
+    if f == 0.0 and r == 0.0:
+        return sp
+    dn, de = body_to_ned(f, r, sp.yaw_deg)
+    lat, lon = local_point(sp.lat_deg, sp.lon_deg, dn, de)
+    return replace(sp, lat_deg=lat, lon_deg=lon)

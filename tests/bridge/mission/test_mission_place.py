@@ -4,6 +4,7 @@ climbs back to realign and tries again (counted), so no bucket is released off t
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from typing import Any
 
@@ -73,3 +74,31 @@ def test_waiting_for_names_the_refusal(world_factory: Factory) -> None:
     w.run(lambda w: "turning" in w.mission.waiting_for, max_s=5)
     assert w.mission.waiting_for.startswith("descent refused: platform turning +20.0 deg/s")
     assert w.mission.phase is not Phase.DESCEND
+
+
+def _lagging(w: Any, seconds: float, behind_m: float) -> None:
+    """Step on with the helicopter held ``behind_m`` behind its set-point along the platform's
+    heading (a helicopter whose controller trails a turning point), while over a leg."""
+    end = w.now + seconds
+    while w.now < end:
+        w.step()
+        if w.heli.target is not None and w.mission.phase is Phase.ALIGN:
+            psi = math.radians(w.platform.heading_deg)
+            w.heli.north_m = w.heli.target[0] - behind_m * math.cos(psi)
+            w.heli.east_m = w.heli.target[1] - behind_m * math.sin(psi)
+
+
+@pytest.mark.parametrize("turn_deg_s", [8.0, 0.0])
+def test_the_trim_leads_a_helicopter_that_trails_a_turning_point(
+    world_factory: Factory, turn_deg_s: float
+) -> None:
+    w = world_factory(turn_deg_s=turn_deg_s, align_dwell_s=60.0)  # stay in ALIGN
+    w.operator("start")
+    w.run(lambda w: w.mission.phase is Phase.ALIGN, max_s=200)
+    _lagging(w, 6.0, behind_m=0.2)
+    forward, right = w.mission.ctx.trim_m
+    if turn_deg_s:
+        # the set-point is led forward, against the error, by up to what it was behind
+        assert 0.1 < forward <= 0.2 + 1e-6 and abs(right) < 0.05
+    else:  # on a straight the autopilot's own integrators are left to it
+        assert (forward, right) == (0.0, 0.0)
