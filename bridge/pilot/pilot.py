@@ -16,8 +16,9 @@ a set-point leaves is the output guard (``bridge.guidance.gates.setpoint_problem
 finite or outside the geofence is counted (``setpoints_refused``), not sent, and is one alarm
 and the safe state. Operator actions are methods (``start``, ``pause``, ``resume``, ``skip``,
 ``abort``, ``arm``, ``disarm``; ``act(name)`` for the console). Every state change, alarm, note
-and operator action is a ``Record`` for the listeners (``add_listener``); ``snapshot()`` is what
-the console draws.
+and operator action is a ``Record`` for the listeners (``add_listener``), and so is what the
+autopilot says (its STATUSTEXT, its refusals: ``bridge.pilot.vehicle_words``); ``snapshot()`` is
+what the console draws.
 """
 
 from __future__ import annotations
@@ -60,6 +61,7 @@ from bridge.pilot.link_alarms import LinkAlarms
 from bridge.pilot.mavlink_side import MavlinkSide
 from bridge.pilot.snapshot import PilotSnapshot, mission_snapshot
 from bridge.pilot.supervisor import Supervisor
+from bridge.pilot.vehicle_words import VehicleWords
 from bridge.station.station import PlatformMessage, Station, VehicleMessage
 from protocol import Status, Survey, Targets
 
@@ -94,7 +96,7 @@ class Pilot:
         self.setpoints_refused = 0
         self.driver = (
             None if backend is None
-            else BackendDriver(backend, self._apply, station.now, self._offboard_lost,
+            else BackendDriver(backend, self._apply_vehicle, station.now, self._offboard_lost,
                                on_fault=self.supervisor.fault)
         )  # fmt: skip
         self._offboard_was_lost = False
@@ -107,6 +109,7 @@ class Pilot:
         self._tasks: list[asyncio.Task[None]] = []
         self._vehicle_system: int | None = None
         self._link_alarms = LinkAlarms()
+        self._words = VehicleWords()
         #: The safe state the helicopter was handed to (``safe_state``), or None.
         self.handed_over: FailsafeAction | None = None
         self._sub = station.subscribe(
@@ -275,7 +278,7 @@ class Pilot:
                 return  # not the pinned vehicle's, or bad values: the station counted it
             self._note_vehicle(event.msg)
             ours = (self.config.system_id, self.config.component_id)
-            self._apply(mission_events(event.update, self.flavor, ours), now)
+            self._apply_vehicle(mission_events(event.update, self.flavor, ours), now)
         elif isinstance(event, LinkEvent) and event.kind in ALARM_KINDS:
             record = self._link_alarms.alarm(event)
             if record is not None:
@@ -306,6 +309,16 @@ class Pilot:
 
     def _apply(self, events: list[Event], now: float) -> None:
         self.supervisor.call("mission", self._step, events, now)
+
+    def _apply_vehicle(self, events: list[Event], now: float) -> None:
+        """The vehicle's events: its own words recorded (``vehicle_words``), then the mission."""
+        if events:
+            self.supervisor.call("vehicle words", self._record_words, events, now)
+        self._apply(events, now)
+
+    def _record_words(self, events: list[Event], now: float) -> None:
+        for record in self._words.records(events, now):
+            self._emit(record)
 
     def _step(self, events: list[Event], now: float) -> None:
         out: list[Command] = []

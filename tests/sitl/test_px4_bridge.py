@@ -1,0 +1,53 @@
+"""``deckhand bridge --flavor px4`` arms and takes off unaided on real PX4 (SITL with SIH).
+
+The production path: the bridge and ``deckhand sim platform`` as subprocesses, PX4 as the
+vehicle on its offboard link, through either backend. The test follows the mission from the
+preflight to the first leg (about 15-25 s of real time), reads PX4's true altitude from SIH's
+ground-truth port, then stops the bridge with SIGTERM.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import pytest
+from bridge_run import BridgeRun
+from conftest import platform_takeoff_point
+from px4_sitl import Px4Sitl
+
+pytestmark = [pytest.mark.sitl, pytest.mark.slow, pytest.mark.timeout(240)]
+
+PX4_TAKEOFF = ["preflight", "arming", "takeoff", "climb_out", "offboard_prep", "offboard",
+               "transit"]  # fmt: skip
+BACKENDS = {
+    "pymavlink": ("--backend", "pymavlink", "--mode", "offboard"),
+    "mavsdk": ("--backend", "mavsdk", "--mode", "offboard"),
+}
+
+
+def await_state(run: BridgeRun, state: str, timeout_s: float) -> None:
+    deadline = time.monotonic() + timeout_s
+    while state not in run.states() and time.monotonic() < deadline:
+        assert run.alive(), run.err()[-3000:]
+        time.sleep(0.5)
+
+
+@pytest.mark.parametrize("backend", sorted(BACKENDS))
+def test_the_bridge_arms_and_takes_off_unaided_on_px4(
+    px4: Px4Sitl, tmp_path: Path, backend: str
+) -> None:
+    run = BridgeRun(tmp_path, px4.vehicle_url, *BACKENDS[backend])
+    try:
+        await_state(run, "transit", 120)
+    finally:
+        code = run.stop()
+    err = run.err()
+    assert run.states()[: len(PX4_TAKEOFF)] == PX4_TAKEOFF, err[-3000:]
+    assert code == 0, err[-3000:]
+    assert px4.truth is not None
+    home_alt = platform_takeoff_point()[2]
+    highest = max(s.alt_m for s in px4.truth.samples)
+    assert highest > home_alt + 4.0, f"PX4 rose only to {highest:.2f} m (home {home_alt} m)"
+    said = run.events("mission.info")
+    assert "vehicle: Takeoff detected" in said, said
