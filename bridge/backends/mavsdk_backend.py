@@ -8,9 +8,9 @@ through the action plugin; ``SetMode("guided")`` starts offboard (PX4's OFFBOARD
 
 Loss of offboard is an ``OffboardLost`` event in two cases: the flight mode leaves OFFBOARD
 without our asking (PX4's own failsafe, the pilot's switch), or the mission's set-points stop
-for ``setpoint_timeout_s`` (PX4's COM_OF_LOSS_T, 0.5 s). MAVSDK repeats the last set-point at
-20 Hz by itself, so PX4 would never notice our silence and would hold a stale point over a
-moving platform: the backend then stops offboard itself, and PX4 holds where it is.
+for ``setpoint_timeout_s`` (0.5 s, under PX4's COM_OF_LOSS_T of 1 s). MAVSDK repeats the last
+set-point at 20 Hz by itself, so PX4 would never notice our silence and would hold a stale
+point over a moving platform: the backend then stops offboard itself, and PX4 holds where it is.
 
 This is the only module that imports ``mavsdk``.
 """

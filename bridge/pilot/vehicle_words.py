@@ -74,7 +74,7 @@ class VehicleWords:
                 text = head + text
             else:
                 out += self._said_once(head, severity, now)
-        if len(ev.text) >= CHUNK_CHARS:
+        if len(ev.text) == CHUNK_CHARS:  # longer: put together already (MAVSDK does)
             self._chunk = (text, ev.severity, now)
             return out
         return out + self._said_once(text, ev.severity, now)

@@ -8,7 +8,8 @@ take-off for COM_DISARM_PRFLT, or landed for COM_DISARM_LAND, it disarms; GCS lo
 COM_DL_LOSS_T triggers NAV_DLL_ACT (1 hold, 2 RTL, 3 land); OFFBOARD is entered only while
 set-points are fresh (the last within COM_OF_LOSS_T, as PX4's OffboardChecks judge it; PX4's
 docs ask for a stream above 2 Hz, which is what keeps it fresh) and falls back
-(COM_OBL_RC_ACT) when they stop for COM_OF_LOSS_T.
+(COM_OBL_RC_ACT; without RC, PX4 returns for the modes that need it) when they stop for
+COM_OF_LOSS_T, saying "Failsafe activated" as PX4 does.
 Both: a fence of radius FENCE_RADIUS / GF_MAX_HOR_DIST around home and a ceiling.
 """
 
@@ -62,7 +63,7 @@ class Failsafes:
     def mode_refusal(self, behaviour: str, now: float) -> str | None:
         v = self.v
         if behaviour == modes.OFFBOARD and not self.offboard_alive(now):
-            return "Switching to Offboard denied: no offboard set-points"
+            return "Switching to Offboard is currently not available"  # PX4's words
         needs_gps = behaviour not in (modes.STABILIZE, modes.LAND)
         if needs_gps and not v.gps_ready(now):
             return "Flight mode change failed: position estimate not ready"
@@ -102,7 +103,7 @@ class Failsafes:
     def _act(self, reason: str, behaviour: str) -> None:
         v = self.v
         v.failsafe = reason
-        v.say(f"Failsafe: {reason}", 2)
+        v.say(f"Failsafe: {reason}" if v.flavor == "ardupilot" else "Failsafe activated", 2)
         if v.flight.landed:
             v.flight.disarm(reason)
             return
@@ -157,7 +158,9 @@ class Failsafes:
         last = self.last_sp
         if last is not None and now - last <= v.params["COM_OF_LOSS_T"]:
             return
-        act = {1: modes.HOLD, 3: modes.RTL, 4: modes.LAND}.get(
-            int(v.params["COM_OBL_RC_ACT"]), modes.HOLD
+        # COM_OBL_RC_ACT: 0 position, 1 altitude, 2 manual (each needs RC, which this vehicle
+        # has not: PX4 SITL then returns), 3 return, 4 land, 5 hold, 6 terminate, 7 disarm
+        act = {4: modes.LAND, 5: modes.HOLD, 6: modes.LAND, 7: modes.LAND}.get(
+            int(v.params["COM_OBL_RC_ACT"]), modes.RTL
         )
         self._act("offboard set-points lost", act)

@@ -25,6 +25,7 @@ ACCEPTED, DENIED, FAILED = M.MAV_RESULT_ACCEPTED, M.MAV_RESULT_DENIED, M.MAV_RES
 UNSUPPORTED, TEMP = M.MAV_RESULT_UNSUPPORTED, M.MAV_RESULT_TEMPORARILY_REJECTED
 NOT_READY, INTERLOCK, BAD_MODE, NOT_ARMED, NOT_LANDED, BAD_VALUE = 1, 2, 3, 4, 5, 6
 AUX_MOTOR_INTERLOCK = 32
+PX4_ARMING_DENIED = "Arming denied: Resolve system health failures first"
 FORCE_MAGIC = 21196
 
 Result = tuple[int, int]  # (MAV_RESULT, reason code)
@@ -52,9 +53,18 @@ def handle(v: SimVehicle, msg: Any, now: float) -> list[Any]:
         result, code = UNSUPPORTED, 0
     else:
         result, code = fn(v, _params(msg), now, extra)
-    ack = v.mav.command_ack_encode(msg.command, result, 0, code, msg.get_srcSystem(),
-                                   msg.get_srcComponent())  # fmt: skip
-    return [ack, *extra]
+    acks = [v.mav.command_ack_encode(msg.command, r, 0, c, msg.get_srcSystem(),
+                                     msg.get_srcComponent())
+            for r, c in _answers(v, msg.command, result, code)]  # fmt: skip
+    return [*acks, *extra]
+
+
+def _answers(v: SimVehicle, command: int, result: int, code: int) -> list[Result]:
+    """PX4 answers DO_SET_MODE twice, ACCEPTED at once and then its commander's result (SITL,
+    measured: ACCEPTED, then TEMPORARILY_REJECTED for an OFFBOARD it refuses)."""
+    if v.flavor == "px4" and command == M.MAV_CMD_DO_SET_MODE:
+        return [(ACCEPTED, 0), (result, code)]
+    return [(result, code)]
 
 
 def handle_set_mode(v: SimVehicle, msg: Any, now: float) -> list[Any]:
@@ -87,7 +97,12 @@ def arm_disarm(v: SimVehicle, a: Args, now: float, extra: list[Any]) -> Result:
     reason = v.prearm_failure(now)
     if reason and not (force and v.flavor == "px4"):
         code = INTERLOCK if "Interlock" in reason else (BAD_MODE if "ode" in reason else NOT_READY)
-        return _refuse(v, reason, FAILED if v.flavor == "ardupilot" else DENIED, code)
+        if v.flavor == "ardupilot":
+            return _refuse(v, reason, FAILED, code)
+        # PX4 (SITL, measured): the failing check's own text, then the refusal in two chunks
+        # and COMMAND_ACK TEMPORARILY_REJECTED
+        v.say(reason, M.MAV_SEVERITY_CRITICAL)
+        return _refuse(v, PX4_ARMING_DENIED, TEMP, code)
     f.arm(now)
     v.say("Arming motors" if v.flavor == "ardupilot" else "Armed by external command")
     return ACCEPTED, 0
@@ -134,7 +149,8 @@ def do_set_mode(v: SimVehicle, a: Args, now: float, extra: list[Any]) -> Result:
     if v.flavor == "px4":
         custom = modes.px4_custom_mode(_i(a[1]), _i(a[2]))
     reason = v.set_custom_mode(custom, now)
-    return _refuse(v, reason, DENIED, BAD_MODE) if reason else (ACCEPTED, 0)
+    refused = TEMP if v.flavor == "px4" else DENIED  # PX4: TEMPORARILY_REJECTED (SITL)
+    return _refuse(v, reason, refused, BAD_MODE) if reason else (ACCEPTED, 0)
 
 
 def gripper(v: SimVehicle, a: Args, now: float, extra: list[Any]) -> Result:

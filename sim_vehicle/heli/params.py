@@ -99,16 +99,17 @@ PX4: Final[dict[str, float]] = {
     "MAV_TYPE": 4.0,
     "MIS_TAKEOFF_ALT": 2.5,  # m
     "COM_SPOOLUP_TIME": 10.0,  # s after arming before a take-off climbs
-    "COM_OF_LOSS_T": 0.5,  # s without offboard set-points -> failsafe
-    "COM_OBL_RC_ACT": 0.0,  # 0 position hold, 1 altitude, 2 manual, 3 RTL, 4 land
+    "COM_OF_LOSS_T": 1.0,  # s without offboard set-points -> failsafe (PX4 main: 1.0)
+    # 0 position, 1 altitude, 2 manual (without RC: return), 3 return, 4 land, 5 hold
+    "COM_OBL_RC_ACT": 0.0,
     "COM_DL_LOSS_T": 10.0,  # s without GCS heartbeat
     "NAV_DLL_ACT": 0.0,  # 0 disabled, 1 hold, 2 RTL, 3 land
     "COM_DISARM_LAND": 2.0,  # s on the ground before auto-disarm
     "COM_DISARM_PRFLT": 10.0,  # s armed without take-off before auto-disarm
     "RTL_RETURN_ALT": 15.0,  # m
-    "GF_ACTION": 3.0,  # 1 warn, 2 hold, 3 RTL, 4 terminate(=land here), 5 land
-    "GF_MAX_HOR_DIST": 300.0,  # m, 0 off
-    "GF_MAX_VER_DIST": 100.0,  # m, 0 off
+    "GF_ACTION": 2.0,  # 1 warn, 2 hold, 3 RTL, 4 terminate(=land here), 5 land
+    "GF_MAX_HOR_DIST": 0.0,  # m, 0 off (PX4's default)
+    "GF_MAX_VER_DIST": 0.0,  # m, 0 off (PX4's default)
     "FLW_TGT_DST": 8.0,  # m, horizontal distance from the followed target
     "FLW_TGT_HT": 8.0,  # m, height above home while following
     "FLW_TGT_FA": 180.0,  # deg from the target's course: 180 behind, 0 in front, 90 right

@@ -31,6 +31,9 @@ from sim_vehicle.heli.params import Params
 M = mavlink
 BATTERY_MAH = 16000.0
 HOVER_AMPS = 40.0
+STATUSTEXT_CHARS = 50
+#: PX4's pre-arm failure while its estimator settles (PX4 SITL, the first seconds after boot)
+PX4_NOT_READY = "Preflight Fail: heading estimate not stable"
 
 
 class SimVehicle:
@@ -72,6 +75,7 @@ class SimVehicle:
         self.rejected = 0
         self.errors = 0  # messages whose fields could not be used
         self.statustexts: list[str] = []
+        self._text_id = 0  # the id of the last STATUSTEXT sent in chunks
         self.last_gcs_heartbeat: float | None = None
         self.armed_time_s = 0.0
         self.follow_clock = mavlink_setpoints.StampClock()
@@ -134,9 +138,16 @@ class SimVehicle:
     # --- state shared with the message builders and command handlers ------------------------
 
     def say(self, text: str, severity: int = M.MAV_SEVERITY_INFO) -> None:
-        """Queue a STATUSTEXT (sent with the next answer or tick)."""
+        """Queue a STATUSTEXT (sent with the next answer or tick); a text longer than the
+        field's 50 characters goes in chunks with one ``id`` and counted ``chunk_seq``, as
+        MAVLink 2 (and PX4: "Arming denied: Resolve system health failures firs" + "t") send it."""
         self.statustexts.append(text)
-        self._outbox.append(self.mav.statustext_encode(severity, text[:50].encode("ascii")))
+        raw = text.encode("ascii", "replace")
+        chunks = [raw[i : i + STATUSTEXT_CHARS] for i in range(0, len(raw), STATUSTEXT_CHARS)]
+        self._text_id = self._text_id % 0xFFFF + 1 if len(chunks) > 1 else self._text_id
+        for seq, chunk in enumerate(chunks or [b""]):
+            text_id = self._text_id if len(chunks) > 1 else 0
+            self._outbox.append(self.mav.statustext_encode(severity, chunk, text_id, seq))
 
     def _drain_flight_events(self) -> None:
         f = self.flight
@@ -161,7 +172,7 @@ class SimVehicle:
                 return "PreArm: Mode not armable"
             return None
         if not self.gps_ready(now):
-            return "Preflight Fail: GPS fix and estimator not ready"
+            return PX4_NOT_READY
         if self.flight.behaviour in (modes.RTL, modes.LAND):
             return "Arming denied: mode not armable"
         return None

@@ -104,13 +104,14 @@ class BridgeRun:
         """SIGTERM to the bridge; its exit status."""
         if self.bridge.poll() is None:
             self.bridge.send_signal(signal.SIGTERM)
-        _end(self.bridge, grace_s=20)
+        _end(self.bridge, grace_s=20, signalled=True)
         _end(self.platform)
         return self.bridge.returncode
 
 
-def _end(p: subprocess.Popen[bytes], grace_s: float = 5.0) -> None:
-    if p.poll() is None:
+def _end(p: subprocess.Popen[bytes], grace_s: float = 5.0, signalled: bool = False) -> None:
+    """SIGTERM (unless sent already: a second one cuts its shutdown short), then SIGKILL."""
+    if p.poll() is None and not signalled:
         p.terminate()
     with contextlib.suppress(subprocess.TimeoutExpired):
         p.wait(timeout=grace_s)

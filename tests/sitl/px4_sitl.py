@@ -84,7 +84,8 @@ def runnable_package(package: Path, scratch: Path) -> Path:
 
 @dataclass(frozen=True, slots=True)
 class Truth:
-    """One HIL_STATE_QUATERNION: SIH's true position (degrees, metres AMSL) at a local time."""
+    """One HIL_STATE_QUATERNION: SIH's true position (degrees, metres AMSL) and when it arrived
+    (``t``, the monotonic clock: SIH leaves time_usec 0)."""
 
     t: float
     lat_deg: float
@@ -141,6 +142,7 @@ class Px4Sitl:
     def __init__(self, package: Path, scratch: Path, instance: int | None = None) -> None:
         self.instance = free_instance() if instance is None else instance
         self.package = runnable_package(package, scratch)
+        self.scratch = scratch
         self.workdir = scratch / f"px4-{self.instance}"
         self.log_path = scratch / f"px4-{self.instance}.log"
         self.proc: subprocess.Popen[bytes] | None = None
@@ -172,6 +174,19 @@ class Px4Sitl:
                 start_new_session=True,
             )  # fmt: skip
 
+    def run(self, module: str, *args: str, timeout_s: float = 20.0) -> str:
+        """``bin/px4-MODULE --instance i ARGS`` (e.g. ``param set NAME VALUE``) once PX4 takes
+        commands, retried until it does; its output."""
+        cmd = [str(self.package / "bin" / f"px4-{module}"), "--instance", str(self.instance), *args]
+        deadline = time.monotonic() + timeout_s
+        while True:
+            done = subprocess.run(cmd, capture_output=True, text=True, timeout=10, cwd=self.scratch)
+            if done.returncode == 0 or time.monotonic() > deadline:
+                break
+            time.sleep(0.5)
+        assert done.returncode == 0, f"px4-{module} {args}: {done.stdout}{done.stderr}"
+        return done.stdout
+
     def log(self) -> str:
         return self.log_path.read_text(errors="replace") if self.log_path.exists() else ""
 
@@ -182,7 +197,7 @@ class Px4Sitl:
             shutdown = self.package / "bin" / "px4-shutdown"
             with contextlib.suppress(OSError, subprocess.TimeoutExpired):
                 subprocess.run([str(shutdown), "--instance", str(self.instance)],
-                               capture_output=True, timeout=10, cwd=self.workdir)  # fmt: skip
+                               capture_output=True, timeout=10, cwd=self.scratch)  # fmt: skip
             _end(p)
         if self.truth is not None:
             self.truth.close()

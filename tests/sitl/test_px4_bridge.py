@@ -51,3 +51,29 @@ def test_the_bridge_arms_and_takes_off_unaided_on_px4(
     assert highest > home_alt + 4.0, f"PX4 rose only to {highest:.2f} m (home {home_alt} m)"
     said = run.events("mission.info")
     assert "vehicle: Takeoff detected" in said, said
+
+
+@pytest.mark.parametrize("backend", sorted(BACKENDS))
+def test_px4s_refusal_to_arm_is_alarmed_in_px4s_words(
+    px4: Px4Sitl, tmp_path: Path, backend: str
+) -> None:
+    """PX4 made to want an arming authority that is not there (COM_ARM_AUTH_REQ 1) refuses
+    every arm; the bridge records its words and the MAVLink result, and gives up (FAILED)."""
+    px4.run("param", "set", "COM_ARM_AUTH_REQ", "1")
+    run = BridgeRun(tmp_path, px4.vehicle_url, *BACKENDS[backend])
+    try:
+        await_state(run, "failed", 120)
+        code = run.bridge.wait(timeout=60)  # over on the ground: the bridge stops by itself
+    finally:
+        run.stop()
+    err, alarms = run.err(), run.events("mission.alarm")
+    assert run.states()[-1] == "failed", err[-3000:]
+    assert code == 1, err[-3000:]  # the bridge's exit status for a failed mission
+    assert "vehicle: Arming denied: Resolve system health failures first" in alarms, alarms
+    # pymavlink names PX4's result; MAVSDK calls TEMPORARILY_REJECTED "COMMAND_DENIED"
+    word = "TEMPORARILY_REJECTED" if backend == "pymavlink" else "COMMAND_DENIED"
+    assert any(a.startswith("arm refused: ") and word in a for a in alarms), alarms
+    assert any(a.startswith("vehicle: Arm auth:") for a in alarms), alarms
+    assert px4.truth is not None
+    home_alt = platform_takeoff_point()[2]
+    assert max(s.alt_m for s in px4.truth.samples) < home_alt + 0.5

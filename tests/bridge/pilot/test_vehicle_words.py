@@ -44,3 +44,14 @@ def test_a_refused_command_names_the_mavlink_result() -> None:
     assert out == [Record(2.0, "alarm", "mode refused", "MAV_RESULT 1 (TEMPORARILY_REJECTED)")]
     assert result_named("COMMAND_DENIED: arming refused") == "COMMAND_DENIED: arming refused"
     assert VehicleWords().records([CommandAck("arm", True)], 2.0) == []
+
+
+def test_a_text_put_together_already_is_not_held() -> None:
+    """MAVSDK hands over PX4's chunks joined, with PX4's closing tab: longer than 50."""
+    words = VehicleWords()
+    joined = "".join(DENIED) + "\t"
+    assert [r.detail for r in words.records([VehicleText(joined, CRITICAL)], 1.0)] == [
+        "".join(DENIED)
+    ]
+    out = words.records([VehicleText("Arm auth: No response", CRITICAL)], 1.1)
+    assert [r.detail for r in out] == ["Arm auth: No response"]

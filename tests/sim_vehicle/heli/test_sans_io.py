@@ -41,10 +41,13 @@ class Gcs:
         return self._take(self.v.feed(msg.pack(self.mav), self.now))
 
     def command(self, cmd: int, *p: float) -> Any:
-        args = [*p, *[0.0] * (7 - len(p))]
-        acks = [m for m in self.send(self.mav.command_long_encode(1, 1, cmd, 0, *args))
-                if m.get_type() == "COMMAND_ACK"]  # fmt: skip
+        acks = self.acks(cmd, *p)
         return acks[0] if acks else None
+
+    def acks(self, cmd: int, *p: float) -> list[Any]:
+        args = [*p, *[0.0] * (7 - len(p))]
+        return [m for m in self.send(self.mav.command_long_encode(1, 1, cmd, 0, *args))
+                if m.get_type() == "COMMAND_ACK"]  # fmt: skip
 
     def run(self, seconds: float) -> None:
         for _ in range(round(seconds / DT)):
@@ -158,20 +161,24 @@ def test_parameters_list_read_and_set() -> None:
 def test_px4_offboard_needs_a_set_point_stream_and_falls_back() -> None:
     g = flying("px4")
     v = g.v
-    ack = g.command(M.MAV_CMD_DO_SET_MODE, 1, 6)
-    assert ack.result == M.MAV_RESULT_DENIED
+    # PX4 SITL answers DO_SET_MODE twice, ACCEPTED and then its commander's refusal
+    acks = g.acks(M.MAV_CMD_DO_SET_MODE, 1, 6)
+    assert [a.result for a in acks] == [0, M.MAV_RESULT_TEMPORARILY_REJECTED]
+    assert v.statustexts[-1] == "Switching to Offboard is currently not available"
     sp = g.mav.set_position_target_local_ned_encode(0, 1, 1, 1, 0b100111111000, 2.0, 0.0, -10.0,
                                                     0, 0, 0, 0, 0, 0, 0, 0)  # fmt: skip
     for _ in range(3):
         g.send(sp)
         g.run(0.1)
-    assert g.command(M.MAV_CMD_DO_SET_MODE, 1, 6).result == 0
+    assert [a.result for a in g.acks(M.MAV_CMD_DO_SET_MODE, 1, 6)] == [0, 0]
     for _ in range(60):
         g.send(sp)
         g.run(0.1)
     assert abs(v.flight.dyn.n - 2.0) < 0.2 and v.mode_name == "OFFBOARD"
-    g.run(1.0)  # the stream stops
+    g.run(1.5)  # the stream stops for longer than COM_OF_LOSS_T (1 s)
     assert v.mode_name != "OFFBOARD" and "offboard" in v.failsafe
+    assert v.mode_name == "AUTO.RTL"  # COM_OBL_RC_ACT 0 (position) without RC: PX4 returns
+    assert "Failsafe activated" in v.statustexts
 
 
 def test_geofence_breach_returns_home() -> None:
@@ -281,3 +288,21 @@ def test_every_message_takes_the_next_sequence_number() -> None:
     seqs = [m.get_seq() for m in msgs]
     assert len(seqs) > 100
     assert all((b - a) % 256 == 1 for a, b in itertools.pairwise(seqs))
+
+
+def test_px4_refuses_an_early_arm_in_px4s_words_and_chunks() -> None:
+    """As PX4 SITL answers an arm before its checks pass: the check's text, the refusal in two
+    STATUSTEXT chunks of one id, and COMMAND_ACK TEMPORARILY_REJECTED."""
+    v = SimVehicle("px4", HOME)  # GPS and estimator not ready for SIM_GPS_DELAY
+    g = Gcs(v)
+    g.run(0.5)
+    (ack,) = g.acks(M.MAV_CMD_COMPONENT_ARM_DISARM, 1)
+    assert ack.result == M.MAV_RESULT_TEMPORARILY_REJECTED and not v.flight.armed
+    texts = [(m.text, m.id, m.chunk_seq) for m in g.got if m.get_type() == "STATUSTEXT"]
+    (denied_id,) = {i for _, i, s in texts if s == 1}
+    assert texts[-3:] == [
+        ("Preflight Fail: heading estimate not stable", 0, 0),
+        ("Arming denied: Resolve system health failures firs", denied_id, 0),
+        ("t", denied_id, 1),
+    ]
+    assert denied_id != 0
