@@ -8,6 +8,7 @@ ground-truth port, then stops the bridge with SIGTERM.
 
 from __future__ import annotations
 
+import math
 import time
 from pathlib import Path
 
@@ -15,6 +16,8 @@ import pytest
 from bridge_run import BridgeRun
 from conftest import platform_takeoff_point
 from px4_sitl import Px4Sitl
+
+from protocol.geodesy import flat_earth_offset
 
 pytestmark = [pytest.mark.sitl, pytest.mark.slow, pytest.mark.timeout(240)]
 
@@ -77,3 +80,30 @@ def test_px4s_refusal_to_arm_is_alarmed_in_px4s_words(
     assert px4.truth is not None
     home_alt = platform_takeoff_point()[2]
     assert max(s.alt_m for s in px4.truth.samples) < home_alt + 0.5
+
+
+def test_the_platform_link_cut_in_flight_ends_in_a_hold_on_px4(
+    px4: Px4Sitl, tmp_path: Path
+) -> None:
+    """The platform simulator stopped on the first leg: targets stale (climb), then missing for
+    5 s (``--missing-action hold``, the default): HOLD, PX4 hovering in OFFBOARD on the held
+    set-point, with no failsafe of its own."""
+    run = BridgeRun(tmp_path, px4.vehicle_url, *BACKENDS["pymavlink"])
+    try:
+        await_state(run, "transit", 120)
+        run.stop_platform()
+        await_state(run, "hold", 30)
+        time.sleep(4.0)  # a few seconds of the hold, to see PX4 hover (real time: PX4's clock)
+    finally:
+        code = run.stop()
+    err, alarms = run.err(), run.events("mission.alarm")
+    assert "hold" in run.states(), err[-3000:]
+    assert code == 0, err[-3000:]
+    assert any(a.startswith("targets missing") for a in alarms), alarms
+    assert not any("Failsafe" in a for a in alarms), alarms
+    assert px4.truth is not None
+    last = px4.truth.samples[-1]
+    before = next(s for s in reversed(px4.truth.samples) if s.t <= last.t - 2.0)
+    north, east = flat_earth_offset(before.lat_deg, before.lon_deg, last.lat_deg, last.lon_deg)
+    assert math.hypot(north, east) < 0.5, (before, last)  # hovering, not drifting off
+    assert last.alt_m > platform_takeoff_point()[2] + 3.0, last
