@@ -55,7 +55,9 @@ def seed_survey(url: str) -> None:
 class BridgeRun:
     """The bridge and the platform simulator for one test."""
 
-    def __init__(self, tmp: Path, vehicle_url: str, *bridge_args: str) -> None:
+    def __init__(
+        self, tmp: Path, vehicle_url: str, *bridge_args: str, platform_args: tuple[str, ...] = ()
+    ) -> None:
         self.db = tmp / "bridge.sqlite"
         self.err_path = tmp / "bridge.err"
         url = f"sqlite:///{self.db}"
@@ -70,7 +72,8 @@ class BridgeRun:
                 stderr=err, stdout=subprocess.DEVNULL,
             )  # fmt: skip
         self.platform = subprocess.Popen(
-            [*cli, "sim", "platform", "--gs", f"udpout:127.0.0.1:{self.platform_port}"],
+            [*cli, "sim", "platform", "--gs", f"udpout:127.0.0.1:{self.platform_port}",
+             *platform_args],
             stderr=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
         )  # fmt: skip
 
