@@ -16,8 +16,9 @@ COMMAND_ACK, or MAVSDK's text and failed actions arrive as the same ``VehicleTex
 - a ``VehicleText`` of severity WARNING or worse is an ``alarm`` named ``vehicle`` with the
   vehicle's text verbatim, anything milder a note; the same text again within ``REPEAT_S`` is
   not recorded twice (PX4 and ArduPilot repeat their pre-arm failures);
-- a refused ``CommandAck`` is an alarm ``<command> refused`` naming the MAVLink result
-  (``MAV_RESULT 1 (TEMPORARILY_REJECTED)``) or MAVSDK's error.
+- a refused ``CommandAck`` is an alarm ``vehicle refused`` naming the command and the MAVLink
+  result (``arm: MAV_RESULT 1 (TEMPORARILY_REJECTED)``) or MAVSDK's error, beside the
+  mission's own note (``arm refused``), which says what the mission does about it.
 """
 
 from __future__ import annotations
@@ -61,7 +62,8 @@ class VehicleWords:
             if isinstance(ev, VehicleText):
                 out += self._text(ev, now)
             elif isinstance(ev, CommandAck) and not ev.accepted:
-                out.append(Record(now, "alarm", f"{ev.command} refused", result_named(ev.detail)))
+                detail = f"{ev.command}: {result_named(ev.detail)}"
+                out.append(Record(now, "alarm", "vehicle refused", detail))
         return out
 
     def _text(self, ev: VehicleText, now: float) -> list[Record]:

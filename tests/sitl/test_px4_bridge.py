@@ -75,7 +75,7 @@ def test_px4s_refusal_to_arm_is_alarmed_in_px4s_words(
     assert "vehicle: Arming denied: Resolve system health failures first" in alarms, alarms
     # pymavlink names PX4's result; MAVSDK calls TEMPORARILY_REJECTED "COMMAND_DENIED"
     word = "TEMPORARILY_REJECTED" if backend == "pymavlink" else "COMMAND_DENIED"
-    assert any(a.startswith("arm refused: ") and word in a for a in alarms), alarms
+    assert any(a.startswith("vehicle refused: arm: ") and word in a for a in alarms), alarms
     assert any(a.startswith("vehicle: Arm auth:") for a in alarms), alarms
     assert px4.truth is not None
     home_alt = platform_takeoff_point()[2]

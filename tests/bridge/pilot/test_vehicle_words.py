@@ -41,7 +41,9 @@ def test_a_repeated_text_is_recorded_once_within_the_repeat_time() -> None:
 
 def test_a_refused_command_names_the_mavlink_result() -> None:
     out = VehicleWords().records([CommandAck("mode", False, "MAV_RESULT 1")], 2.0)
-    assert out == [Record(2.0, "alarm", "mode refused", "MAV_RESULT 1 (TEMPORARILY_REJECTED)")]
+    assert out == [
+        Record(2.0, "alarm", "vehicle refused", "mode: MAV_RESULT 1 (TEMPORARILY_REJECTED)")
+    ]
     assert result_named("COMMAND_DENIED: arming refused") == "COMMAND_DENIED: arming refused"
     assert VehicleWords().records([CommandAck("arm", True)], 2.0) == []
 
