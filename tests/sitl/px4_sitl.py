@@ -199,6 +199,9 @@ class Px4Sitl:
                 subprocess.run([str(shutdown), "--instance", str(self.instance)],
                                capture_output=True, timeout=10, cwd=self.scratch)  # fmt: skip
             _end(p)
+        if p is not None:
+            with contextlib.suppress(ProcessLookupError, PermissionError):
+                os.killpg(p.pid, signal.SIGKILL)  # what PX4 started (its rcS shell, clients)
         if self.truth is not None:
             self.truth.close()
         for path in (f"/tmp/px4-sock-{self.instance}", f"/tmp/px4_lock-{self.instance}"):
