@@ -34,7 +34,7 @@ import pytest
 
 sys.path.insert(0, str(Path(__file__).parent))
 
-from px4_sitl import ENV_DIR, Px4Sitl, px4_sitl_dir
+from px4_sitl import ENV_DIR, Px4Sitl, platform_takeoff_point, px4_sitl_dir
 
 from sim_vehicle.platform.courses import build_course
 from sim_vehicle.platform.world import PlatformSim
@@ -159,13 +159,6 @@ def sitl(tmp_path: Path) -> Iterator[Callable[..., Sitl]]:
         s.proc.wait(timeout=10)
         out.close()
         lock.close()
-
-
-def platform_takeoff_point() -> tuple[float, float, float]:
-    """Where ``deckhand sim platform`` (default course) puts the helicopter's take-off point."""
-    sim = PlatformSim()
-    lat, lon = sim.latlon(*sim.takeoff_ne_m)
-    return lat, lon, sim.geometry.ground_alt_m
 
 
 @pytest.fixture

@@ -30,6 +30,8 @@ from typing import Any
 
 from pymavlink.dialects.v20 import development as dialect
 
+from sim_vehicle.platform.world import PlatformSim
+
 REPO = Path(__file__).resolve().parents[2]
 ENV_DIR = "DECKHAND_PX4_SITL_DIR"
 PORT_BASES = (14540, 14580, 18570, 19410, 19450)
@@ -216,3 +218,10 @@ def _end(p: subprocess.Popen[bytes]) -> None:
         with contextlib.suppress(subprocess.TimeoutExpired):
             p.wait(timeout=10)
             return
+
+
+def platform_takeoff_point() -> tuple[float, float, float]:
+    """Where ``deckhand sim platform`` (default course) puts the helicopter's take-off point."""
+    sim = PlatformSim()
+    lat, lon = sim.latlon(*sim.takeoff_ne_m)
+    return lat, lon, sim.geometry.ground_alt_m

@@ -14,8 +14,7 @@ from pathlib import Path
 
 import pytest
 from bridge_run import BridgeRun
-from conftest import platform_takeoff_point
-from px4_sitl import Px4Sitl
+from px4_sitl import Px4Sitl, platform_takeoff_point
 
 from protocol.geodesy import flat_earth_offset
 

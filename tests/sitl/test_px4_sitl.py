@@ -8,8 +8,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from conftest import platform_takeoff_point
-from px4_sitl import Px4Sitl, instance_free, px4_sitl_dir
+from px4_sitl import Px4Sitl, instance_free, platform_takeoff_point, px4_sitl_dir
 from pymavlink.dialects.v20 import development as dialect
 
 from protocol.geodesy import flat_earth_offset
