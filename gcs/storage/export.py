@@ -6,9 +6,11 @@ the ``msg`` column says which columns are filled. A stored value that is not fin
 an infinity: PostgreSQL keeps them, SQLite keeps infinities) is ``null`` in JSON lines, which
 strict JSON readers need, and an empty field in the CSV. The .tlog is what MAVProxy writes and
 pymavlink's ``mavutil`` and MAVExplorer read: each MAVLink message's raw bytes after its
-arrival time as an 8-byte big-endian count of microseconds since the epoch. It is rebuilt from
-the raw chunks of the session's vehicle links, parsed with the generated dialect, so it holds
-exactly the messages the helicopter sent, signatures and all.
+arrival (or sending) time as an 8-byte big-endian count of microseconds since the epoch. It is
+rebuilt from the raw chunks of the session's vehicle links, both directions in the order they
+were recorded, each direction parsed with its own parser of the generated dialect: it holds
+exactly the messages the helicopter sent and the bridge's own (heartbeats, commands,
+set-points), signatures and all, as MAVProxy's tlogs hold both directions.
 """
 
 from __future__ import annotations
@@ -31,7 +33,7 @@ from gcs.storage.convert import (
     targets_from_row,
 )
 from gcs.storage.models import Base
-from gcs.storage.sessions import raw_chunks, session_links
+from gcs.storage.sessions import session_links, traffic
 
 TLOG_STAMP = struct.Struct(">Q")
 PAGE = 5000
@@ -128,16 +130,16 @@ def vehicle_link_names(conn: Connection, session_id: int) -> list[str]:
 
 
 def write_tlog(conn: Connection, session_id: int, out: IO[bytes], tick: Callable[[], None]) -> int:
-    """Every MAVLink message of the session's vehicle links, stamped; returns the count."""
+    """Every MAVLink message of the session's vehicle links, both ways, stamped; the count."""
     from pymavlink.dialects.v20 import ardupilotmega as dialect
 
-    parsers: dict[str, Any] = {}
+    parsers: dict[tuple[str, bool], Any] = {}  # one per link and direction: two byte streams
     n = 0
     links = vehicle_link_names(conn, session_id)
-    for link, t_s, data in raw_chunks(conn, session_id, links=links):
-        parser = parsers.get(link)
+    for link, t_s, outgoing, data in traffic(conn, session_id, links=links):
+        parser = parsers.get((link, outgoing))
         if parser is None:
-            parser = parsers[link] = dialect.MAVLink(None)
+            parser = parsers[link, outgoing] = dialect.MAVLink(None)
             parser.robust_parsing = True
         stamp = TLOG_STAMP.pack(round(t_s * 1e6))
         for msg in parser.parse_buffer(data) or []:

@@ -133,9 +133,28 @@ def raw_chunks(
     batch: int = 2000,
 ) -> Iterator[tuple[str, float, bytes]]:
     """(link, t_s, data) of the bytes received, in arrival order, streamed in batches."""
-    query = select(RAW.c.id, RAW.c.link, RAW.c.t_s, RAW.c.data).where(
-        RAW.c.session_id == session_id, RAW.c.outgoing.is_(False)
+    for link, t_s, _outgoing, data in traffic(
+        conn, session_id, from_t_s, links=links, both=False, batch=batch
+    ):
+        yield link, t_s, data
+
+
+def traffic(
+    conn: Connection,
+    session_id: int,
+    from_t_s: float | None = None,
+    *,
+    links: Sequence[str] | None = None,
+    both: bool = True,
+    batch: int = 2000,
+) -> Iterator[tuple[str, float, bool, bytes]]:
+    """(link, t_s, outgoing, data) of the bytes received and (``both``) sent, in the order
+    they were recorded (time, then insertion), streamed in batches."""
+    query = select(RAW.c.id, RAW.c.link, RAW.c.t_s, RAW.c.outgoing, RAW.c.data).where(
+        RAW.c.session_id == session_id
     )
+    if not both:
+        query = query.where(RAW.c.outgoing.is_(False))
     if links is not None:
         query = query.where(RAW.c.link.in_(list(links)))
     if from_t_s is not None:
@@ -150,5 +169,5 @@ def raw_chunks(
         if not page:
             return
         for r in page:
-            yield r.link, r.t_s, bytes(r.data)
+            yield r.link, r.t_s, bool(r.outgoing), bytes(r.data)
         last_t, last_id = page[-1].t_s, page[-1].id
