@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 import importlib
 import importlib.util
+import os
+import signal
 import sys
 from collections.abc import Sequence
 from typing import NoReturn
@@ -73,12 +75,32 @@ def main(argv: Sequence[str] | None = None) -> int:
         parser.print_help()
         return 2
     try:
-        return int(args._run(args) or 0)
+        status = int(args._run(args) or 0)
+        sys.stdout.flush()  # here, so that a reader gone away is caught below, not at exit
     except UsageError as exc:
         print(f"{args._prog}: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         return 130
+    except BrokenPipeError:
+        closed_pipe()
+    return status
+
+
+def closed_pipe() -> NoReturn:
+    """End as ``cat`` does when its reader goes away (``deckhand sessions | head -1``).
+
+    Python ignores SIGPIPE, so a write to a closed pipe raises BrokenPipeError; the convention
+    is to die of SIGPIPE, quietly (the shell reports 141). Standard output goes to /dev/null
+    first so that nothing tries to flush into the closed pipe again. SIGPIPE is set back to its
+    default only here, at the end: for the whole run it would kill the bridge on a write to a
+    closed TCP link instead of raising.
+    """
+    os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+    sys.stderr.flush()
+    signal.signal(signal.SIGPIPE, signal.SIG_DFL)
+    os.kill(os.getpid(), signal.SIGPIPE)
+    raise SystemExit(128 + signal.SIGPIPE)  # not reached where SIGPIPE exists
 
 
 if __name__ == "__main__":

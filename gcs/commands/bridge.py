@@ -131,7 +131,7 @@ def run(args: argparse.Namespace) -> int:
     from bridge.config import ConfigError, config_from_args
     from bridge.pilot.options import ChoiceError, pilot_choice
     from gcs.cli import UsageError
-    from gcs.commands.common import run_on_database
+    from gcs.commands.common import database_of, run_on_database
     from gcs.logsetup import setup_logging
     from gcs.runtime.core import RuntimeConfigError
     from gcs.runtime.options import flavor_of
@@ -146,5 +146,5 @@ def run(args: argparse.Namespace) -> int:
     except (ConfigError, RuntimeConfigError) as e:
         raise UsageError(str(e)) from None
     setup_logging(config.log_level, args.log_format)
-    db = args.db or (config.database.url if args.config else None)
+    db = database_of(args, config)
     return run_on_database("bridge", db, lambda engine: _run(args, rc, engine))

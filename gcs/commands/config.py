@@ -6,7 +6,7 @@ import argparse
 import contextlib
 import sys
 
-from bridge.config import ConfigError, add_config_arguments, config_from_args, to_toml
+from bridge.config import Config, ConfigError, add_config_arguments, config_from_args, to_toml
 from gcs.cli import UsageError
 
 HELP = "show the effective configuration (a --config file with options over it) as TOML"
@@ -25,6 +25,24 @@ def run(args: argparse.Namespace) -> int:
         config = config_from_args(args)
     except ConfigError as exc:
         raise UsageError(str(exc)) from None
+    config = _with_default_database(args, config)
     with contextlib.suppress(BrokenPipeError):
         sys.stdout.write(to_toml(config))
     return 0
+
+
+def _with_default_database(args: argparse.Namespace, config: Config) -> Config:
+    """The database every command would use: with neither ``--db`` nor a URL in the file,
+    ``$DECKHAND_DB`` when it is set (the commands' one default)."""
+    import dataclasses
+    import os
+
+    from bridge.config import DatabaseConfig
+    from gcs.commands.common import database_of
+    from gcs.storage.db import ENV_DB
+
+    env = os.environ.get(ENV_DB)
+    if database_of(args, config) is not None or not env:
+        return config
+    url = env if "://" in env else f"sqlite:///{env}"
+    return dataclasses.replace(config, database=DatabaseConfig(url))

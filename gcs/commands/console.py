@@ -99,7 +99,7 @@ def runtime_config(args: argparse.Namespace, config: Config) -> RuntimeConfig:
 def run(args: argparse.Namespace) -> int:
     from bridge.config import ConfigError, config_from_args
     from gcs.cli import UsageError
-    from gcs.commands.common import error, run_on_database
+    from gcs.commands.common import database_of, error, run_on_database
     from gcs.runtime.core import RuntimeConfigError
     from gcs.runtime.options import flavor_of, links_of
     from gcs.storage.db import safe_url
@@ -115,7 +115,7 @@ def run(args: argparse.Namespace) -> int:
         rc = runtime_config(args, config)
     except (ConfigError, RuntimeConfigError) as e:
         raise UsageError(str(e)) from None
-    db = args.db or (config.database.url if args.config else None)
+    db = database_of(args, config)
     level = config.log_level
     return run_on_database(
         "console", db, lambda engine: _run(args, rc, engine, safe_url(engine), level)

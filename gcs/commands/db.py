@@ -36,8 +36,8 @@ def run(args: argparse.Namespace) -> int:
         safe_url,
     )
 
-    try:
-        engine = create_engine_for(args.db)
+    try:  # reading the revision creates nothing; an upgrade may start a new database
+        engine = create_engine_for(args.db, must_exist=args.db_command == "current")
     except StorageError as e:
         return error("db", str(e))
     try:

@@ -7,8 +7,9 @@
 The simulated platform drives its default course and the simulated helicopter (home at the
 platform's take-off point) flies the cargo mission, each on a loopback UDP link to the station
 runtime the bridge runs (``gcs.runtime``); the pilot runs the mission (started at once), the
-recorder writes the session into an SQLite file (``./deckhand-demo.sqlite`` unless ``--db``),
-and the console shows it all unless ``--headless`` (or when there is no terminal).
+recorder writes the session (source ``demo``) into the database every command uses (``--db``,
+else ``$DECKHAND_DB``, else ``./deckhand.db``), and the console shows it all unless
+``--headless`` (or when there is no terminal).
 ``--speedup N`` runs N times faster than real time; ``--speedup 0`` runs on the virtual clock,
 as fast as the machine allows. The JSON report goes to stdout (and ``--report FILE``); the
 exit status is 0 only when all four buckets were delivered. ``--mode follow`` flies the legs
@@ -25,11 +26,14 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from gcs.commands.db import add_db_argument
+
 if TYPE_CHECKING:
+    from gcs.commands.common import StopSignals
+    from gcs.demo.run import DemoRun
     from gcs.demo.system import DemoOptions
 
 HELP = "the whole system on one machine: simulators, mission, recorder and console"
-DEFAULT_DB = "deckhand-demo.sqlite"
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -46,7 +50,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         "--duration", type=float, metavar="S", help="end after S simulated seconds at the most"
     )
     p.add_argument("--report", metavar="FILE", help="also write the JSON report to FILE")
-    p.add_argument("--db", metavar="URL", help=f"database URL (default sqlite:///{DEFAULT_DB})")
+    add_db_argument(p)
     p.add_argument("--flavor", choices=("ardupilot", "px4"), default="ardupilot")
     p.add_argument("--seed", type=int, default=0, help="random seed of both simulators (0)")
     p.add_argument("--backend", choices=("pymavlink", "mavsdk"), default="pymavlink",
@@ -73,9 +77,9 @@ def _check(args: argparse.Namespace) -> None:
 
 
 def _db_url(args: argparse.Namespace) -> str:
-    if args.db:
-        return str(args.db)
-    return f"sqlite:///{Path(DEFAULT_DB).resolve()}"
+    from gcs.storage.db import resolve_url
+
+    return resolve_url(args.db)
 
 
 def _headless(args: argparse.Namespace) -> bool:
@@ -105,12 +109,9 @@ def demo_options(args: argparse.Namespace, speedup: float) -> DemoOptions:
 
 
 def run(args: argparse.Namespace) -> int:
-    from sqlalchemy import exc
-
-    from bridge import clock
-    from gcs.commands.common import error
-    from gcs.demo.run import DemoRun, run_demo
-    from gcs.storage.db import StorageError, describe_error, open_database
+    from gcs.commands.common import StopSignals, error
+    from gcs.demo.run import DemoRun
+    from gcs.storage.db import StorageError, open_database
 
     _check(args)
     headless = _headless(args)
@@ -128,12 +129,37 @@ def run(args: argparse.Namespace) -> int:
         from gcs.demo.console import run_console
 
         console = run_console
-    run_opts = DemoRun(duration_s=args.duration, engine=engine, db_url=db_url, console=console)
-    options = demo_options(args, speedup)
+    with StopSignals() as stop:
+        run_opts = DemoRun(
+            duration_s=args.duration, engine=engine, db_url=db_url, console=console,
+            until=lambda _ctx: stop.received is not None,
+        )  # fmt: skip
+        report = _fly(demo_options(args, speedup), run_opts, speedup)
+    if isinstance(report, int):
+        return report
+    if stop.received is not None:
+        report["ended"] = stop.received.name
+    problem = _write_report(report, args.report)
+    if problem is not None:
+        return error("demo", problem)
+    return _status(report, stop)
+
+
+def _fly(options: DemoOptions, run_opts: DemoRun, speedup: float) -> dict[str, Any] | int:
+    """The report of the run, or the exit status of its failure (one line said)."""
+    from sqlalchemy import exc
+
+    from bridge import clock
+    from gcs.commands.common import error
+    from gcs.demo.run import ConsoleFailed, run_demo
+    from gcs.storage.db import StorageError, describe_error
+
     try:
-        report = clock.run(run_demo(options, run_opts), speedup=speedup or None)
+        return clock.run(run_demo(options, run_opts), speedup=speedup or None)
     except KeyboardInterrupt:
         return 130
+    except ConsoleFailed as e:
+        return error("demo", str(e))
     except StorageError as e:
         return error("demo", str(e))
     except exc.SQLAlchemyError as e:
@@ -141,8 +167,12 @@ def run(args: argparse.Namespace) -> int:
     except OSError as e:
         return error("demo", str(e))
     finally:
-        engine.dispose()
-    problem = _write_report(report, args.report)
-    if problem is not None:
-        return error("demo", problem)
-    return 0 if report["buckets_delivered"] == 4 else 1
+        run_opts.engine.dispose()
+
+
+def _status(report: dict[str, Any], stop: StopSignals) -> int:
+    """0 when all four buckets were delivered or the operator quit the console; 128 + N after
+    signal N (the report written all the same); else 1."""
+    if stop.received is not None:
+        return stop.status
+    return 0 if report["buckets_delivered"] == 4 or report["ended"] == "console" else 1

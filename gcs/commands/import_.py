@@ -26,15 +26,22 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from gcs.cli import UsageError
+    from gcs.commands.common import created_only_on_success
+
+    if args.byte_rate is not None and not args.byte_rate > 0:
+        raise UsageError(f"--byte-rate must be positive, got {args.byte_rate:g}")
+    return created_only_on_success(args.db, lambda: _import(args))
+
+
+def _import(args: argparse.Namespace) -> int:
     from sqlalchemy import exc
 
     from gcs.commands.common import error, progress
     from gcs.storage.db import StorageError, describe_error, open_database
-    from gcs.storage.ingest import NOMINAL_BYTE_RATE, import_capture
+    from gcs.storage.ingest import NOMINAL_BYTE_RATE, EmptyCapture, import_capture
 
     rate = NOMINAL_BYTE_RATE if args.byte_rate is None else args.byte_rate
-    if rate <= 0:
-        return error("import", f"--byte-rate must be positive, got {rate:g}")
     try:
         with open(args.capture, "rb") as f:
             data = f.read()
@@ -56,6 +63,8 @@ def run(args: argparse.Namespace) -> int:
                 link=args.link,
                 progress=bar.advance,
             )
+    except EmptyCapture as e:
+        return error("import", f"{args.capture}: {e}")
     except exc.SQLAlchemyError as e:
         return error("import", f"nothing imported: {describe_error(e)}")
     finally:

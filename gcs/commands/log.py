@@ -109,7 +109,7 @@ def _links_text(rc: RuntimeConfig) -> str:
 def run(args: argparse.Namespace) -> int:
     from bridge.config import ConfigError, config_from_args
     from gcs.cli import UsageError
-    from gcs.commands.common import run_on_database
+    from gcs.commands.common import database_of, run_on_database
     from gcs.logsetup import setup_logging
 
     _positive(args)
@@ -120,6 +120,6 @@ def run(args: argparse.Namespace) -> int:
     if not config.links:
         raise UsageError("nothing to record: give --platform URL and/or --vehicle URL")
     setup_logging(config.log_level, args.log_format)
-    db = args.db or (config.database.url if args.config else None)
+    db = database_of(args, config)
     rc = runtime_config(args, config)
     return run_on_database("log", db, lambda engine: _daemon(args, rc, engine))

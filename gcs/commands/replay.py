@@ -88,6 +88,34 @@ async def _run(args: argparse.Namespace, conn: Any, outputs: dict[str, str], s: 
     return 0
 
 
+def _check(args: argparse.Namespace) -> None:
+    """What is wrong with the command line itself (exit 2), before any database is opened."""
+    from bridge.links import LinkUrlError, parse_link_url
+    from gcs.cli import UsageError
+
+    if not args.speed >= 0:
+        raise UsageError(f"--speed must be 0 (flat out) or positive, got {args.speed:g}")
+    if not args.from_s >= 0:
+        raise UsageError(f"--from must not be negative, got {args.from_s:g}")
+    for value in args.out:
+        _name, sep, url = value.partition("=")
+        try:
+            parse_link_url(url if sep else value, None)
+        except LinkUrlError as e:
+            raise UsageError(f"--out {value}: {e}") from None
+
+
+def _past_the_end(args: argparse.Namespace, s: Any) -> str | None:
+    """--from beyond the session's last byte: nothing would be sent (a failure, exit 1)."""
+    span_s = max(s.duration_s, (s.last_t_s or s.started_at_s) - s.started_at_s)
+    if args.from_s > 0 and args.from_s >= span_s:
+        return (
+            f"--from {args.from_s:g} is past the end of session {s.id}, "
+            f"which lasts {span_s:.1f} s: nothing to send"
+        )
+    return None
+
+
 def run(args: argparse.Namespace) -> int:
     from sqlalchemy import exc
 
@@ -97,8 +125,7 @@ def run(args: argparse.Namespace) -> int:
     from gcs.storage.replay import ReplayError, parse_outputs
     from gcs.storage.sessions import summary
 
-    if args.speed < 0 or args.from_s < 0:
-        return error("replay", "--speed and --from must not be negative")
+    _check(args)
     try:
         engine = open_database(args.db, read_only=True)
     except StorageError as e:
@@ -107,6 +134,9 @@ def run(args: argparse.Namespace) -> int:
         with engine.connect() as conn:
             s = summary(conn, args.session)
             outputs = parse_outputs(args.out, [ln.name for ln in s.links])
+            past = _past_the_end(args, s)
+            if past is not None:
+                return error("replay", past)
             return asyncio.run(_run(args, conn, outputs, s))
     except (StorageError, ReplayError, LinkUrlError) as e:
         return error("replay", str(e))

@@ -16,7 +16,7 @@ import sys
 
 from gcs.console.live import StationBackend
 from gcs.console.station_backend import mission_view, pilot_backend
-from gcs.demo.run import DemoContext
+from gcs.demo.run import ConsoleFailed, DemoContext
 
 __all__ = ["demo_backend", "mission_view", "run_console"]
 
@@ -48,6 +48,8 @@ async def run_console(ctx: DemoContext) -> None:
         await app.run_async()
     finally:
         await backend.stop()
+    if app.return_code:
+        raise ConsoleFailed(f"the console failed (status {app.return_code})")
     if app.farewell:
         print(f"deckhand demo: {app.farewell}", file=sys.stderr, flush=True)
     if app.headless:

@@ -33,6 +33,10 @@ ConsoleFn = Callable[[DemoContext], Coroutine[Any, Any, None]]
 ScriptFn = Callable[[DemoContext], Coroutine[Any, Any, None]]
 
 
+class ConsoleFailed(Exception):
+    """The console ended on an error (Textual has shown it), not by the operator's quit."""
+
+
 @dataclass(slots=True)
 class DemoRun:
     """How long, where to record, and what else runs beside the mission."""
@@ -60,6 +64,7 @@ async def _wait_for_end(ctx: DemoContext, run: DemoRun, console: asyncio.Task[No
         if run.until is not None and run.until(ctx):
             return "until"
         if console is not None and console.done():
+            console.result()  # a console that failed (ConsoleFailed) fails the run
             return "console"
         failure = ctx.system.failed_task()
         if failure is not None:

@@ -4,8 +4,10 @@
 (``gcs.live_recording.record``: the links' own events from before the station opens, since it
 subscribes when it is made), and, once ``attach``-ed to a pilot, stores each of the pilot's
 records (state changes, alarms, notes, operator actions) in the events table as
-``mission.<kind>`` from source ``mission``. Every front end records through it (``log``
-without a pilot). ``latest_survey`` reads the newest saved survey for the pilot.
+``mission.<kind>`` from source ``mission``. Every stamp, the session's own start and end
+included, is the station's clock (``Station.wall_time``): the run's, real or virtual. Every
+front end records through it (``log`` without a pilot). ``latest_survey`` reads the newest
+saved survey for the pilot.
 """
 
 from __future__ import annotations
@@ -86,6 +88,7 @@ class MissionRecording:
             record_raw=record_raw,
             max_backlog_rows=max_backlog_rows,
             max_backlog_s=max_backlog_s,
+            epoch=self._now,
         )
         self._queue_size = queue_size
         self._status_s = status_interval_s
@@ -95,6 +98,11 @@ class MissionRecording:
         self.started = False
         #: What ``record`` did (its status line), once closed.
         self.result: Recording | None = None
+
+    def _now(self) -> float:
+        """The run's own clock as epoch seconds: the session's start and end are stamped on it,
+        as every row is, so on the virtual clock a session lasts as long as its tlog."""
+        return self.station.wall_time(self.station.now())
 
     def attach(self, pilot: Pilot) -> None:
         """Store the pilot's records as events."""

@@ -3,7 +3,8 @@
 A capture file holds bytes but no arrival times, so the import gives it a byte clock: the
 bytes are taken to have arrived at ``byte_rate`` bytes per second from the session's start
 (default 1,140 B/s, TARGETS at the nominal 20 Hz), cut into raw chunks of 0.25 s each,
-and the decoded messages are spread evenly over the same span. Replaying an imported session
+and the decoded messages are spread evenly over the same span. A capture without a single
+message (``EmptyCapture``) makes no session. Replaying an imported session
 therefore re-emits it at the nominal link rate. Everything goes in one transaction: a failed
 import leaves no half session behind. The decoder's counts are kept as an ``import.stats``
 event.
@@ -32,6 +33,10 @@ from protocol.columns import as_lists
 NOMINAL_BYTE_RATE = 57 * 20  # TARGETS at 20 Hz
 CHUNK_S = 0.25
 BATCH_ROWS = 20_000
+
+
+class EmptyCapture(ValueError):
+    """A capture in which the decoder found no platform-link message: nothing is imported."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -133,6 +138,13 @@ def import_capture(
         raise ValueError(f"byte rate must be positive, got {byte_rate}")
     cols = decode_capture_columns(data)
     stats = cols.stats
+    if stats.total_messages == 0:
+        raise EmptyCapture(
+            f"no platform-link message in {len(data)} bytes "
+            f"(crc_errors {stats.crc_errors}, bad_headers {stats.bad_headers}, "
+            f"invalid_values {stats.invalid_values}, bytes_discarded {stats.bytes_discarded}): "
+            "nothing imported"
+        )
     span_s = len(data) / byte_rate
     with engine.begin() as conn:
         spec = LinkSpec(link, f"file:{source_name}", "platform")

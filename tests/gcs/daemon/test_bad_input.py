@@ -60,7 +60,12 @@ def read_only_db(tmp_path: Path) -> Iterator[str]:
 def test_each_bad_input_is_one_line_and_a_failure(tmp_path: Path, read_only_db: str) -> None:
     missing = str(tmp_path / "no" / "such" / "dir" / "x.sqlite")
     capture = tmp_path / "capture.bin"
-    capture.write_bytes(b"\xeb\x90\x01\x32" + bytes(60))
+    import gcs_test_data as data
+
+    from protocol import encode
+
+    # One good TARGETS frame: a capture with no message at all is refused before the database.
+    capture.write_bytes(encode(data.targets(0), 0))
     good = str(tmp_path / "good.sqlite")
     open_database(good).dispose()
     busy = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
@@ -115,10 +120,15 @@ def test_each_bad_input_is_one_line_and_a_failure(tmp_path: Path, read_only_db: 
             "in use",
         ),
         "log, nothing to record": (deckhand("log", "--db", good), 2, "nothing to record"),
-        "replay, wrong output": (
-            deckhand("replay", "--db", good, "--session", "1", "--out", "bogus"),
+        "replay, no such session": (
+            deckhand("replay", "--db", good, "--session", "1", "--out", "udpout:127.0.0.1:9"),
             1,
             "no session",
+        ),
+        "replay, wrong output": (
+            deckhand("replay", "--db", good, "--session", "1", "--out", "bogus"),
+            2,
+            "accepted",
         ),
         "export, no such session": (
             deckhand("export", "--db", good, "--session", "7", "--format", "tlog", "--out", "-"),
@@ -175,9 +185,9 @@ def test_export_and_replay_refuse_bad_outputs(tmp_path: Path) -> None:
             1,
             "cannot write",
         ),
-        "replay, bad output URL": (
+        "replay, bad output URL": (  # a usage error, found before the database is read
             deckhand("replay", "--db", db, "--session", "1", "--out", "bogus:1"),
-            1,
+            2,
             "accepted",
         ),
         "replay, unknown link": (
