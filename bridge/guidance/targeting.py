@@ -18,18 +18,24 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 from bridge.guidance.gates import GateConfig, GateVerdict, JumpGate
+from bridge.guidance.latency import ESTIMATE_WITHIN_S, LatencyEstimator
 from bridge.guidance.setpoint import SetPoint
 from bridge.guidance.track import (
+    STATUS_WIRE_BYTES,
     TARGETS_WIRE_BYTES,
     LinkTiming,
     Motion,
     TurnRateEstimator,
     displacement_ne,
     predicted_heading_deg,
+    transmission_time_s,
     velocity_ne,
 )
 from protocol.geodesy import body_to_ned, local_offset, local_point
-from protocol.messages import N_POINTS, LatLon, Targets
+from protocol.messages import N_POINTS, LatLon, Status, Targets
+
+#: A STATUS that arrives this soon after the line could have carried it queued behind a TARGETS.
+QUEUED_SLACK_S = 0.002
 
 
 @dataclass(frozen=True, slots=True)
@@ -98,6 +104,13 @@ class Guidance:
         self._offsets: tuple[tuple[float, float], ...] = ()
         self.set_offsets(offsets)
         self.fix: Fix | None = None
+        self.timeline = PlatformTimeline()
+        self.latency = LatencyEstimator()
+        #: The latency the fix times are taken with: the configured one until the estimate.
+        self.latency_s = cfg.timing.fix_latency_s
+        self.latency_estimated = False
+        self._first_status_s: float | None = None
+        self._told_estimate = self._warned = False
 
     def set_offsets(self, offsets: Sequence[tuple[float, float]]) -> None:
         """The survey's body offsets (forward_m, right_m) of the eight points from the antenna.
@@ -117,11 +130,16 @@ class Guidance:
     def accept(
         self, targets: Targets, arrival_s: float, n_bytes: int = TARGETS_WIRE_BYTES
     ) -> GateVerdict:
-        """Pass a frame through the jump gate; an accepted one becomes the current fix."""
-        fix_time = self.config.timing.fix_time_s(arrival_s, n_bytes)
+        """Pass a frame through the jump gate; an accepted one becomes the current fix.
+
+        Its fix time is its jitter-corrected arrival less the link's transmission time and
+        latency; the turn rate is taken on the platform's own timeline (``PlatformTimeline``).
+        """
+        remote_s, arrived_s = self.timeline.stamp(targets.seq, arrival_s)
+        fix_time = self._fix_time(arrived_s, n_bytes)
         verdict = self.gate.check(targets, fix_time)
         if verdict.accepted:
-            rate = self._turn.update(fix_time, targets.heading_deg)
+            rate = self._turn.update(remote_s, targets.heading_deg)
             motion = Motion(targets.v_north_m_s, targets.v_east_m_s, targets.heading_deg, rate)
             new = Fix(targets, arrival_s, fix_time, motion)
             before = self._points_at(fix_time)
@@ -130,17 +148,57 @@ class Guidance:
                 self._glide.moved(fix_time, before, self._points_at(fix_time))
         return verdict
 
+    def _fix_time(self, arrival_s: float, n_bytes: int = TARGETS_WIRE_BYTES) -> float:
+        return self.config.timing.fix_time_s(arrival_s, n_bytes, self.latency_s)
+
+    def on_status(self, status: Status, arrival_s: float) -> None:
+        """A STATUS: its seq is the timeline's, its fix time a latency sample."""
+        self.timeline.other(status.seq)
+        if self._first_status_s is None:
+            self._first_status_s = arrival_s
+        baud = self.config.timing.platform_baud
+        line_s = transmission_time_s(STATUS_WIRE_BYTES, baud)
+        if arrival_s - self.timeline.last_arrival_s <= line_s + QUEUED_SLACK_S:
+            line_s += transmission_time_s(TARGETS_WIRE_BYTES, baud)  # it waited behind one
+        self.latency.status(status.gps_tow_ms, status.fix_type, arrival_s, line_s)
+        estimate = self.latency.estimate_s
+        if estimate is not None and self.config.timing.estimate_latency:
+            self.latency_s, self.latency_estimated = estimate, True
+
+    def gps_clock(self, gps_s: float, station_s: float) -> None:
+        """GPS time ``gps_s`` read at station time ``station_s`` (``LatencyEstimator.clock``)."""
+        self.latency.clock(gps_s, station_s)
+
+    def latency_note(self, now: float) -> tuple[str, str] | None:
+        """Once each: the estimate made, or (as a warning) not made in ``ESTIMATE_WITHIN_S`` of
+        the first STATUS, with why and the configured value flown with instead."""
+        timing = self.config.timing
+        if not timing.estimate_latency or self._first_status_s is None:
+            return None
+        if self.latency_estimated and not self._told_estimate:
+            self._told_estimate = True
+            return "latency estimated", (
+                f"{self.latency_s:.3f} s from fix to arrival "
+                f"(configured {timing.fix_latency_s:.3f} s)"
+            )
+        late = now - self._first_status_s >= ESTIMATE_WITHIN_S
+        if self.latency_estimated or self._warned or not late:
+            return None
+        self._warned = True
+        why = self.latency.why_not
+        return "latency not estimated", f"{why}: flying with the configured {self.latency_s:.3f} s"
+
     def age_s(self, now: float) -> float:
         """How old the targets are: since the current fix arrived (infinite before the first),
         or, while frames keep disagreeing with the track, how long that has gone on."""
         if self.fix is None:
             return float("inf")
-        disagreeing = self.gate.disagreement_s(self.config.timing.fix_time_s(now))
+        disagreeing = self.gate.disagreement_s(self._fix_time(now))
         return max(now - self.fix.arrival_s, disagreeing)
 
     def disagreeing(self, now: float) -> bool:
         """The gate is rejecting frames (an episode is open): no descent."""
-        return self.gate.disagreeing(self.config.timing.fix_time_s(now))
+        return self.gate.disagreeing(self._fix_time(now))
 
     def arm_ne(self, point_no: int, heading_deg: float) -> tuple[float, float]:
         """The point's (north_m, east_m) from the antenna at this heading (0, 0 if unknown)."""
@@ -255,3 +313,103 @@ def _beyond(n: float, e: float, band_m: float) -> Offset:
         return 0.0, 0.0
     k = 1.0 - band_m / d
     return n * k, e * k
+
+
+# Timing from the platform's own timeline (docs/guidance.md, "Timing").
+#
+# TARGETS is one frame per GPS fix at 20 Hz, so the frames' sequence numbers count fixes. The
+# turn rate is estimated on that count alone (50 ms a fix), and the arrival stamps only give the
+# offset between that timeline and the station's clock, through ArduPilot's jitter correction.
+# A burst of frames that arrive together is still a row of fixes 50 ms apart, not a turn.
+
+#: The platform's fix period: one TARGETS per fix at 20 Hz (SPEC-platform-link.md).
+FIX_PERIOD_S = 0.05
+
+
+class JitterCorrection:
+    """A remote timeline on the station's clock, without the transport's jitter.
+
+    ArduPilot's ``libraries/AP_RTC/JitterCorrection.cpp`` (AP_Follow times FOLLOW_TARGET with
+    it), in whole microseconds as there (so a steady stream keeps its exact times). The offset
+    between the timelines is the least transport delay seen (no message comes from the
+    future); every ``convergence`` samples it is set to the least of those samples, so it
+    follows a delay that has grown; a message that would be more than ``max_lag_s`` old moves
+    the offset so that it is exactly that old.
+    """
+
+    def __init__(self, max_lag_s: float = 0.5, convergence: int = 100) -> None:
+        self.max_lag_us = round(max_lag_s * 1e6)
+        self.convergence = convergence
+        self.offset_us: int | None = None
+        self._least_us = 0
+        self._count = 0
+
+    @property
+    def offset_s(self) -> float | None:
+        return None if self.offset_us is None else self.offset_us / 1e6
+
+    def correct(self, remote_s: float, local_s: float) -> float:
+        """When a message stamped ``remote_s`` that arrived at ``local_s`` would have arrived
+        with the least delay, on the local clock."""
+        remote, local = round(remote_s * 1e6), round(local_s * 1e6)
+        diff = local - remote
+        if self.offset_us is None or diff < self.offset_us:
+            self.offset_us = diff
+        estimate = remote + self.offset_us
+        if estimate + self.max_lag_us < local:
+            estimate = local - self.max_lag_us
+            self.offset_us = estimate - remote
+        self._least_us = min(self._least_us, diff) if self._count else diff
+        self._count += 1
+        if self._count >= self.convergence:
+            self.offset_us, self._count = self._least_us, 0
+        return estimate / 1e6
+
+
+class PlatformTimeline:
+    """Each TARGETS frame's place on the platform's timeline, and its jitter-free arrival.
+
+    The 8-bit seq counts every message the platform sends on the link, so the fixes between two
+    TARGETS are their seq difference (unwrapped) less the other messages heard in between
+    (``other``: STATUS, ACK); a message lost to the radio counts as a fix. A seq that does not
+    fit the arrivals (no fix since the last frame, or more than the time since it allows: a
+    frame replayed or forged, a platform restarted) counts the fixes by arrival instead, and a
+    silence longer than ``reset_gap_s`` starts the jitter correction afresh.
+    """
+
+    def __init__(
+        self, period_s: float = FIX_PERIOD_S, max_lag_s: float = 0.5, reset_gap_s: float = 1.0
+    ) -> None:
+        self.period_s = period_s
+        self.max_lag_s = max_lag_s
+        self.reset_gap_s = reset_gap_s
+        self.jitter = JitterCorrection(max_lag_s)
+        self.last_arrival_s = -math.inf
+        self._seq: int | None = None
+        self._others: list[int] = []
+        self._fixes = 0
+
+    def other(self, seq: int) -> None:
+        """A message of another type with this seq was heard on the link."""
+        self._others.append(seq)
+
+    def stamp(self, seq: int, arrival_s: float) -> tuple[float, float]:
+        """A TARGETS frame: (its fix's time on the platform's timeline, its arrival corrected
+        for jitter on the station's clock)."""
+        gap = arrival_s - self.last_arrival_s
+        if gap > self.reset_gap_s:
+            self.jitter = JitterCorrection(self.max_lag_s)
+        self._fixes += self._fixes_since(seq, gap)
+        self._seq, self._others, self.last_arrival_s = seq, [], arrival_s
+        remote = self._fixes * self.period_s
+        return remote, self.jitter.correct(remote, arrival_s)
+
+    def _fixes_since(self, seq: int, gap_s: float) -> int:
+        last = self._seq
+        if last is None:
+            return 0
+        by_arrival = max(1, round(gap_s / self.period_s))
+        span = (seq - last) & 0xFF
+        n = span - sum(1 for o in self._others if 0 < (o - last) & 0xFF < span)
+        plausible = n >= 1 and (n - 1) * self.period_s <= gap_s + self.max_lag_s
+        return n if plausible and gap_s <= self.reset_gap_s else by_arrival

@@ -186,6 +186,8 @@ def _clamp_ne(n: float, e: float, limit: float) -> tuple[float, float]:
 
 #: Bytes on the wire of one TARGETS message (envelope included).
 TARGETS_WIRE_BYTES = 57
+#: Bytes on the wire of one STATUS message (envelope included).
+STATUS_WIRE_BYTES = 53
 #: Bytes on the wire of one MAVLink 2 SET_POSITION_TARGET_GLOBAL_INT (53 payload + 12).
 SETPOINT_WIRE_BYTES = 65
 
@@ -213,10 +215,23 @@ class LinkTiming:
     fix_latency_s: float = 0.0
     vehicle_baud: int | None = None
     lead_s: float = 0.0
+    #: Estimate the latency online (``bridge.guidance.latency``) and fly with the estimate;
+    #: ``fix_latency_s`` is then the fallback, used until the estimate is made or if it cannot be.
+    estimate_latency: bool = True
+    #: The station's wall clock keeps GPS time (NTP, PTP or a GPS receiver at the station):
+    #: it can stand in for the autopilot's SYSTEM_TIME in the latency estimate.
+    station_clock_synced: bool = False
 
-    def fix_time_s(self, arrival_s: float, n_bytes: int = TARGETS_WIRE_BYTES) -> float:
-        """When the fix in a message that arrived at ``arrival_s`` was taken."""
-        return arrival_s - transmission_time_s(n_bytes, self.platform_baud) - self.fix_latency_s
+    def fix_time_s(
+        self,
+        arrival_s: float,
+        n_bytes: int = TARGETS_WIRE_BYTES,
+        fix_latency_s: float | None = None,
+    ) -> float:
+        """When the fix in a message that arrived at ``arrival_s`` was taken (with the
+        configured latency, or ``fix_latency_s``: the estimate)."""
+        latency = self.fix_latency_s if fix_latency_s is None else fix_latency_s
+        return arrival_s - transmission_time_s(n_bytes, self.platform_baud) - latency
 
     def effect_time_s(self, now: float) -> float:
         """When a set-point sent at ``now`` takes effect in the helicopter."""
@@ -277,8 +292,10 @@ def predicted_heading_deg(motion: Motion, horizon_s: float) -> float:
 class TurnRateEstimator:
     """The platform's turn rate from successive headings: a least-squares slope over a window.
 
-    Headings are unwrapped across +-180 degrees. A gap longer than ``max_gap_s`` restarts the
-    estimate (an old heading says nothing about the present turn).
+    Times are the fixes' on the platform's own timeline (``PlatformTimeline``), not arrivals:
+    frames that arrive in a burst are still 50 ms apart. Headings are unwrapped across +-180
+    degrees. A gap longer than ``max_gap_s`` restarts the estimate (an old heading says nothing
+    about the present turn).
     """
 
     def __init__(self, window_s: float = 0.3, max_gap_s: float = 1.0) -> None:

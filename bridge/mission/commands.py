@@ -24,6 +24,7 @@ DEFAULT_STREAMS: tuple[tuple[str, float], ...] = (
     ("SYS_STATUS", 1.0),
     ("ATTITUDE", 10.0),
     ("HOME_POSITION", 0.5),
+    ("SYSTEM_TIME", 1.0),  # GPS time at the station: the platform link's latency estimate
 )
 
 

@@ -30,9 +30,20 @@ class TargetsIn:
 
 @dataclass(frozen=True, slots=True)
 class StatusIn:
-    """A platform STATUS (GPS quality, survey id, flags, deck altitude from the antenna)."""
+    """A platform STATUS (GPS quality, survey id, flags, deck altitude from the antenna), with
+    its arrival stamp (None: when it is handled)."""
 
     status: Status
+    arrival_s: float | None = None
+
+
+@dataclass(frozen=True, slots=True)
+class GpsTime:
+    """GPS time (seconds since the GPS epoch) as read at station time ``station_s``: the
+    autopilot's SYSTEM_TIME at its arrival, or the station's synchronised wall clock."""
+
+    gps_s: float
+    station_s: float
 
 
 @dataclass(frozen=True, slots=True)
@@ -113,6 +124,7 @@ class OperatorAction:
 Event = (
     TargetsIn
     | StatusIn
+    | GpsTime
     | SurveyIn
     | VehicleHeartbeat
     | VehiclePosition

@@ -25,6 +25,7 @@ from bridge.mission.context import MissionContext
 from bridge.mission.events import (
     CommandAck,
     Event,
+    GpsTime,
     GripperOutcome,
     OperatorAction,
     StatusIn,
@@ -80,6 +81,9 @@ class Mission:
         ctx.now = now
         if ctx.phase not in FINAL_PHASES and ctx.phase is not Phase.IDLE:
             failsafes.watch_vehicle(ctx, now)
+            told = ctx.guidance.latency_note(now)
+            if told:
+                ctx.note(*told)
             if not ctx.vehicle_lost:
                 failsafes.watch_platform(ctx, now)
                 heights.ramp(ctx, now)
@@ -175,6 +179,10 @@ class Mission:
             case StatusIn():
                 w.status = event.status
                 ctx.guidance.set_fix_type(event.status.fix_type)
+                arrival = now if event.arrival_s is None else event.arrival_s
+                ctx.guidance.on_status(event.status, arrival)
+            case GpsTime():
+                ctx.guidance.gps_clock(event.gps_s, event.station_s)
             case SurveyIn():
                 self._on_survey(event)
             case VehicleHeartbeat():

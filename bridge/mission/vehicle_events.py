@@ -11,10 +11,12 @@ module only maps those parts to the mission's events, with no field decoding of 
 - ``VehicleAck`` for a mission command -> ``CommandAck``: given ``to`` (our system and
   component), an answer addressed to another ground station (target not 0 and not ours) gives
   no event: it answers someone else's command;
-- ``StatusText`` -> ``VehicleText``.
+- ``StatusText`` -> ``VehicleText``;
+- ``SystemTime`` with a time -> ``GpsTime`` (UTC to GPS time, stamped with the arrival): the
+  GPS clock of the platform link's latency estimate.
 
-``mission_events(part, flavor, to)`` is the mapping; ``events_from_mavlink(msg, flavor, to)``
-interprets a message first (for loops without a station, such as the simulator tests). Which
+``mission_events(part, flavor, to)`` is the mapping; ``events_from_mavlink(msg, flavor, to,
+now)`` interprets a message first (for loops without a station, such as the simulator tests). Which
 system is the vehicle, and whether the values are sane, the station has checked before
 (``VehicleMessage.trusted``).
 """
@@ -25,10 +27,12 @@ from typing import Any, Final
 
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
+from bridge.guidance.latency import gps_time_s
 from bridge.mission.events import (
     AckedCommand,
     CommandAck,
     Event,
+    GpsTime,
     VehicleEkf,
     VehicleGps,
     VehicleHeartbeat,
@@ -43,6 +47,7 @@ from bridge.station.vehicle_state import (
     Heartbeat,
     Position,
     StatusText,
+    SystemTime,
     VehicleAck,
     VehicleUpdate,
     interpret,
@@ -86,9 +91,14 @@ def mission_events(
             return [CommandAck(acked, part.accepted, detail)]
         case StatusText():
             return [VehicleText(part.text, part.severity)]
+        case SystemTime() if part.unix_s is not None:
+            return [GpsTime(gps_time_s(part.unix_s), part.t)]
     return []
 
 
-def events_from_mavlink(msg: Any, flavor: str, to: tuple[int, int] | None = None) -> list[Event]:
-    """The mission events a pymavlink message carries (an empty list for the rest)."""
-    return mission_events(interpret(msg, 0.0), flavor, to)
+def events_from_mavlink(
+    msg: Any, flavor: str, to: tuple[int, int] | None = None, now: float = 0.0
+) -> list[Event]:
+    """The mission events a pymavlink message carries (an empty list for the rest), as if it
+    arrived at ``now``."""
+    return mission_events(interpret(msg, now), flavor, to)

@@ -33,6 +33,7 @@ from pymavlink.dialects.v20 import ardupilotmega as mavlink
 from bridge.backends.base import OffboardLost, VehicleBackend
 from bridge.clock import every
 from bridge.guidance.gates import setpoint_problem
+from bridge.guidance.latency import gps_time_s
 from bridge.guidance.setpoint import SetPoint
 from bridge.guidance.track import TARGETS_WIRE_BYTES
 from bridge.links.events import ALARM_KINDS, LinkEvent
@@ -52,7 +53,7 @@ from bridge.mission import (
 )
 from bridge.mission.commands import Command, Land, ReturnHome
 from bridge.mission.config import FailsafeAction
-from bridge.mission.events import OperatorKind
+from bridge.mission.events import GpsTime, OperatorKind
 from bridge.mission.vehicle_events import mission_events
 from bridge.pilot.backend_driver import BackendDriver
 from bridge.pilot.config import PilotConfig
@@ -289,7 +290,10 @@ class Pilot:
             return [TargetsIn(msg, event.t, TARGETS_WIRE_BYTES)]
         if isinstance(msg, Status):
             self._status = msg
-            return [StatusIn(msg)]
+            if not self.mission.cfg.guidance.timing.station_clock_synced:
+                return [StatusIn(msg, event.t)]
+            gps = GpsTime(gps_time_s(self.station.wall_time(event.t)), event.t)
+            return [gps, StatusIn(msg, event.t)]
         return []
 
     def _note_vehicle(self, msg: Any) -> None:

@@ -168,10 +168,20 @@ class VehicleAck:
         return self.target_system in (0, system) and self.target_component in (0, component)
 
 
+@dataclass(frozen=True, slots=True)
+class SystemTime:
+    """SYSTEM_TIME: the autopilot's UTC clock, GPS-disciplined on ArduPilot and PX4 (see
+    ``bridge.guidance.latency``); ``unix_s`` None while the autopilot has no time (0)."""
+
+    unix_s: float | None
+    t: float
+
+
 #: What one vehicle message means, as ``interpret`` and ``VehicleState.update`` give it.
 VehicleUpdate = (
     Heartbeat | Position | Attitude | Gps | Battery | Estimator | StatusText | VehicleAck
-)
+    | SystemTime
+)  # fmt: skip
 
 
 @dataclass(frozen=True, slots=True)
@@ -293,6 +303,11 @@ def _ack(msg: Any, now: float) -> VehicleAck:
     )
 
 
+def _system_time(msg: Any, now: float) -> SystemTime:
+    usec = msg.time_unix_usec
+    return SystemTime(usec / 1e6 if usec > 0 else None, now)
+
+
 _INTERPRETERS: Final[dict[str, Callable[[Any, float], VehicleUpdate | None]]] = {
     "HEARTBEAT": _heartbeat,
     "GLOBAL_POSITION_INT": _position,
@@ -303,6 +318,7 @@ _INTERPRETERS: Final[dict[str, Callable[[Any, float], VehicleUpdate | None]]] = 
     "ESTIMATOR_STATUS": _estimator,
     "STATUSTEXT": _statustext,
     "COMMAND_ACK": _ack,
+    "SYSTEM_TIME": _system_time,
 }
 
 

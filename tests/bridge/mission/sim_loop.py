@@ -104,13 +104,13 @@ class SimRun:
                 return []
             return [TargetsIn(msg, self.now)]
         if isinstance(msg, Status) and link == 1:
-            return [StatusIn(msg)]
+            return [StatusIn(msg, self.now)]
         return []
 
     def _vehicle_events(self, data: bytes) -> list[Event]:
         out: list[Event] = []
         for msg in self.parser.parse_buffer(data) or []:
-            out += events_from_mavlink(msg, self.flavor)
+            out += events_from_mavlink(msg, self.flavor, now=self.now)
         return out
 
     def _commands(self, commands: list[Command]) -> None:

@@ -19,6 +19,7 @@ from bridge.mission import Phase
 from bridge.mission.events import (
     CommandAck,
     Event,
+    GpsTime,
     VehicleEkf,
     VehicleGps,
     VehicleHeartbeat,
@@ -98,6 +99,8 @@ def agrees(event: Event, state: VehicleState, flavor: str) -> None:
         case CommandAck():
             ack = state.acks[-1]
             assert event.command == ACKED[ack.command] and event.accepted == ack.accepted
+        case GpsTime():  # SYSTEM_TIME: not kept in the state, only passed on
+            assert event.gps_s > 0.0
         case _:
             pytest.fail(f"not a vehicle event: {event!r}")
 
@@ -110,15 +113,20 @@ def test_mission_events_are_the_vehicle_state_s_reading(flavor: str) -> None:
     for t, msg in messages(run.recording):
         part = state.update(msg, t)
         events = mission_events(part, flavor)
-        assert events == events_from_mavlink(msg, flavor)
+        assert events == events_from_mavlink(msg, flavor, now=t)
         for event in events:
             agrees(event, state, flavor)
         replayed += events
     assert replayed == run.heard  # exactly what the mission heard in the run
     kinds = {type(e) for e in replayed}
-    assert kinds == {VehicleHeartbeat, VehiclePosition, VehicleGps, VehicleText, CommandAck} | (
-        {VehicleEkf} if flavor == "ardupilot" else set()
-    )
+    assert kinds == {
+        VehicleHeartbeat,
+        VehiclePosition,
+        VehicleGps,
+        VehicleText,
+        CommandAck,
+        GpsTime,
+    } | ({VehicleEkf} if flavor == "ardupilot" else set())
     modes = {e.mode for e in replayed if isinstance(e, VehicleHeartbeat) and e.armed}
     assert MISSION_MODES[flavor]["guided"] in modes
     assert state.heartbeat is not None and state.heartbeat.armed
