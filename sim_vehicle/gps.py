@@ -5,6 +5,11 @@ slowly wandering bias, a first-order Gauss-Markov process per axis (time constan
 steady-state 1-sigma ``bias_sigma_m``), so that plain GPS drifts by metres over minutes while an
 RTK fixed solution stays within a centimetre or two. Satellites and HDOP follow the quality.
 Everything draws from one seeded ``random.Random``, so a run repeats exactly.
+
+GPS time in the simulated world runs with the run's clock: at clock time ``t`` it is
+``SIM_GPS_WEEK`` and ``tow_start_ms`` (``SIM_TOW_START_MS``) plus ``t``. A fix's
+``gps_tow_ms`` is the GPS time it was valid at, and the simulated helicopter's SYSTEM_TIME
+(``sim_unix_usec``) tells the same time in UTC, as a GPS-disciplined autopilot clock does.
 """
 
 from __future__ import annotations
@@ -13,6 +18,20 @@ import math
 import random
 from dataclasses import dataclass
 from typing import Final
+
+#: The simulated world's GPS week and time of week at clock time 0.
+SIM_GPS_WEEK: Final = 2400
+SIM_TOW_START_MS: Final = 259_200_000
+#: The GPS epoch (1980-01-06) in Unix seconds, and GPS time's lead on UTC (leap seconds).
+GPS_EPOCH_UNIX_S: Final = 315_964_800
+GPS_UTC_LEAP_S: Final = 18
+
+
+def sim_unix_usec(clock_s: float) -> int:
+    """The simulated world's UTC time at clock time ``clock_s``, in Unix microseconds."""
+    gps_s = SIM_GPS_WEEK * 604_800 + SIM_TOW_START_MS / 1000.0 + clock_s
+    return round((GPS_EPOCH_UNIX_S + gps_s - GPS_UTC_LEAP_S) * 1e6)
+
 
 #: MAVLink GPS_FIX_TYPE values used here.
 FIX_NONE: Final = 1
@@ -96,11 +115,13 @@ class GpsModel:
         *,
         rate_hz: float = 20.0,
         latency_s: float = 0.05,
-        tow_start_ms: int = 259_200_000,
+        tow_start_ms: int = SIM_TOW_START_MS,
         reconverge_s: float = 10.0,
     ) -> None:
         self.rate_hz = rate_hz
         self.latency_s = latency_s
+        #: The clock time that ``valid_time_s`` counts from (the world's first step).
+        self.clock_origin_s = 0.0
         self.reconverge_s = reconverge_s
         self._rng = rng
         self._tow0 = tow_start_ms
@@ -147,7 +168,7 @@ class GpsModel:
             q = QUALITIES["float"]
             noise = q.total_sigma_m  # the float solution's error, about the fixed one's bias
         n, e, alt = true_ne_alt
-        tow = (self._tow0 + round(valid_time_s * 1000.0)) % self.WEEK_MS
+        tow = (self._tow0 + round((self.clock_origin_s + valid_time_s) * 1000.0)) % self.WEEK_MS
         return GpsFix(
             valid_time_s,
             n + bn + rng.gauss(0.0, noise),

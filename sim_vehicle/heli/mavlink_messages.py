@@ -8,6 +8,7 @@ from typing import TYPE_CHECKING, Any
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
 from protocol.geodesy import flat_earth_point
+from sim_vehicle.gps import sim_unix_usec
 
 if TYPE_CHECKING:
     from sim_vehicle.heli.vehicle import SimVehicle
@@ -174,6 +175,11 @@ def ekf_status_report(v: SimVehicle, now: float) -> Any:
     return v.mav.ekf_status_report_encode(flags, 0.02, 0.01, 0.01, 0.02, 0.0)
 
 
+def system_time(v: SimVehicle, now: float) -> Any:
+    """UTC from the simulated world's GPS time: the autopilot's clock, GPS-disciplined."""
+    return v.mav.system_time_encode(sim_unix_usec(now), _ms(now, v))
+
+
 def autopilot_version(v: SimVehicle, now: float) -> Any:
     major, minor, patch = VERSION[v.flavor]
     sw = (major << 24) | (minor << 16) | (patch << 8) | M.FIRMWARE_VERSION_TYPE_OFFICIAL
@@ -200,4 +206,5 @@ BUILDERS: dict[int, Any] = {
     M.MAVLINK_MSG_ID_BATTERY_STATUS: battery_status,
     M.MAVLINK_MSG_ID_EKF_STATUS_REPORT: ekf_status_report,
     M.MAVLINK_MSG_ID_AUTOPILOT_VERSION: autopilot_version,
+    M.MAVLINK_MSG_ID_SYSTEM_TIME: system_time,
 }

@@ -168,6 +168,7 @@ class PlatformSim:
         """One physics step; ``now`` is the clock's time (the first call fixes the start)."""
         if self._t0 is None:
             self._t0 = now
+            self.gps.clock_origin_s = now  # GPS time runs with the clock (sim_vehicle.gps)
         k = self._k
         t = self._t0 + k * self.dt_s
         self.time_s = t
