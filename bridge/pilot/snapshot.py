@@ -35,6 +35,10 @@ class PilotSnapshot:
     setpoint: SetPoint | None
     tracking_error_m: float | None
     finished: bool
+    #: The platform link's latency the mission flies with, and whether it is the online
+    #: estimate (else the configured value).
+    latency_s: float = 0.0
+    latency_estimated: bool = False
 
 
 def bucket_states(mission: Mission, carrying: int | None) -> tuple[BucketState, ...]:
@@ -101,4 +105,6 @@ def mission_snapshot(
         setpoint=setpoint,
         tracking_error_m=tracking_estimate_m(mission),
         finished=finished,
+        latency_s=mission.guidance.latency_s,
+        latency_estimated=mission.guidance.latency_estimated,
     )

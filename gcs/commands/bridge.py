@@ -106,7 +106,11 @@ async def _fly(args: argparse.Namespace, rt: Runtime) -> int:
     await rt.run_until(lambda: _ended_on_the_ground(pilot), stop, keep_pilot_running=True)
     snap = pilot.snapshot()
     await rt.aclose()
-    log.info("stopped phase=%s delivered=%d attempts=%d", snap.phase, snap.delivered, snap.attempts)
+    source = "estimated" if snap.latency_estimated else "configured"
+    log.info(
+        "stopped phase=%s delivered=%d attempts=%d latency=%.3fs (%s)",
+        snap.phase, snap.delivered, snap.attempts, snap.latency_s, source,
+    )  # fmt: skip
     lost = rt.recording.loss_line() if rt.recording is not None else None
     if lost:
         from gcs.commands.common import error

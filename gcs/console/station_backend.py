@@ -36,6 +36,8 @@ def mission_view(snap: PilotSnapshot) -> MissionView:
         alarms=snap.alarms,
         buckets=states,
         tracking_error_m=snap.tracking_error_m,
+        latency_s=snap.latency_s,
+        latency_estimated=snap.latency_estimated,
     )
 
 

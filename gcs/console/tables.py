@@ -84,6 +84,8 @@ def mission_table(view: ConsoleView) -> Table:
     t.add_row("cargo", cargo + buckets(m))
     mins, secs = divmod(int(m.elapsed_s), 60)
     t.add_row("elapsed", f"{mins}:{secs:02d}  err {_num(m.tracking_error_m, '.3f', ' m')}")
+    source = "estimated" if m.latency_estimated else "configured"
+    t.add_row("latency", f"{m.latency_s * 1000:.0f} ms {source}")
     if m.alarms:
         t.add_row("ALARM", Text(m.alarms[-1], style="bold white on red"))
     return t

@@ -86,6 +86,9 @@ class MissionView:
     #: For buckets 1-4: "waiting", "carried", "delivered" or "skipped".
     buckets: tuple[str, ...] = ("waiting",) * 4
     tracking_error_m: float | None = None
+    #: The platform link's latency flown with: the online estimate, or the configured value.
+    latency_s: float = 0.0
+    latency_estimated: bool = False
 
 
 @dataclass(frozen=True, slots=True)

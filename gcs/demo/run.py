@@ -109,6 +109,7 @@ def demo_report(system: DemoSystem, db_url: str, ended: str) -> dict[str, Any]:
         "grab_attempts": rep.grab_attempts,
         "mission_time_s": round(mission_time, 1),
         "tracking_error_m": system.tracker.figures(),
+        "latency_estimate_s": round(snap.latency_s, 4) if snap.latency_estimated else None,
         "platform_link": {
             "sent": system.platform_frames_sent,
             "received": stats.messages,

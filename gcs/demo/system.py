@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import asyncio
 import socket
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 from sqlalchemy import Engine
 
@@ -78,6 +78,9 @@ class DemoOptions:
     control: Control = "setpoints"  # or "follow": the autopilot's follow mode
     follow_beacon: bool = False
     vehicle_sysid: int | None = None  # pin this system (else the first autopilot heard)
+    #: The platform link's radio. Only its baud is in the mission's configuration: its
+    #: latency, jitter and bursts are unknown to the bridge, as a real link's are.
+    radio: RadioConfig = field(default_factory=lambda: RadioConfig(baud=PLATFORM_BAUD))
 
 
 class DemoSystem:
@@ -92,7 +95,7 @@ class DemoSystem:
         self.platform_cut = False
         self._platform_link: Link | None = None
         self.platform = PlatformRunner(
-            [Port("gs", self._to_station, RadioConfig(baud=PLATFORM_BAUD), "platform radio")],
+            [Port("gs", self._to_station, options.radio, "platform radio")],
             pconf,
             build_course(options.course),
         )
@@ -154,7 +157,7 @@ class DemoSystem:
         """The mission as an operator would set it up for this platform and helicopter."""
         o, geo = self.options, self.platform_cfg.geometry
         timing = LinkTiming(
-            platform_baud=PLATFORM_BAUD, fix_latency_s=self.platform_cfg.gps_latency_s
+            platform_baud=o.radio.baud, fix_latency_s=self.platform_cfg.gps_latency_s
         )
         guidance = GuidanceConfig(
             timing=timing, compensate=o.compensate, hook_length_m=self.vehicle.params["SIM_HOOK_M"]
