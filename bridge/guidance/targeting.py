@@ -169,9 +169,10 @@ class Guidance:
         """GPS time ``gps_s`` read at station time ``station_s`` (``LatencyEstimator.clock``)."""
         self.latency.clock(gps_s, station_s)
 
-    def latency_note(self, now: float) -> tuple[str, str] | None:
+    def latency_note(self, now: float, started_s: float | None = None) -> tuple[str, str] | None:
         """Once each: the estimate made, or (as a warning) not made in ``ESTIMATE_WITHIN_S`` of
-        the first STATUS, with why and the configured value flown with instead."""
+        the first STATUS and of ``started_s`` (the mission's start), with why and the
+        configured value flown with instead."""
         timing = self.config.timing
         if not timing.estimate_latency or self._first_status_s is None:
             return None
@@ -181,7 +182,7 @@ class Guidance:
                 f"{self.latency_s:.3f} s from fix to arrival "
                 f"(configured {timing.fix_latency_s:.3f} s)"
             )
-        late = now - self._first_status_s >= ESTIMATE_WITHIN_S
+        late = now - max(self._first_status_s, started_s or 0.0) >= ESTIMATE_WITHIN_S
         if self.latency_estimated or self._warned or not late:
             return None
         self._warned = True

@@ -81,7 +81,7 @@ class Mission:
         ctx.now = now
         if ctx.phase not in FINAL_PHASES and ctx.phase is not Phase.IDLE:
             failsafes.watch_vehicle(ctx, now)
-            told = ctx.guidance.latency_note(now)
+            told = ctx.guidance.latency_note(now, ctx.report.started_s)
             if told:
                 ctx.note(*told)
             if not ctx.vehicle_lost:

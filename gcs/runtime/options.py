@@ -50,6 +50,20 @@ def add_mission_arguments(p: argparse.ArgumentParser) -> None:
         help="baud of the platform's radio when the link is a network bridge to it "
         "(serial links use their own; for the latency compensation)",
     )
+    p.add_argument(
+        "--platform-latency",
+        type=float,
+        default=0.0,
+        metavar="S",
+        help="the platform's delay from GPS fix to arrival, seconds, flown with until the "
+        "online estimate is made or if it cannot be (0)",
+    )
+    p.add_argument(
+        "--clock-synced",
+        action="store_true",
+        help="this station's clock keeps GPS time (NTP, PTP, a GPS receiver): the latency "
+        "estimate may use it without the helicopter's SYSTEM_TIME",
+    )
     p.add_argument("--hook-length", type=float, default=2.0, metavar="M",
                    help="hook below the helicopter's reference point, metres (2)")  # fmt: skip
     p.add_argument("--antenna-above-deck", type=float, default=1.0, metavar="M",
@@ -93,7 +107,11 @@ def mission_config(
     from bridge.guidance.track import LinkTiming
     from bridge.mission import MissionConfig
 
-    timing = LinkTiming(platform_baud=platform_baud)
+    timing = LinkTiming(
+        platform_baud=platform_baud,
+        fix_latency_s=getattr(args, "platform_latency", 0.0),
+        station_clock_synced=getattr(args, "clock_synced", False),
+    )
     return MissionConfig(
         flavor="px4" if flavor == "px4" else "ardupilot",
         control="follow" if getattr(args, "mode", None) == "follow" else "setpoints",
