@@ -34,6 +34,8 @@ class Recording:
     subscription: Any
     started: float = 0.0
     gaps: int = 0
+    #: More for the status line (the pilot's latency: `` latency=0.150s(estimated)``).
+    extra: Callable[[], str] | None = None
 
     def status_line(self, station: Any) -> str:
         rec = self.recorder
@@ -45,6 +47,7 @@ class Recording:
             f"queued={self.subscription.qsize} "
             f"commits={rec.commits} write_errors={rec.write_errors} rows_shed={shed}{by_table} "
             f'queue_dropped={self.subscription.dropped} gaps={self.gaps} links="{links}"'
+            + (self.extra() if self.extra is not None else "")
         )
 
     def loss_line(self) -> str | None:
@@ -121,6 +124,7 @@ async def record(
     status_interval_s: float = 5.0,
     kinds: Iterable[type] | None = None,
     subscription: Any = None,
+    status_extra: Callable[[], str] | None = None,
 ) -> Recording:
     """Record ``station`` (started) into ``recorder`` (started) until ``stop`` is set.
 
@@ -129,7 +133,7 @@ async def record(
     events: ``record`` then takes everything still queued and flushes.
     """
     sub = subscription or station.subscribe("recorder", maxsize=queue_size, kinds=kinds)
-    rec = Recording(recorder, sub, station.now())
+    rec = Recording(recorder, sub, station.now(), extra=status_extra)
     recorder.pre_flush = lambda: _take(rec, sub, station.wall_time)
     watcher = asyncio.create_task(_status(rec, station, status_interval_s), name="status")
     try:

@@ -95,10 +95,20 @@ class MissionRecording:
         self.started = False
         #: What ``record`` did (its status line), once closed.
         self.result: Recording | None = None
+        self._pilot: Pilot | None = None
 
     def attach(self, pilot: Pilot) -> None:
-        """Store the pilot's records as events."""
+        """Store the pilot's records as events; its latency goes on the status line."""
         pilot.add_listener(self.on_record)
+        self._pilot = pilot
+
+    def status_extra(self) -> str:
+        """The pilot's part of the status line: the platform link's latency flown with."""
+        if self._pilot is None:
+            return ""
+        g = self._pilot.mission.guidance
+        source = "estimated" if g.latency_estimated else "configured"
+        return f" latency={g.latency_s:.3f}s({source})"
 
     @property
     def enabled(self) -> bool:
@@ -132,6 +142,7 @@ class MissionRecording:
                 queue_size=self._queue_size,
                 status_interval_s=self._status_s,
                 subscription=self._sub,
+                status_extra=self.status_extra,
             ),
             name="recording",
         )

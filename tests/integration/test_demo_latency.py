@@ -9,12 +9,15 @@ configured value.
 
 from __future__ import annotations
 
-from demo_helpers import run_virtual
+from pathlib import Path
+
+from demo_helpers import run_virtual, wait_for
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
 from bridge.mission import Record
 from gcs.demo.run import DemoContext, DemoRun
 from gcs.demo.system import PLATFORM_BAUD, DemoOptions
+from gcs.storage.db import open_database
 from sim_vehicle.platform.config import PlatformConfig
 from sim_vehicle.radio import RadioConfig
 
@@ -23,15 +26,30 @@ RADIO_LATENCY_S = 0.1
 TRUE_LATENCY_S = PlatformConfig().gps_latency_s + RADIO_LATENCY_S
 
 
-def test_a_mission_with_100ms_of_unknown_latency_delivers_four_and_drops_none() -> None:
+def test_a_mission_with_100ms_of_unknown_latency_delivers_four_and_drops_none(
+    tmp_path: Path,
+) -> None:
     records: list[Record] = []
+    status: list[str] = []
+
+    async def status_line(ctx: DemoContext) -> None:
+        assert ctx.recording is not None
+        await wait_for(ctx, lambda: ctx.system.pilot.mission.guidance.latency_estimated, 60.0)
+        status.append(ctx.recording.status_extra())
+
     radio = RadioConfig(baud=PLATFORM_BAUD, latency_s=RADIO_LATENCY_S)
-    report = run_virtual(DemoOptions(radio=radio), DemoRun(duration_s=600), records)
+    engine = open_database(str(tmp_path / "latency.sqlite"))
+    try:
+        run = DemoRun(duration_s=600, engine=engine, script=status_line)
+        report = run_virtual(DemoOptions(radio=radio), run, records)
+    finally:
+        engine.dispose()
     assert report["buckets_delivered"] == 4 and report["dropped"] == []
     assert abs(report["latency_estimate_s"] - TRUE_LATENCY_S) <= 0.015
     estimated = [r for r in records if r.name == "latency estimated"]
     assert len(estimated) == 1 and estimated[0].time_s - records[0].time_s <= 30.0
     assert not [r for r in records if r.name == "latency not estimated"]
+    assert status and status[0].startswith(" latency=0.1") and status[0].endswith("(estimated)")
 
 
 def test_without_gps_time_at_the_station_one_warning_and_the_configured_latency() -> None:
