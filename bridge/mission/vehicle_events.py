@@ -12,12 +12,14 @@ module only maps those parts to the mission's events, with no field decoding of 
   component), an answer addressed to another ground station (target not 0 and not ours) gives
   no event: it answers someone else's command;
 - ``StatusText`` -> ``VehicleText``;
+- ``Battery`` from SYS_STATUS -> ``VehiclePrearm`` when the vehicle reports its pre-arm checks
+  (MAV_SYS_STATUS_PREARM_CHECK present); ``ParamValue`` -> ``VehicleParam``;
 - ``SystemTime`` with a time -> ``GpsTime`` (UTC to GPS time, stamped with the arrival): the
   GPS clock of the platform link's latency estimate.
 
 ``mission_events(part, flavor, to)`` is the mapping; ``events_from_mavlink(msg, flavor, to,
-now)`` interprets a message first (for loops without a station, such as the simulator tests). Which
-system is the vehicle, and whether the values are sane, the station has checked before
+now)`` interprets a message first (for loops without a station, such as the simulator tests).
+Which system is the vehicle, and whether the values are sane, the station has checked before
 (``VehicleMessage.trusted``).
 """
 
@@ -36,15 +38,19 @@ from bridge.mission.events import (
     VehicleEkf,
     VehicleGps,
     VehicleHeartbeat,
+    VehicleParam,
     VehiclePosition,
+    VehiclePrearm,
     VehicleText,
 )
 from bridge.modes import flavor_mode_name
 from bridge.station.vehicle_state import (
     EKF_READY,
+    Battery,
     Estimator,
     Gps,
     Heartbeat,
+    ParamValue,
     Position,
     StatusText,
     SystemTime,
@@ -93,6 +99,10 @@ def mission_events(
             return [VehicleText(part.text, part.severity)]
         case SystemTime() if part.unix_s is not None:
             return [GpsTime(gps_time_s(part.unix_s), part.t)]
+        case Battery() if part.prearm_ok is not None:
+            return [VehiclePrearm(part.prearm_ok)]
+        case ParamValue():
+            return [VehicleParam(part.name, part.value)]
     return []
 
 

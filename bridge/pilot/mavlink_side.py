@@ -1,7 +1,13 @@
-"""The pilot's pymavlink side: mission commands onto the station's vehicle link.
+"""The pilot's pymavlink side: mission commands as MAVLink, onto the station's vehicle link.
 
-``MavlinkSide(station, link, mav, ...)`` encodes each mission command with
-``bridge.pilot.mavlink_side.CommandEncoder`` and sends it with ``station.send``. In follow
+``CommandEncoder(mav, flavor).encode(command, now)`` gives the messages for a mission command
+(``Record`` gives none): COMMAND_LONG for SET_MESSAGE_INTERVAL (ArduPilot streams nothing until
+asked), DO_SET_MODE with each autopilot's custom mode (``bridge.modes.MISSION_MODES``),
+COMPONENT_ARM_DISARM, DO_AUX_FUNCTION 32 for the heli's motor interlock (param2 0 low, 2 high),
+NAV_TAKEOFF (ArduPilot: height above home; PX4: above mean sea level), DO_GRIPPER, NAV_LAND and
+NAV_RETURN_TO_LAUNCH; PARAM_REQUEST_READ by name; set-points as SET_POSITION_TARGET_GLOBAL_INT
+(``encode_setpoint``). ``pack_next`` packs a message with the link's next sequence number.
+``MavlinkSide(station, link, mav, ...)`` encodes each command and sends it on the link. In follow
 mode (``control="follow"``) the set-points go out as FOLLOW_TARGET (and the beacon, and PX4's
 height) through ``bridge.follow.FollowEncoder``, and the follow parameters are written before
 every request for the follow mode. With a signing key, everything packed on ``mav`` is signed
@@ -29,6 +35,7 @@ from bridge.mission.commands import (
     Gripper,
     Land,
     MotorInterlock,
+    ReadParam,
     Record,
     RequestStreams,
     ReturnHome,
@@ -148,18 +155,8 @@ class MavlinkSide:
         return self._problem
 
 
-# -------------------- command_encoder
-# The one output adapter: mission commands to pymavlink messages.
-#
-# ``CommandEncoder(mav, flavor).encode(command, now)`` returns the messages to send
-# (``msg.pack(mav)`` gives their bytes); ``Record`` gives none. Commands go as COMMAND_LONG:
-# SET_MESSAGE_INTERVAL for streams (ArduPilot sends none until asked), DO_SET_MODE with each
-# autopilot's custom mode (``bridge.modes.MISSION_MODES``: hold is ArduCopter's BRAKE, PX4's
-# AUTO.LOITER), COMPONENT_ARM_DISARM, DO_AUX_FUNCTION function 32 for the heli motor
-# interlock (param2 0 low, 2 high), NAV_TAKEOFF (ArduPilot: height above home; PX4: altitude
-# above mean sea level), DO_GRIPPER, NAV_LAND and NAV_RETURN_TO_LAUNCH. Set-points become
-# SET_POSITION_TARGET_GLOBAL_INT (``encode_setpoint``, below), and ``pack_next`` packs any
-# message with the link's next sequence number.
+# Mission commands as pymavlink messages (``CommandEncoder``), set-points as
+# SET_POSITION_TARGET_GLOBAL_INT (``encode_setpoint``), and ``pack_next``.
 
 MOTOR_INTERLOCK_AUX: Final = 32
 NAN: Final = float("nan")
@@ -202,6 +199,13 @@ class CommandEncoder:
                 return [self._interval(name, hz) for name, hz in cmd.streams]
             case SetMode():
                 return [self._long(mavlink.MAV_CMD_DO_SET_MODE, self._mode_params(cmd.mode))]
+            case ReadParam():
+                name = cmd.name.encode("ascii")
+                return [
+                    self.mav.param_request_read_encode(
+                        self.target_system, self.target_component, name, -1
+                    )
+                ]
             case Record():
                 return []
         return [self._simple(cmd)]

@@ -3,9 +3,11 @@
 ``DemoSystem(options, engine)`` builds the production runtime (``gcs.runtime.core``: the
 station, the pilot flying the cargo mission, the recording when ``engine`` is given) on a
 platform link and a vehicle link, each listening on a free loopback UDP port, and the
-simulators that lead to them: the simulated platform on its course, talking to the platform
-link through its radio model; the simulated helicopter (home at the platform's take-off
-point) talking MAVLink to the vehicle link. The truth tracker is layered on the runtime's
+simulators that lead to them: the simulated platform on its course (``course``, ``speed_m_s``,
+``gps``), talking to the platform link through its radio model (``radio``: loss, bit errors,
+latency, jitter and bursts that the mission's configuration does not know of, only the baud);
+the simulated helicopter (home at the platform's take-off point) talking MAVLink to the
+vehicle link. The truth tracker is layered on the runtime's
 pilot. The faults the tests need (the platform link
 cut, a spoofed TARGETS frame, the platform's GPS degraded, the helicopter's transmitter
 silenced, other MAVLink senders on the helicopter's radio) are methods, so a test or a
