@@ -13,15 +13,26 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
+from bridge.guidance.hook_error import HookErrorGate
 from bridge.guidance.targeting import Guidance
 from bridge.mission.commands import Command, MotorInterlock, Record, RecordKind
 from bridge.mission.config import MissionConfig
-from bridge.mission.events import VehiclePosition
+from bridge.mission.events import GripperAction, VehiclePosition
 from bridge.mission.phases import Leg, MissionReport, Phase, legs_for
 from bridge.mission.state import World
 
 if TYPE_CHECKING:
     from bridge.mission.triggers import Transition, Trigger
+
+
+@dataclass(frozen=True, slots=True)
+class GripperSent:
+    """A DO_GRIPPER the mission sent: which action, on which leg (and bucket), when."""
+
+    action: GripperAction
+    leg_index: int
+    bucket: int
+    sent_s: float
 
 
 @dataclass(slots=True)
@@ -92,21 +103,35 @@ class MissionContext:
     climb_point: int | None = None
     # --- legs, hold, landing
     align_since: float | None = None
+    # --- at the deck: since when the hook is within the place tolerance; the gripper command
+    cargo_since: float | None = None
+    #: The set-point's trim over the point, (forward_m, right_m) of the platform's heading.
+    trim_m: tuple[float, float] = (0.0, 0.0)
+    trim_at: float | None = None
+    gripper_sent_s: float | None = None
+    #: What the current phase waits for ("" when nothing): the reason of a refusal.
+    waiting: str = ""
     resume_to: Phase = Phase.TRANSIT
     attempts: dict[int, int] = field(default_factory=dict)
     land_acked: bool = False
+    # --- the gripper command awaiting its report (bridge.mission.gripper_reports)
+    gripper_sent: GripperSent | None = None
+    late_grab: GripperSent | None = None
     # --- failsafe latches (one alarm per episode)
     vehicle_lost: bool = False
     stale_alarmed: bool = False
     missing_handled: bool = False
     gps_alarmed: bool = False
-    turn_noted: bool = False
+    hook_error_noted: bool = False
     fence_alarmed: bool = False
     last_sp_s: float = -1e9
+
+    hook_gate: HookErrorGate = field(init=False)
 
     def __post_init__(self) -> None:
         if not self.legs:
             self.legs = legs_for(self.cfg.buckets)
+        self.hook_gate = HookErrorGate(self.cfg.descent_gate)
 
     @property
     def leg(self) -> Leg | None:
@@ -151,6 +176,12 @@ class MissionContext:
             if isinstance(cmd, MotorInterlock):
                 self.interlock_sent = cmd.enabled
         return out
+
+    def sent_gripper(self, action: GripperAction) -> None:
+        """Remember a gripper command as it is sent, for its report to be matched to it."""
+        leg = self.leg
+        if leg is not None:
+            self.gripper_sent = GripperSent(action, self.leg_index, leg.bucket, self.now)
 
     def since(self) -> float:
         """Time spent in the current phase."""

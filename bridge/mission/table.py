@@ -13,6 +13,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Mapping
 
+from bridge.mission import gripper_reports
 from bridge.mission.config import MissionConfig
 from bridge.mission.context import MissionContext
 from bridge.mission.phases import (
@@ -75,8 +76,8 @@ ENTRY: Mapping[Phase, Callable[[MissionContext], None]] = {
     Phase.RUNUP: runup.enter,
     Phase.OFFBOARD_PREP: offboard_prep.enter,
     Phase.TRANSIT: transit.enter,
-    Phase.GRAB: cargo.enter_grab,
-    Phase.RELEASE: cargo.enter_release,
+    Phase.GRAB: cargo.enter,
+    Phase.RELEASE: cargo.enter,
     Phase.HOLD: hold.enter,
     Phase.RETURNING: returning.enter,
     Phase.LANDING: landing.enter,
@@ -139,10 +140,17 @@ def build_table(cfg: MissionConfig) -> dict[tuple[Phase, Trigger], Transition]:
     row([Phase.DESCEND], Trigger.AT_GRAB_HEIGHT, Phase.GRAB)
     row([Phase.DESCEND], Trigger.AT_RELEASE_HEIGHT, Phase.RELEASE)
     row([Phase.GRAB, Phase.RELEASE], Trigger.GRIPPER_OK, Phase.CLIMB, cargo.done)
+    row([Phase.GRAB, Phase.RELEASE], Trigger.REALIGN, Phase.ALIGN)
     row([Phase.GRAB], Trigger.GRAB_RETRY, Phase.ALIGN)
     row([Phase.GRAB], Trigger.GRAB_GIVE_UP, Phase.CLIMB, cargo.given_up)
     row([Phase.RELEASE], Trigger.RELEASE_FAILED, Phase.CLIMB, cargo.dropped)
     row([Phase.CLIMB], Trigger.AT_HEIGHT, Phase.TRANSIT)
+    # a grab reported after its phase gave up (bridge.mission.gripper_reports): carry the bucket
+    carry = gripper_reports.carry
+    row(LEG_PHASES - {Phase.CLIMB}, Trigger.LATE_GRAB, Phase.CLIMB, carry)
+    row([Phase.CLIMB], Trigger.LATE_GRAB, "stay", carry)
+    row([Phase.HOLD], Trigger.LATE_GRAB, "stay", carry, hold.skip_while_holding)
+    row(ACTIVE_PHASES - LEG_PHASES - {Phase.HOLD}, Trigger.LATE_GRAB, "stay", carry)
     row([Phase.CLIMB], Trigger.LEGS_DONE, Phase.RETURNING)
     # --- home
     row([Phase.RETURNING], Trigger.HOME_REACHED, Phase.LANDING)
@@ -163,7 +171,7 @@ def build_table(cfg: MissionConfig) -> dict[tuple[Phase, Trigger], Transition]:
     # --- failsafes (bridge.mission.failsafes)
     low_to_align(ACTIVE_PHASES - {Phase.PREFLIGHT}, Trigger.HEARTBEAT_BACK)
     low_to_align(Phase, Trigger.TARGET_JUMP)
-    for trigger in (Trigger.TARGETS_STALE, Trigger.GPS_DEGRADED, Trigger.TURNING):
+    for trigger in (Trigger.TARGETS_STALE, Trigger.GPS_DEGRADED, Trigger.HOOK_ERROR):
         low_to_align(LEG_PHASES, trigger)
     if cfg.missing_action == "hold":
         row(LEG_PHASES, Trigger.TARGETS_MISSING, Phase.HOLD, hold.remember)
@@ -199,11 +207,14 @@ def go(ctx: MissionContext, phase: Phase, why: str = "") -> None:
     leg = ctx.leg
     where = f" bucket {leg.bucket} point {leg.point}" if leg and phase in _LEGGED else ""
     ctx.record("state", phase.value, (why + where).strip())
+    if phase is Phase.ALIGN and ctx.phase in LOW_PHASES:
+        ctx.report.realigns += 1
     ctx.phase = phase
     ctx.phase_since = ctx.now
     ctx.sent_at = None
     ctx.tries = 0
     ctx.align_since = None
+    ctx.waiting = ""
     enter = ENTRY.get(phase)
     if enter is not None:
         enter(ctx)

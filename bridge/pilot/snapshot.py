@@ -35,6 +35,7 @@ class PilotSnapshot:
     setpoint: SetPoint | None
     tracking_error_m: float | None
     finished: bool
+    waiting_for: str = ""  # what the phase waits for (a descent refused, and why)
     #: The platform link's latency the mission flies with, and whether it is the online
     #: estimate (else the configured value).
     latency_s: float = 0.0
@@ -105,6 +106,7 @@ def mission_snapshot(
         setpoint=setpoint,
         tracking_error_m=tracking_estimate_m(mission),
         finished=finished,
+        waiting_for=mission.waiting_for,
         latency_s=mission.guidance.latency_s,
         latency_estimated=mission.guidance.latency_estimated,
     )

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 from typing import Final
 
 from bridge.modes import MAV_AUTOPILOT_PX4
+from bridge.station.addressing import addressed
 
 #: Estimator flags (EKF_STATUS_REPORT and ESTIMATOR_STATUS share the bits).
 EKF_ATTITUDE: Final = 1
@@ -143,10 +144,7 @@ class VehicleAck:
 
     def addressed_to(self, to: tuple[int, int] | None) -> bool:
         """Whether the answer is for ``to`` (system, component; 0 is everyone); True without."""
-        if to is None:
-            return True
-        system, component = to
-        return self.target_system in (0, system) and self.target_component in (0, component)
+        return addressed(self.target_system, self.target_component, to)
 
 
 @dataclass(frozen=True, slots=True)

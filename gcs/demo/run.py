@@ -107,6 +107,8 @@ def demo_report(system: DemoSystem, db_url: str, ended: str) -> dict[str, Any]:
     return {
         "buckets_delivered": len(rep.delivered),
         "grab_attempts": rep.grab_attempts,
+        "place_attempts": rep.place_attempts,
+        "realigns": rep.realigns,
         "mission_time_s": round(mission_time, 1),
         "tracking_error_m": system.tracker.figures(),
         "latency_estimate_s": round(snap.latency_s, 4) if snap.latency_estimated else None,
@@ -123,6 +125,7 @@ def demo_report(system: DemoSystem, db_url: str, ended: str) -> dict[str, Any]:
         "flavor": system.options.flavor,
         "case": demo_case(system.options),
         "phase": snap.phase,
+        "waiting_for": snap.waiting_for,
         "ended": ended,
         "complete": len(rep.delivered) == 4,
         "buckets": dict(zip(("1", "2", "3", "4"), snap.buckets, strict=True)),

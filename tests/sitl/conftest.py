@@ -9,6 +9,10 @@ run side by side. The process is killed and waited for after the test.
 
 The folder is found beside the repository (``../shared/sitl``, where CI has it) or at
 ``$DECKHAND_SITL_DIR``; a test skips, saying where it looked, only when the binary is absent.
+
+``px4`` is a running PX4 SITL instance (``px4_sitl.Px4Sitl``, in this folder) with its home at
+the simulated platform's take-off point, stopped and cleaned up after the test; skipped only
+where the package is absent (``px4_sitl.px4_sitl_dir``).
 """
 
 from __future__ import annotations
@@ -18,6 +22,7 @@ import fcntl
 import os
 import socket
 import subprocess
+import sys
 import tempfile
 import time
 from collections.abc import Callable, Iterator
@@ -26,6 +31,10 @@ from pathlib import Path
 from typing import IO
 
 import pytest
+
+sys.path.insert(0, str(Path(__file__).parent))
+
+from px4_sitl import ENV_DIR, Px4Sitl, px4_sitl_dir
 
 from sim_vehicle.platform.courses import build_course
 from sim_vehicle.platform.world import PlatformSim
@@ -150,3 +159,23 @@ def sitl(tmp_path: Path) -> Iterator[Callable[..., Sitl]]:
         s.proc.wait(timeout=10)
         out.close()
         lock.close()
+
+
+def platform_takeoff_point() -> tuple[float, float, float]:
+    """Where ``deckhand sim platform`` (default course) puts the helicopter's take-off point."""
+    sim = PlatformSim()
+    lat, lon = sim.latlon(*sim.takeoff_ne_m)
+    return lat, lon, sim.geometry.ground_alt_m
+
+
+@pytest.fixture
+def px4(tmp_path: Path) -> Iterator[Px4Sitl]:
+    package = px4_sitl_dir()
+    if package is None:
+        pytest.skip(f"no PX4 SITL package: set {ENV_DIR} or put shared/px4-sitl beside the clone")
+    sitl = Px4Sitl(package, tmp_path)
+    try:
+        sitl.start(platform_takeoff_point())
+        yield sitl
+    finally:
+        sitl.stop()
