@@ -22,7 +22,8 @@ is from its target:
 - a run "in the envelope" (steady turns within 12 deg/s at its speed; the line's reversals
   count as the envelope's reversals): 4/4 delivered, rms < 5 cm and p95 < 10 cm up to 2.5 m/s,
   rms < 8 cm at 3.0 m/s; a latency estimate within 15 ms of the truth (the fix's age when its
-  TARGETS frame arrives: the GPS's 50 ms, the frame's 9.9 ms on the air, the radio's latency);
+  TARGETS frame arrives, less the frame's 9.9 ms on the air that the bridge takes from the baud:
+  the GPS's 50 ms and the radio's latency);
 - a run that turns harder: 4/4 delivered, or a refusal with a reason (at least one alarm);
 - every run: no bucket dropped.
 
@@ -65,7 +66,6 @@ RADIOS: dict[str, dict[str, float]] = {
 FLAVORS = ("ardupilot", "px4")
 QUICK = {"speed": (1.0, 2.0, 3.0), "flavor": ("ardupilot",), "seed": (0,)}
 MAX_STEADY_TURN_DEG_S = 12.0
-TARGETS_FRAME_S = 57 * 10 / PLATFORM_BAUD
 
 
 @dataclass(frozen=True, slots=True)
@@ -90,12 +90,9 @@ class Case:
         return self.course == "line" or self.turn_deg_s() <= MAX_STEADY_TURN_DEG_S
 
     def latency_truth_s(self) -> float:
-        """The age of a fix when its TARGETS frame arrives at the station."""
-        return (
-            PlatformConfig().gps_latency_s
-            + TARGETS_FRAME_S
-            + RADIOS[self.radio].get("latency_s", 0.0)
-        )
+        """The age of a fix when its TARGETS frame arrives at the station, less the frame's
+        own time on the line (the bridge's estimate leaves that to the baud)."""
+        return PlatformConfig().gps_latency_s + RADIOS[self.radio].get("latency_s", 0.0)
 
 
 def run_case(case: Case, duration_s: float = 600.0) -> dict[str, Any]:

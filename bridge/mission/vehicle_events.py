@@ -13,11 +13,13 @@ module only maps those parts to the mission's events, with no field decoding of 
   no event: it answers someone else's command;
 - ``StatusText`` -> ``VehicleText``;
 - ``Battery`` from SYS_STATUS -> ``VehiclePrearm`` when the vehicle reports its pre-arm checks
-  (MAV_SYS_STATUS_PREARM_CHECK present); ``ParamValue`` -> ``VehicleParam``.
+  (MAV_SYS_STATUS_PREARM_CHECK present); ``ParamValue`` -> ``VehicleParam``;
+- ``SystemTime`` with a time -> ``GpsTime`` (UTC to GPS time, stamped with the arrival): the
+  GPS clock of the platform link's latency estimate.
 
-``mission_events(part, flavor, to)`` is the mapping; ``events_from_mavlink(msg, flavor, to)``
-interprets a message first (for loops without a station, such as the simulator tests). Which
-system is the vehicle, and whether the values are sane, the station has checked before
+``mission_events(part, flavor, to)`` is the mapping; ``events_from_mavlink(msg, flavor, to,
+now)`` interprets a message first (for loops without a station, such as the simulator tests).
+Which system is the vehicle, and whether the values are sane, the station has checked before
 (``VehicleMessage.trusted``).
 """
 
@@ -27,10 +29,12 @@ from typing import Any, Final
 
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
+from bridge.guidance.latency import gps_time_s
 from bridge.mission.events import (
     AckedCommand,
     CommandAck,
     Event,
+    GpsTime,
     VehicleEkf,
     VehicleGps,
     VehicleHeartbeat,
@@ -49,6 +53,7 @@ from bridge.station.vehicle_state import (
     ParamValue,
     Position,
     StatusText,
+    SystemTime,
     VehicleAck,
     VehicleUpdate,
     interpret,
@@ -92,6 +97,8 @@ def mission_events(
             return [CommandAck(acked, part.accepted, detail)]
         case StatusText():
             return [VehicleText(part.text, part.severity)]
+        case SystemTime() if part.unix_s is not None:
+            return [GpsTime(gps_time_s(part.unix_s), part.t)]
         case Battery() if part.prearm_ok is not None:
             return [VehiclePrearm(part.prearm_ok)]
         case ParamValue():
@@ -99,6 +106,9 @@ def mission_events(
     return []
 
 
-def events_from_mavlink(msg: Any, flavor: str, to: tuple[int, int] | None = None) -> list[Event]:
-    """The mission events a pymavlink message carries (an empty list for the rest)."""
-    return mission_events(interpret(msg, 0.0), flavor, to)
+def events_from_mavlink(
+    msg: Any, flavor: str, to: tuple[int, int] | None = None, now: float = 0.0
+) -> list[Event]:
+    """The mission events a pymavlink message carries (an empty list for the rest), as if it
+    arrived at ``now``."""
+    return mission_events(interpret(msg, now), flavor, to)

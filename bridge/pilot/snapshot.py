@@ -36,6 +36,10 @@ class PilotSnapshot:
     tracking_error_m: float | None
     finished: bool
     waiting_for: str = ""  # what the phase waits for (a descent refused, and why)
+    #: The platform link's latency the mission flies with, and whether it is the online
+    #: estimate (else the configured value).
+    latency_s: float = 0.0
+    latency_estimated: bool = False
 
 
 def bucket_states(mission: Mission, carrying: int | None) -> tuple[BucketState, ...]:
@@ -103,4 +107,6 @@ def mission_snapshot(
         tracking_error_m=tracking_estimate_m(mission),
         finished=finished,
         waiting_for=mission.waiting_for,
+        latency_s=mission.guidance.latency_s,
+        latency_estimated=mission.guidance.latency_estimated,
     )

@@ -98,6 +98,7 @@ class MissionRecording:
         self.started = False
         #: What ``record`` did (its status line), once closed.
         self.result: Recording | None = None
+        self._pilot: Pilot | None = None
 
     def _now(self) -> float:
         """The run's own clock as epoch seconds: the session's start and end are stamped on it,
@@ -105,8 +106,17 @@ class MissionRecording:
         return self.station.wall_time(self.station.now())
 
     def attach(self, pilot: Pilot) -> None:
-        """Store the pilot's records as events."""
+        """Store the pilot's records as events; its latency goes on the status line."""
         pilot.add_listener(self.on_record)
+        self._pilot = pilot
+
+    def status_extra(self) -> str:
+        """The pilot's part of the status line: the platform link's latency flown with."""
+        if self._pilot is None:
+            return ""
+        g = self._pilot.mission.guidance
+        source = "estimated" if g.latency_estimated else "configured"
+        return f" latency={g.latency_s:.3f}s({source})"
 
     @property
     def enabled(self) -> bool:
@@ -140,6 +150,7 @@ class MissionRecording:
                 queue_size=self._queue_size,
                 status_interval_s=self._status_s,
                 subscription=self._sub,
+                status_extra=self.status_extra,
             ),
             name="recording",
         )
