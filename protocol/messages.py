@@ -240,6 +240,11 @@ MIN_ALT_M: Final = -500.0
 MAX_ALT_M: Final = 10_000.0
 #: MAVLink GPS_FIX_TYPE goes up to 8 (PPP).
 MAX_FIX_TYPE: Final = 8
+#: GPS_FIX_TYPE values by name, as the console and the mission's alarms say them.
+FIX_NAMES: Final = {
+    0: "no GPS", 1: "no fix", 2: "2D", 3: "3D", 4: "DGPS", 5: "RTK float", 6: "RTK fixed",
+    7: "static", 8: "PPP",
+}  # fmt: skip
 #: gps_tow is milliseconds into a GPS week.
 WEEK_MS: Final = 604_800_000
 #: The furthest a surveyed bucket point may lie from the antenna, m.

@@ -59,9 +59,11 @@ class GateConfig:
       hold.
     - ``quiet_s`` (1): an episode ends after this long without a rejected frame (20 genuine
       frames agreeing); sporadic spoofed frames closer together stay one episode, one alarm.
-    - ``fix_margins_m``: the position margin by the platform's GPS fix type (STATUS), about
-      four times that quality's white noise (RTK float 6-15 cm, DGPS 25 cm, GPS 60 cm); never
-      below ``margin_m``. Unknown fix types take the widest.
+    - ``fix_margins_m``: the position margin by the platform's GPS fix type (STATUS), never
+      below ``margin_m``; unknown fix types take the widest. RTK float (6-15 cm of white
+      noise) keeps 1 m; DGPS (25 cm) and 3D GPS (60 cm) take about six times their noise:
+      at four times, a 20 Hz stream of genuine frames had one rejected every few minutes,
+      each a false ``target jump`` alarm, while no descent is made on such a fix anyway.
     """
 
     velocity_uncertainty_m_s: float = 0.5
@@ -74,7 +76,7 @@ class GateConfig:
     turn_time_constant_s: float = 0.2
     settle_s: float = 3.0
     quiet_s: float = 1.0
-    fix_margins_m: tuple[tuple[int, float], ...] = ((6, 0.0), (5, 1.0), (4, 1.0), (3, 2.5))
+    fix_margins_m: tuple[tuple[int, float], ...] = ((6, 0.0), (5, 1.0), (4, 1.5), (3, 3.5))
 
     def __post_init__(self) -> None:
         for name in self.__slots__:

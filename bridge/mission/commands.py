@@ -13,7 +13,8 @@ from typing import Literal
 from bridge.guidance.setpoint import SetPoint
 
 FlightMode = Literal["guided", "follow", "hold", "return", "land"]
-RecordKind = Literal["state", "alarm", "info", "operator"]
+#: ``alarm`` raises an alarm, ``cleared`` ends a held one (``bridge.mission.alarms``).
+RecordKind = Literal["state", "alarm", "cleared", "info", "operator"]
 
 #: Streams a traditional ArduPilot helicopter must be asked for (it sends none by default).
 DEFAULT_STREAMS: tuple[tuple[str, float], ...] = (
@@ -96,7 +97,8 @@ class ReturnHome:
 
 @dataclass(frozen=True, slots=True)
 class Record:
-    """A state change, an alarm or a note, stamped with the mission's ``now``."""
+    """A state change, an alarm raised or cleared, a note or an operator action, stamped with
+    the mission's ``now``."""
 
     time_s: float
     kind: RecordKind

@@ -22,7 +22,16 @@ class MissionConfig:
     guidance: GuidanceConfig = field(default_factory=GuidanceConfig)
     buckets: tuple[int, ...] = (1, 2, 3, 4)
     # --- preflight
-    platform_min_fix: int = 6  # RTK fixed
+    #: The least platform GPS fix (STATUS fix_type) a mission flies with: 5, RTK float. Below
+    #: it preflight waits and no descent is made; from it up to RTK fixed (6) a descent needs
+    #: the predicted error within ``float_max_error_m``.
+    platform_min_fix: int = 5
+    #: Below RTK fixed, the most predicted hook error (the platform's GPS error included,
+    #: ``bridge.mission.checks.predicted_error_m``) a descent may start with: half the 0.25 m
+    #: a grab or a placing has, so that twice the predicted error still fits. RTK float's
+    #: expected 0.25 m is over it: the demo on RTK float descended and dropped two buckets of
+    #: four (hook 24 cm rms off the true point), so by default RTK float waits for RTK fixed.
+    float_max_error_m: float = 0.12
     vehicle_min_fix: int = 3
     require_ekf: bool | None = None  # None: ArduPilot yes, PX4 no
     deck_alt_m: float | None = None  # None: STATUS antenna altitude - antenna_above_deck_m
@@ -53,6 +62,9 @@ class MissionConfig:
     missing_action: FailsafeAction = "hold"
     #: The vehicle is lost after this long without its HEARTBEAT (the station's default too).
     heartbeat_timeout_s: float = HEARTBEAT_TIMEOUT_S
+    #: No phase change for this long (outside IDLE and HOLD) and no other alarm active: one
+    #: ``mission stalled in PHASE: REASON`` alarm (``bridge.mission.waiting``).
+    stall_s: float = 60.0
     # --- geofence around the take-off point
     fence_radius_m: float = 100.0
     fence_height_m: float = 30.0
@@ -86,7 +98,7 @@ _POSITIVE = (
     "align_tolerance_m", "align_speed_tolerance_m_s", "descent_abort_m", "gripper_timeout_s",
     "target_stale_s", "target_missing_s", "heartbeat_timeout_s", "fence_radius_m",
     "fence_height_m", "setpoint_period_s", "setpoint_min_interval_s", "command_retry_s",
-    "home_capture_m",
+    "home_capture_m", "float_max_error_m", "stall_s",
 )  # fmt: skip
 
 

@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 from bridge.guidance.targeting import Guidance
+from bridge.mission.alarms import AlarmSet
 from bridge.mission.commands import Command, Record, RecordKind
 from bridge.mission.config import MissionConfig
 from bridge.mission.events import VehiclePosition
@@ -38,6 +39,9 @@ class MissionContext:
     now: float = 0.0
     out: list[Command] = field(default_factory=list)
     report: MissionReport = field(default_factory=MissionReport)
+    alarms: AlarmSet = field(default_factory=AlarmSet)
+    progress_s: float = 0.0  # the last progress (``bridge.mission.waiting``)
+    closest_m: float | None = None  # in a phase that flies somewhere: the least distance to go
     legs: tuple[Leg, ...] = ()
     leg_index: int = 0
     airborne: bool = False
@@ -62,13 +66,11 @@ class MissionContext:
     resume_to: Phase = Phase.TRANSIT
     attempts: dict[int, int] = field(default_factory=dict)
     land_acked: bool = False
-    # --- failsafe latches (one alarm per episode)
+    # --- failsafe latches (the alarms themselves are held in ``alarms``)
     vehicle_lost: bool = False
     stale_alarmed: bool = False
     missing_handled: bool = False
-    gps_alarmed: bool = False
     turn_noted: bool = False
-    fence_alarmed: bool = False
     last_sp_s: float = -1e9
 
     def __post_init__(self) -> None:
@@ -90,11 +92,25 @@ class MissionContext:
 
     def record(self, kind: RecordKind, name: str, detail: str = "") -> None:
         self.out.append(Record(self.now, kind, name, detail))
-        if kind == "alarm":
-            self.report.alarms += 1
 
     def alarm(self, name: str, detail: str = "") -> None:
-        self.record("alarm", name, detail)
+        """A momentary alarm (a grab failed, a bucket skipped): one episode, never active."""
+        self._alarm_record(self.alarms.moment(self.now, name, detail))
+
+    def hold_alarm(self, name: str, detail: str = "") -> None:
+        """Raise the alarm for a condition, once; while it stays active only its cause changes."""
+        self._alarm_record(self.alarms.hold(self.now, name, detail))
+
+    def clear_alarm(self, name: str, detail: str = "") -> None:
+        """The condition is over: its alarm's one ``cleared`` record (nothing if not active)."""
+        rec = self.alarms.clear(self.now, name, detail)
+        if rec is not None:
+            self.out.append(rec)
+
+    def _alarm_record(self, rec: Record | None) -> None:
+        if rec is not None:
+            self.out.append(rec)
+            self.report.alarms += 1
 
     def note(self, name: str, detail: str = "") -> None:
         self.record("info", name, detail)

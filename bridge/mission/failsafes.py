@@ -1,23 +1,31 @@
 """The failsafes: watchers run every tick, and the target-jump alarm from each TARGETS frame.
 
-Each watcher alarms once per episode (a latch in the context) and fires its trigger; the
-table says what the trigger does in each phase (near the deck: back to ALIGN; with targets
-missing: the configured hold, return or landing).
+Each watcher holds one alarm per condition (``MissionContext.hold_alarm``: raised once,
+cleared once when the condition ends) and fires its trigger; the table says what the trigger
+does in each phase (near the deck: back to ALIGN; with targets missing: the configured hold,
+return or landing).
 
 - heartbeat lost / back (every phase after PREFLIGHT): while lost the mission waits;
-- platform GPS degraded, platform turning, targets stale, targets missing (over a leg);
-- target jump: guidance's track gate rejected a frame (the first of an episode).
+- platform GPS below RTK fixed (every phase from PREFLIGHT): one ``platform GPS degraded``
+  alarm that says what the fix allows (``checks.gps_refusal``), cleared when RTK fixed is back;
+- platform turning, targets stale, targets missing (over a leg; cleared in any phase once
+  targets are fresh again);
+- target jump: guidance's track gate rejected a frame (the first of an episode; cleared when
+  the gate's episode ends, ``clear_target_jump``).
 """
 
 from __future__ import annotations
 
 from bridge.mission import state as st
-from bridge.mission.checks import turning
+from bridge.mission.checks import RTK_FIXED, fix_name, gps_alarm_detail, gps_refusal, turning
 from bridge.mission.context import MissionContext
 from bridge.mission.heights import freeze_anchor
 from bridge.mission.phases import LEG_PHASES, Phase
 from bridge.mission.table import fire
 from bridge.mission.triggers import Trigger
+
+GPS_ALARM = "platform GPS degraded"
+JUMP_ALARM = "target jump"
 
 _MISSING_WHY = {
     "hold": "targets missing: waiting for the operator",
@@ -32,34 +40,42 @@ def watch_vehicle(ctx: MissionContext, now: float) -> None:
         return
     if not ok and not ctx.vehicle_lost:
         ctx.vehicle_lost = True
-        ctx.alarm("vehicle heartbeat lost", f"waiting in {ctx.phase.value}")
+        ctx.hold_alarm("vehicle heartbeat lost", f"waiting in {ctx.phase.value}")
     elif ok and ctx.vehicle_lost:
         ctx.vehicle_lost = False
         ctx.note("vehicle heartbeat back", f"resuming {ctx.phase.value}")
+        ctx.clear_alarm("vehicle heartbeat lost", "heartbeat back")
         fire(ctx, Trigger.HEARTBEAT_BACK, "realign after heartbeat loss")
 
 
 def watch_platform(ctx: MissionContext, now: float) -> None:
+    watch_gps(ctx)
+    cfg, age = ctx.cfg, ctx.guidance.age_s(now)
+    if age <= cfg.target_stale_s:
+        _targets_fresh(ctx, age)
     if ctx.phase not in LEG_PHASES:
         return
-    watch_gps(ctx)
     watch_turn(ctx)
-    cfg, age = ctx.cfg, ctx.guidance.age_s(now)
     if age > cfg.target_missing_s:
         if not ctx.missing_handled:
             ctx.missing_handled = True
-            ctx.alarm("targets missing", f"{age:.1f} s: {cfg.missing_action}")
+            ctx.hold_alarm("targets missing", f"{age:.1f} s: {cfg.missing_action}")
             fire(ctx, Trigger.TARGETS_MISSING, _MISSING_WHY[cfg.missing_action])
         return
     if age > cfg.target_stale_s:
         if not ctx.stale_alarmed:
             ctx.stale_alarmed = True
             freeze_anchor(ctx)
-            ctx.alarm("targets stale", f"{age:.2f} s old: no descent, climbing to safety")
+            ctx.hold_alarm("targets stale", f"{age:.2f} s old: no descent, climbing to safety")
         fire(ctx, Trigger.TARGETS_STALE, "targets stale")
-        return
+
+
+def _targets_fresh(ctx: MissionContext, age: float) -> None:
+    """Targets are fresh: the stale and missing alarms end (in whatever phase)."""
     if ctx.stale_alarmed:
         ctx.note("targets fresh again", f"{age:.2f} s old")
+    for name in ("targets stale", "targets missing"):
+        ctx.clear_alarm(name, f"targets fresh again, {age:.2f} s old")
     ctx.stale_alarmed = ctx.missing_handled = False
 
 
@@ -75,19 +91,31 @@ def watch_turn(ctx: MissionContext) -> None:
 
 
 def watch_gps(ctx: MissionContext) -> None:
-    good = st.platform_gps_ok(ctx.cfg, ctx.world)
-    if not good and not ctx.gps_alarmed:
-        ctx.gps_alarmed = True
-        fix = ctx.world.status.fix_type if ctx.world.status else None
-        ctx.alarm("platform GPS degraded", f"fix {fix}: no descent until it recovers")
-    elif good and ctx.gps_alarmed:
-        ctx.gps_alarmed = False
-        ctx.note("platform GPS recovered")
-    if not good:
+    """One alarm while the platform's fix is below RTK fixed, saying what it allows."""
+    status = ctx.world.status
+    if status is None:
+        return
+    fix = status.fix_type
+    held = ctx.alarms.active.get(GPS_ALARM)
+    if fix >= RTK_FIXED:
+        if held is not None:
+            ctx.note("platform GPS recovered", fix_name(fix))
+            ctx.clear_alarm(GPS_ALARM, f"{fix_name(fix)} again")
+        return
+    detail = gps_alarm_detail(ctx, fix)
+    if held is not None and held.detail != detail:
+        ctx.note(GPS_ALARM, detail)  # the same alarm, a new cause
+    ctx.hold_alarm(GPS_ALARM, detail)
+    if ctx.phase in LEG_PHASES and gps_refusal(ctx):
         fire(ctx, Trigger.GPS_DEGRADED, "platform GPS degraded")
 
 
 def target_jump(ctx: MissionContext, detail: str) -> None:
     """The first rejected frame of an episode: one alarm, and off the deck."""
-    ctx.alarm("target jump", detail)
+    ctx.hold_alarm(JUMP_ALARM, detail)
     fire(ctx, Trigger.TARGET_JUMP, "targets disagree with the platform's track")
+
+
+def clear_target_jump(ctx: MissionContext, note: str) -> None:
+    """The gate's episode ended (agreeing again, or re-anchored): so does its alarm."""
+    ctx.clear_alarm(JUMP_ALARM, note)

@@ -18,7 +18,8 @@ from collections.abc import Iterable
 from bridge.guidance.gates import Geofence
 from bridge.guidance.setpoint import SetPoint
 from bridge.guidance.targeting import Guidance
-from bridge.mission import checks, failsafes, heights
+from bridge.mission import checks, failsafes, heights, waiting
+from bridge.mission.alarms import AlarmSet
 from bridge.mission.commands import Command, SendSetPoint
 from bridge.mission.config import MissionConfig
 from bridge.mission.context import MissionContext
@@ -86,6 +87,7 @@ class Mission:
                 guard = TICK.get(ctx.phase)
                 if guard is not None:
                     fire_verdict(ctx, guard(ctx))
+                waiting.watch_stall(ctx)
                 if now - ctx.last_sp_s >= ctx.cfg.setpoint_period_s:
                     self._emit_setpoint(now)
         return self._flush()
@@ -151,6 +153,16 @@ class Mission:
     def at_height(self) -> bool:
         return heights.at_height(self.ctx)
 
+    @property
+    def waiting_for(self) -> str:
+        """What the current phase waits for, in one line (``bridge.mission.waiting``)."""
+        return waiting.waiting_for(self.ctx)
+
+    @property
+    def alarms(self) -> AlarmSet:
+        """The mission's alarms: the active ones and the episodes so far."""
+        return self.ctx.alarms
+
     def descent_allowed(self, now: float) -> bool:
         return checks.descent_allowed(self.ctx, now)
 
@@ -211,8 +223,12 @@ class Mission:
         verdict = ctx.guidance.accept(event.targets, event.arrival_s, event.n_bytes)
         if verdict.note:
             ctx.note(verdict.note_name, verdict.note)
+            if verdict.note_name == "targets agree again":  # the last episode ended
+                failsafes.clear_target_jump(ctx, verdict.note)
         if verdict.alarm:
             failsafes.target_jump(ctx, verdict.alarm)
+        if verdict.note_name == "targets re-anchored":  # ends the episode it may open
+            failsafes.clear_target_jump(ctx, verdict.note)
         if not verdict.accepted:
             return
         soon = now - ctx.last_sp_s < ctx.cfg.setpoint_min_interval_s
@@ -224,8 +240,9 @@ class Mission:
         try:
             ctx.guidance.set_offsets(event.survey.offsets)
         except ValueError as exc:
-            ctx.alarm("survey refused", str(exc))
+            ctx.hold_alarm("survey refused", str(exc))
             return
+        ctx.clear_alarm("survey refused", f"survey id {event.survey.survey_id} taken")
         ctx.world.survey = event.survey
 
     # --- set-points -----------------------------------------------------------------------
@@ -243,9 +260,10 @@ class Mission:
         if fence is None:
             return sp
         sp, alarm = fence.clamp(sp)
-        if alarm and not self.ctx.fence_alarmed:
-            self.ctx.alarm("geofence", alarm)
-        self.ctx.fence_alarmed = bool(alarm)
+        if alarm:
+            self.ctx.hold_alarm("geofence", alarm)
+        else:
+            self.ctx.clear_alarm("geofence", "set-points inside the fence again")
         return sp
 
     def _flush(self) -> list[Command]:

@@ -13,7 +13,7 @@ from bridge.guidance.targeting import Guidance
 from bridge.mission.config import MissionConfig
 from bridge.mission.events import VehiclePosition
 from protocol.geodesy import local_offset
-from protocol.messages import Status, Survey
+from protocol.messages import FIX_NAMES, Status, Survey
 
 
 @dataclass(slots=True)
@@ -41,7 +41,16 @@ def deck_alt_m(cfg: MissionConfig, world: World) -> float | None:
 
 
 def platform_gps_ok(cfg: MissionConfig, world: World) -> bool:
+    """The platform's fix is one the mission flies with (``platform_min_fix``, RTK float)."""
     return world.status is not None and world.status.fix_type >= cfg.platform_min_fix
+
+
+def platform_gps_problem(cfg: MissionConfig, world: World) -> str:
+    least = FIX_NAMES.get(cfg.platform_min_fix, str(cfg.platform_min_fix))
+    if world.status is None:
+        return "platform GPS fix unknown (no STATUS)"
+    fix = world.status.fix_type
+    return f"platform GPS {FIX_NAMES.get(fix, str(fix))}: no descent ({least} or better needed)"
 
 
 def survey_matches(world: World) -> bool:
@@ -64,7 +73,7 @@ def preflight_problems(
     if guidance.age_s(now) > cfg.target_stale_s:
         problems.append("platform link not fresh")
     if not platform_gps_ok(cfg, world):
-        problems.append(f"platform GPS fix below {cfg.platform_min_fix}")
+        problems.append(platform_gps_problem(cfg, world))
     if not survey_matches(world):
         problems.append("survey not loaded or not matching the platform's survey_id")
     if deck_alt_m(cfg, world) is None:

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Mapping
 
+from bridge.mission import waiting
 from bridge.mission.config import MissionConfig
 from bridge.mission.context import MissionContext
 from bridge.mission.phases import (
@@ -195,6 +196,7 @@ def go(ctx: MissionContext, phase: Phase, why: str = "") -> None:
     leg = ctx.leg
     where = f" bucket {leg.bucket} point {leg.point}" if leg and phase in _LEGGED else ""
     ctx.record("state", phase.value, (why + where).strip())
+    waiting.progressed(ctx, ctx.phase, phase)
     ctx.phase = phase
     ctx.phase_since = ctx.now
     ctx.sent_at = None

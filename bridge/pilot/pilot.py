@@ -50,6 +50,7 @@ from bridge.mission import (
     SurveyIn,
     TargetsIn,
 )
+from bridge.mission.alarms import AlarmSet
 from bridge.mission.commands import Command, Land, ReturnHome
 from bridge.mission.config import FailsafeAction
 from bridge.mission.events import OperatorKind
@@ -100,7 +101,8 @@ class Pilot:
         self._offboard_was_lost = False
         self.survey = survey
         self.setpoint: SetPoint | None = None
-        self.alarms: deque[str] = deque(maxlen=ALARM_LINES)
+        self.alarms: deque[str] = deque(maxlen=ALARM_LINES)  # the latest raised, as lines
+        self.held = AlarmSet()  # the pilot's own held alarms: safe state, offboard lost
         self.records: list[Record] = []
         self._listeners: list[Listener] = []
         self._status: Status | None = None
@@ -179,6 +181,7 @@ class Pilot:
         if self._offboard_was_lost and self.driver is not None:
             self._offboard_was_lost = False  # back into OFFBOARD before the legs go on
             self._send(SetMode("guided"), self.station.now())
+            self._emit(self.held.clear(self.station.now(), "offboard lost", "resumed"))
         self._operator("resume")
 
     def skip(self) -> None:
@@ -220,6 +223,7 @@ class Pilot:
         now = self.station.now()
         self.handed_over = action
         self._emit(Record(now, "alarm", "safe state", f"{action}: {reason}"))
+        self.held.hold(now, "safe state", f"{action}: {reason}")
         command: Command = (
             SetMode("hold") if action == "hold" else ReturnHome() if action == "return" else Land()
         )
@@ -246,14 +250,15 @@ class Pilot:
         """The backend lost offboard control: alarm, and hold until the operator resumes."""
         now = self.station.now()
         self._offboard_was_lost = True
-        self._emit(Record(now, "alarm", "offboard lost", f"{event.reason}: paused, resume to "
-                          "re-enter OFFBOARD"))  # fmt: skip
+        self._emit(self.held.hold(now, "offboard lost", f"{event.reason}: paused, resume to "
+                                  "re-enter OFFBOARD"))  # fmt: skip
         self._operator("pause")
 
     # --- what the console shows -----------------------------------------------------------
 
     def snapshot(self) -> PilotSnapshot:
-        return mission_snapshot(self.mission, self.station.now(), self.setpoint, self.alarms)
+        active = self.mission.alarms.lines() + self.held.lines()  # oldest first in each
+        return mission_snapshot(self.mission, self.station.now(), self.setpoint, active)
 
     # --- events in ------------------------------------------------------------------------
 
@@ -332,7 +337,9 @@ class Pilot:
         """A record from beside the pilot (the survey service's uploads), to the listeners."""
         self._emit(record)
 
-    def _emit(self, record: Record) -> None:
+    def _emit(self, record: Record | None) -> None:
+        if record is None:
+            return  # an alarm already active, or one not active to clear
         self.records.append(record)
         if record.kind == "alarm":
             self.alarms.append(f"{record.name}: {record.detail}" if record.detail else record.name)

@@ -1,8 +1,9 @@
 """What the pilot shows: a snapshot of the mission, free of any console or storage type.
 
 ``mission_snapshot(mission, now, setpoint, alarms)`` reads a ``Mission`` (its phase, leg,
-report and what it knows of the helicopter) and returns a frozen ``PilotSnapshot``; the console
-builds its MissionView from it, the demo's report from its counts.
+report, what it waits for and what it knows of the helicopter) and returns a frozen
+``PilotSnapshot`` with the active ``alarms``; the console builds its MissionView from it, the
+demo's report from its counts.
 """
 
 from __future__ import annotations
@@ -30,11 +31,12 @@ class PilotSnapshot:
     total: int
     attempts: int
     elapsed_s: float
-    alarms: tuple[str, ...]
+    alarms: tuple[str, ...]  # the active ones, oldest first
     buckets: tuple[BucketState, ...]
     setpoint: SetPoint | None
     tracking_error_m: float | None
     finished: bool
+    waiting_for: str = ""  # what the phase waits for (``bridge.mission.waiting``)
 
 
 def bucket_states(mission: Mission, carrying: int | None) -> tuple[BucketState, ...]:
@@ -97,6 +99,7 @@ def mission_snapshot(
         attempts=rep.grab_attempts,
         elapsed_s=0.0 if started is None else max(end - started, 0.0),
         alarms=tuple(alarms),
+        waiting_for=mission.waiting_for,
         buckets=bucket_states(mission, carrying),
         setpoint=setpoint,
         tracking_error_m=tracking_estimate_m(mission),

@@ -34,6 +34,7 @@ def mission_view(snap: PilotSnapshot) -> MissionView:
         attempts=snap.attempts,
         elapsed_s=snap.elapsed_s,
         alarms=snap.alarms,
+        waiting_for=snap.waiting_for,
         buckets=states,
         tracking_error_m=snap.tracking_error_m,
     )

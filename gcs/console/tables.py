@@ -6,8 +6,10 @@ from rich.table import Table
 from rich.text import Text
 
 from gcs.console.views import ConsoleView, MissionView
+from protocol.messages import FIX_NAMES
 
-FIX_NAMES = {0: "no GPS", 1: "no fix", 2: "2D", 3: "3D", 4: "DGPS", 5: "RTK float", 6: "RTK fixed"}
+#: Active alarms drawn in the mission panel (the newest; the rest are counted).
+ALARM_ROWS = 2
 
 
 def _grid(title: str) -> Table:
@@ -84,6 +86,11 @@ def mission_table(view: ConsoleView) -> Table:
     t.add_row("cargo", cargo + buckets(m))
     mins, secs = divmod(int(m.elapsed_s), 60)
     t.add_row("elapsed", f"{mins}:{secs:02d}  err {_num(m.tracking_error_m, '.3f', ' m')}")
-    if m.alarms:
-        t.add_row("ALARM", Text(m.alarms[-1], style="bold white on red"))
+    if m.waiting_for:
+        t.add_row("waiting", Text(m.waiting_for, style="italic"))
+    shown = m.alarms[-ALARM_ROWS:]
+    for line in shown:
+        t.add_row("ALARM", Text(line, style="bold white on red"))
+    if len(m.alarms) > len(shown):
+        t.add_row("", Text(f"+{len(m.alarms) - len(shown)} more alarms", style="bold red"))
     return t

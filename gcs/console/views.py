@@ -82,7 +82,10 @@ class MissionView:
     total: int = 4
     attempts: int = 0
     elapsed_s: float = 0.0
+    #: The active alarms, oldest first (a cleared alarm is gone).
     alarms: tuple[str, ...] = ()
+    #: What the mission waits for (the pilot's snapshot).
+    waiting_for: str = ""
     #: For buckets 1-4: "waiting", "carried", "delivered" or "skipped".
     buckets: tuple[str, ...] = ("waiting",) * 4
     tracking_error_m: float | None = None

@@ -126,5 +126,8 @@ def demo_report(system: DemoSystem, db_url: str, ended: str) -> dict[str, Any]:
         "skipped": list(rep.skipped),
         "dropped": list(rep.dropped),
         "alarms": rep.alarms,
+        "alarm_episodes": dict(pilot.mission.alarms.episodes),
+        "alarms_active": list(snap.alarms),
+        "waiting_for": snap.waiting_for,
         "simulator_cargo": system.vehicle.cargo.log.as_dict() if system.vehicle.cargo else {},
     }

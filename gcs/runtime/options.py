@@ -13,6 +13,7 @@ line's ``--help`` imports it.
 from __future__ import annotations
 
 import argparse
+import math
 from typing import TYPE_CHECKING, Literal
 
 from bridge.config import add_config_arguments, add_recorder_arguments
@@ -27,6 +28,17 @@ if TYPE_CHECKING:
 
 #: --mode -> the flavour it implies (follow: either autopilot's own follow mode)
 MODES: dict[str, str | None] = {"guided": "ardupilot", "offboard": "px4", "follow": None}
+
+
+def _seconds(text: str) -> float:
+    """A positive, finite number of seconds (argparse's one-line error otherwise)."""
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"a positive number of seconds, got {text!r}")
+    return value
 
 
 def add_mission_arguments(p: argparse.ArgumentParser) -> None:
@@ -54,6 +66,8 @@ def add_mission_arguments(p: argparse.ArgumentParser) -> None:
                    help="hook below the helicopter's reference point, metres (2)")  # fmt: skip
     p.add_argument("--antenna-above-deck", type=float, default=1.0, metavar="M",
                    help="platform GPS antenna above the deck, metres (1)")  # fmt: skip
+    p.add_argument("--stall-time", type=_seconds, default=60.0, metavar="S",
+                   help="one alarm after this long without progress, seconds (60)")  # fmt: skip
     add_pilot_arguments(p)
 
 
@@ -101,6 +115,7 @@ def mission_config(
         missing_action=args.missing_action,
         antenna_above_deck_m=args.antenna_above_deck,
         heartbeat_timeout_s=heartbeat_timeout_s,
+        stall_s=args.stall_time,
     )
 
 

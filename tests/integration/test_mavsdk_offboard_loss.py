@@ -51,7 +51,9 @@ def test_offboard_loss_pauses_and_resume_reenters_offboard() -> None:
     run = DemoRun(duration_s=400, script=script, until=lambda ctx: "done" in seen)
     report = clock.run(run_demo(options, run), SPEEDUP)
     assert seen.get("done"), (report, [(r.name, r.detail) for r in records if r.kind != "info"])
-    (lost,) = [r for r in records if r.name == "offboard lost"]
+    (lost,) = [r for r in records if r.name == "offboard lost" and r.kind == "alarm"]
     assert lost.kind == "alarm" and "flight mode changed to HOLD" in lost.detail
+    cleared = [r for r in records if r.name == "offboard lost" and r.kind == "cleared"]
+    assert [r.detail for r in cleared] == ["resumed"]  # the alarm ends with the resume
     assert seen["mode_in_hold"] == "AUTO.LOITER"
     assert seen["resumed_in"] in ("transit", "align", "descend", "grab", "climb")

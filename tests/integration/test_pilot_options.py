@@ -70,3 +70,11 @@ def test_mavsdk_cannot_pin_a_peer() -> None:
     with pytest.raises(ChoiceError, match="cannot pin") as info:
         mavsdk_url("udp:0.0.0.0:14540?peer=10.0.0.2:14550")
     assert "\n" not in str(info.value)
+
+
+def test_the_stall_time_reaches_the_mission_and_must_be_positive() -> None:
+    assert mission_config(parse(), "ardupilot", None).stall_s == 60.0
+    assert mission_config(parse("--stall-time", "90"), "ardupilot", None).stall_s == 90.0
+    with pytest.raises(SystemExit) as exc:
+        parse("--stall-time", "0")
+    assert exc.value.code == 2

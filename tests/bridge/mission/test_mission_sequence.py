@@ -39,17 +39,29 @@ def test_idle_until_start(world_factory: Factory) -> None:
     assert w.mission.phase is Phase.IDLE and w.commands == []
 
 
-def test_preflight_waits_for_rtk_fixed(world_factory: Factory) -> None:
+def test_preflight_waits_for_rtk_float_or_better(world_factory: Factory) -> None:
     w = world_factory()
+    w.platform_fix = lambda t: 4  # DGPS
+    w.operator("start")
+    for _ in range(200):
+        w.step()
+    assert w.mission.phase is Phase.PREFLIGHT
+    waiting = [r.detail for r in w.records if r.name == "preflight waiting"]
+    assert waiting[-1] == "platform GPS DGPS: no descent (RTK float or better needed)"
+    assert w.mission.waiting_for == waiting[-1]
+    w.platform_fix = lambda t: 6
+    w.run(_until(Phase.SET_GUIDED), max_s=2)
+
+
+def test_preflight_waits_for_rtk_fixed_when_configured(world_factory: Factory) -> None:
+    w = world_factory(platform_min_fix=6)
     w.platform_fix = lambda t: 5  # RTK float
     w.operator("start")
     for _ in range(200):
         w.step()
     assert w.mission.phase is Phase.PREFLIGHT
     waiting = [r.detail for r in w.records if r.name == "preflight waiting"]
-    assert waiting[-1] == "platform GPS fix below 6"
-    w.platform_fix = lambda t: 6
-    w.run(_until(Phase.SET_GUIDED), max_s=2)
+    assert waiting[-1] == "platform GPS RTK float: no descent (RTK fixed or better needed)"
 
 
 def test_preflight_accepts_a_configured_fix(world_factory: Factory) -> None:
