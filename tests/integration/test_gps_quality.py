@@ -52,7 +52,7 @@ def test_dgps_is_one_alarm_episode_and_no_descent_then_one_clear(tmp_path: Path)
     assert seen["snapshot_alarms"] == 1
     after = records[seen["fixed_at"] :]
     assert [r.name for r in after if r.kind == "cleared"].count("platform GPS degraded") == 1
-    assert rep["alarm_episodes"]["platform GPS degraded"] == 1
+    assert rep["alarm_episodes_by_name"]["platform GPS degraded"] == 1
     assert seen["active_after"] == 0
     with sqlite3.connect(tmp_path / "dgps.sqlite") as db:  # the recorder keeps both ends
         rows = db.execute(
