@@ -1,65 +1,59 @@
-"""The questions several phases ask: may we descend (and if not, why), does the platform's
-GPS allow it, is the platform turning, how far off the point are we, is the autopilot in the
-mode we fly in."""
+"""The questions several phases ask: may we descend (and if not, why), what error does the
+hook's descent gate predict, does the platform's GPS allow a descent, how far off the point are
+we, is the autopilot in the mode we fly in."""
 
 from __future__ import annotations
 
+import math
+
+from bridge.guidance.hook_error import HookErrorVerdict
 from bridge.mission import state as st
 from bridge.mission.context import MissionContext
 from bridge.modes import MISSION_MODES
 from protocol.messages import FIX_NAMES
 
-#: MAVLink GPS_FIX_TYPE_RTK_FIXED: the fix the mission flies with no GPS restriction.
-RTK_FIXED = 6
-
 #: The modes the legs are flown in, by flavour (from the one mode table, ``bridge.modes``).
 GUIDED_MODE = {flavor: modes["guided"] for flavor, modes in MISSION_MODES.items()}
 FOLLOW_MODE = {flavor: modes["follow"] for flavor, modes in MISSION_MODES.items()}
+#: MAVLink GPS_FIX_TYPE_RTK_FIXED: the fix the mission flies with no GPS restriction.
+RTK_FIXED = 6
 
 
-def turning(ctx: MissionContext) -> bool:
-    """The platform turns faster than a descent allows."""
-    limit, fix = ctx.cfg.max_descent_turn_deg_s, ctx.guidance.fix
-    return limit is not None and fix is not None and abs(fix.motion.turn_rate_deg_s) > limit
-
-
-def descent_allowed(ctx: MissionContext, now: float) -> bool:
-    """Targets fresh and agreeing with the platform's track, platform GPS good enough, not
-    turning hard, and the helicopter heard."""
-    return not descent_refusal(ctx, now)
+def hook_error(ctx: MissionContext) -> HookErrorVerdict:
+    """The descent gate's verdict over the leg's point (``bridge.guidance.hook_error``): the
+    latest fix's turn rate and the point's speed observed, the jump gate's residuals judged."""
+    g, leg, gate = ctx.guidance, ctx.leg, ctx.hook_gate
+    fix = g.fix
+    if fix is not None and leg is not None:
+        p = g.predict(leg.point, fix.fix_time_s)
+        speed = math.hypot(p.v_north_m_s, p.v_east_m_s)
+        gate.observe(fix.fix_time_s, fix.motion.turn_rate_deg_s, speed)
+    return gate.verdict(g.gate.residuals)
 
 
 def descent_refusal(ctx: MissionContext, now: float) -> str:
-    """What a descent waits for ("" when it may start): the reason phases and alarms give."""
-    g = ctx.guidance
-    if ctx.vehicle_lost:
-        return "the vehicle's heartbeat"
-    if g.age_s(now) > ctx.cfg.target_stale_s:
-        return f"fresh targets ({min(g.age_s(now), 999.0):.1f} s old)"
+    """Why no descent may start or go on now ("" when one may): targets stale or disagreeing
+    with the platform's track, the helicopter not heard, the platform's GPS not good enough
+    (``gps_refusal``), or the hook's predicted error over the descent gate's budget."""
+    g, cfg = ctx.guidance, ctx.cfg
+    age = g.age_s(now)
+    if age > cfg.target_stale_s:
+        return f"targets {age:.2f} s old"
     if g.disagreeing(now):
-        return "targets that agree with the platform's track"
-    gps = gps_refusal(ctx)
-    if gps:
-        return gps
-    if turning(ctx):
-        fix = ctx.guidance.fix
-        rate = fix.motion.turn_rate_deg_s if fix else 0.0
-        return f"the platform to straighten (turning {rate:+.1f} deg/s)"
-    return ""
+        return "targets disagree with the platform's track"
+    if ctx.vehicle_lost:
+        return "vehicle heartbeat lost"
+    return gps_refusal(ctx) or hook_error(ctx).reason
 
 
 def fix_name(fix_type: int) -> str:
     return FIX_NAMES.get(fix_type, f"fix {fix_type}")
 
 
-def predicted_error_m(ctx: MissionContext) -> float:
-    """The hook's predicted error against the true point, as far as the platform's GPS goes.
-
-    The seam for the predicted-hook-error gate (``bridge.guidance.gates``): until it gives its
-    figure, this is the platform GPS's expected error for its fix, a quarter of the jump
-    gate's position margin for that fix (``GateConfig.fix_margins_m`` are about four times a
-    quality's white noise: RTK fixed 0, RTK float 0.25 m, DGPS 0.25 m, 3D 0.6 m).
-    """
+def gps_error_m(ctx: MissionContext) -> float:
+    """The platform GPS's expected error for its fix, which the track's residuals do not show
+    (a slowly wandering bias): a quarter of the jump gate's position margin for the fix
+    (``GateConfig.fix_margins_m``: RTK fixed 0, RTK float 0.25 m)."""
     status = ctx.world.status
     fix = status.fix_type if status is not None else None
     return ctx.guidance.gate.config.fix_margin_m(fix) / 4.0
@@ -69,22 +63,23 @@ def gps_refusal(ctx: MissionContext) -> str:
     """Why the platform's GPS allows no descent now ("" when it allows one).
 
     RTK fixed: no restriction. From ``platform_min_fix`` (RTK float) up: a descent while the
-    predicted error is within ``float_max_error_m``. Below it (DGPS, 3D): no descent.
+    descent gate's predicted hook error plus the fix's own (``gps_error_m``) is within
+    ``float_max_error_m``. Below it (DGPS, 3D): no descent.
     """
     status, cfg = ctx.world.status, ctx.cfg
     if status is None:
-        return "the platform's STATUS (GPS fix unknown)"
+        return "platform GPS fix unknown (no STATUS)"
     fix = status.fix_type
     if fix >= RTK_FIXED:
         return ""
     if fix < cfg.platform_min_fix:
-        return f"the platform's GPS (now {fix_name(fix)}: no descent)"
-    err = predicted_error_m(ctx)
+        return f"platform GPS {fix_name(fix)}: no descent"
+    err = hook_error(ctx).error_m + gps_error_m(ctx)
     if err <= cfg.float_max_error_m:
         return ""
     return (
-        f"the platform's GPS (now {fix_name(fix)}: predicted error {err:.2f} m, "
-        f"over {cfg.float_max_error_m:.2f} m)"
+        f"platform GPS {fix_name(fix)}: predicted error {err:.2f} m "
+        f"over {cfg.float_max_error_m:.2f} m"
     )
 
 
@@ -94,6 +89,11 @@ def gps_alarm_detail(ctx: MissionContext, fix: int) -> str:
         return f"{fix_name(fix)}: no descent"
     limit = ctx.cfg.float_max_error_m
     return f"{fix_name(fix)}: descents only while the predicted error is within {limit:.2f} m"
+
+
+def descent_allowed(ctx: MissionContext, now: float) -> bool:
+    """No reason to refuse a descent (``descent_refusal``)."""
+    return not descent_refusal(ctx, now)
 
 
 def alignment(ctx: MissionContext) -> tuple[float, float] | None:

@@ -8,8 +8,8 @@ return or landing).
 - heartbeat lost / back (every phase after PREFLIGHT): while lost the mission waits;
 - platform GPS below RTK fixed (every phase from PREFLIGHT): one ``platform GPS degraded``
   alarm that says what the fix allows (``checks.gps_refusal``), cleared when RTK fixed is back;
-- platform turning, targets stale, targets missing (over a leg; cleared in any phase once
-  targets are fresh again);
+- targets stale, targets missing (over a leg; cleared in any phase once targets are fresh
+  again); the descent gate (the hook's predicted error) near the deck, until the gripper acts;
 - target jump: guidance's track gate rejected a frame (the first of an episode; cleared when
   the gate's episode ends, ``clear_target_jump``).
 """
@@ -17,10 +17,10 @@ return or landing).
 from __future__ import annotations
 
 from bridge.mission import state as st
-from bridge.mission.checks import RTK_FIXED, fix_name, gps_alarm_detail, gps_refusal, turning
+from bridge.mission.checks import RTK_FIXED, fix_name, gps_alarm_detail, gps_refusal, hook_error
 from bridge.mission.context import MissionContext
 from bridge.mission.heights import freeze_anchor
-from bridge.mission.phases import LEG_PHASES, Phase
+from bridge.mission.phases import LEG_PHASES, LOW_PHASES, Phase
 from bridge.mission.table import fire
 from bridge.mission.triggers import Trigger
 
@@ -55,7 +55,7 @@ def watch_platform(ctx: MissionContext, now: float) -> None:
         _targets_fresh(ctx, age)
     if ctx.phase not in LEG_PHASES:
         return
-    watch_turn(ctx)
+    watch_descent(ctx)
     if age > cfg.target_missing_s:
         if not ctx.missing_handled:
             ctx.missing_handled = True
@@ -79,15 +79,20 @@ def _targets_fresh(ctx: MissionContext, age: float) -> None:
     ctx.stale_alarmed = ctx.missing_handled = False
 
 
-def watch_turn(ctx: MissionContext) -> None:
-    now_turning = turning(ctx)
-    if now_turning and not ctx.turn_noted:
-        fix = ctx.guidance.fix
-        rate = fix.motion.turn_rate_deg_s if fix else 0.0
-        ctx.note("platform turning", f"{rate:+.1f} deg/s: no descent until it straightens")
-    ctx.turn_noted = now_turning
-    if now_turning:
-        fire(ctx, Trigger.TURNING, "platform turning")
+def watch_descent(ctx: MissionContext) -> None:
+    """Near the deck, until the gripper has been commanded, the descent gate must keep allowing
+    the descent: otherwise climb back to ALIGN (one note per episode, with the reason)."""
+    if ctx.phase not in LOW_PHASES or ctx.gripper_sent_s is not None:
+        ctx.hook_error_noted = False
+        return
+    verdict = hook_error(ctx)
+    if verdict.allowed:
+        ctx.hook_error_noted = False
+        return
+    if not ctx.hook_error_noted:
+        ctx.note("descent refused", f"{verdict.reason}: climbing to realign")
+    ctx.hook_error_noted = True
+    fire(ctx, Trigger.HOOK_ERROR, verdict.reason)
 
 
 def watch_gps(ctx: MissionContext) -> None:
@@ -106,7 +111,9 @@ def watch_gps(ctx: MissionContext) -> None:
     if held is not None and held.detail != detail:
         ctx.note(GPS_ALARM, detail)  # the same alarm, a new cause
     ctx.hold_alarm(GPS_ALARM, detail)
-    if ctx.phase in LEG_PHASES and gps_refusal(ctx):
+    placing = ctx.phase in LOW_PHASES and ctx.gripper_sent_s is not None
+    hard = fix < ctx.cfg.platform_min_fix  # RTK float's rule is the gate's: until the gripper
+    if ctx.phase in LEG_PHASES and (hard or not placing) and gps_refusal(ctx):
         fire(ctx, Trigger.GPS_DEGRADED, "platform GPS degraded")
 
 

@@ -18,7 +18,7 @@ from collections.abc import Iterable
 from bridge.guidance.gates import Geofence
 from bridge.guidance.setpoint import SetPoint
 from bridge.guidance.targeting import Guidance
-from bridge.mission import checks, failsafes, heights, refusals, waiting
+from bridge.mission import checks, failsafes, gripper_reports, heights, refusals, waiting
 from bridge.mission.alarms import AlarmSet
 from bridge.mission.commands import Command, SendSetPoint
 from bridge.mission.config import MissionConfig
@@ -46,7 +46,6 @@ from bridge.mission.phases import (
     Leg,
     MissionReport,
     Phase,
-    cargo,
     preflight,
     runup,
 )
@@ -219,18 +218,18 @@ class Mission:
                 runup.on_text(ctx, event.text)
                 outcome = gripper_outcome_from_text(event.text)
                 if outcome is not None:
-                    fire_verdict(ctx, cargo.on_outcome(ctx, outcome))
+                    fire_verdict(ctx, gripper_reports.on_report(ctx, outcome))
             case CommandAck():
                 self._on_ack(event)
             case GripperOutcome():
-                fire_verdict(ctx, cargo.on_outcome(ctx, event))
+                fire_verdict(ctx, gripper_reports.on_report(ctx, event))
             case OperatorAction():
                 on_operator(ctx, event)
 
     def _on_ack(self, ack: CommandAck) -> None:
         ctx = self.ctx
         if ack.command == "gripper":
-            fire_verdict(ctx, cargo.on_ack(ctx, ack))
+            fire_verdict(ctx, gripper_reports.on_ack(ctx, ack))
         elif not ack.accepted:
             refusals.refused(ctx, ack.command, ack.detail)
         elif ack.command == "interlock" and ctx.interlock_sent is False:

@@ -46,9 +46,11 @@ class Trigger(enum.Enum):
     AT_GRAB_HEIGHT = "at grab height"
     AT_RELEASE_HEIGHT = "at release height"
     GRIPPER_OK = "gripper ok"
+    REALIGN = "not settled over the point"  # at the deck, before the gripper acts
     GRAB_RETRY = "grab failed, retrying"
     GRAB_GIVE_UP = "grab failed, giving up"
     RELEASE_FAILED = "release failed"
+    LATE_GRAB = "grab reported late"  # after the phase gave up: the bucket is on the hook
     LEGS_DONE = "all legs done"
     HOME_REACHED = "home reached"
     LANDED = "landed"
@@ -58,7 +60,7 @@ class Trigger(enum.Enum):
     TARGETS_STALE = "targets stale"
     TARGETS_MISSING = "targets missing"
     GPS_DEGRADED = "platform GPS degraded"
-    TURNING = "platform turning"
+    HOOK_ERROR = "predicted hook error"  # the descent gate refuses
 
 
 #: What a transition does before it enters the next phase: ``action(ctx, why)``.

@@ -1,9 +1,11 @@
 """What the mission waits for in each phase, and the alarm when it waits too long.
 
 ``waiting_for(ctx)`` is one line per phase guard, in the guard's own terms: the preflight
-checks still failing, the acknowledgement a command waits for, the refusal that keeps a descent
-from starting (``checks.descent_refusal``: stale targets, the platform's GPS, a turn), the
-distance still to go. The pilot's snapshot carries it, so the console always says why.
+checks still failing, the acknowledgement a command waits for, the distance still to go, and
+in TRANSIT, ALIGN, GRAB and RELEASE what their guards keep in ``ctx.waiting`` (the refusal
+that keeps a descent from starting, ``checks.descent_refusal``: stale targets, the platform's
+GPS, the hook's predicted error; the capture; the place dwell). The pilot's snapshot carries
+it, so the console always says why.
 
 ``watch_stall(ctx)``: no progress (a phase change, or in TRANSIT, RETURNING and CLIMB_OUT a
 metre closer) for ``MissionConfig.stall_s`` (outside IDLE, HOLD and the final phases) while no
@@ -42,29 +44,10 @@ def _climb_out(ctx: MissionContext) -> str:
     return f"take-off height ({pos.alt_m - home.alt_m:.1f} of {goal:.1f} m)"
 
 
-def _transit(ctx: MissionContext) -> str:
-    refusal = checks.descent_refusal(ctx, ctx.now)
-    a = checks.alignment(ctx)
-    if refusal or a is None:
-        return refusal or "the leg's point and the vehicle's position"
-    return f"capture within {ctx.cfg.transit_capture_m:.1f} m (now {a[0]:.1f} m)"
-
-
-def _align(ctx: MissionContext) -> str:
-    refusal = checks.descent_refusal(ctx, ctx.now)
-    if refusal:
-        return refusal
-    cfg, a = ctx.cfg, checks.alignment(ctx)
-    if a is None:
-        return "the leg's point and the vehicle's position"
-    if not heights.at_height(ctx):
-        return "transit height"
-    if a[0] > cfg.align_tolerance_m or a[1] > cfg.align_speed_tolerance_m_s:
-        return (
-            f"alignment within {cfg.align_tolerance_m:.2f} m and "
-            f"{cfg.align_speed_tolerance_m_s:.2f} m/s (now {a[0]:.2f} m, {a[1]:.2f} m/s)"
-        )
-    return f"the alignment to hold for {cfg.align_dwell_s:.1f} s"
+def _guarded(default: str) -> Callable[[MissionContext], str]:
+    """A phase whose guard says what it waits for (``ctx.waiting``: TRANSIT, ALIGN, GRAB,
+    RELEASE; a refused descent, the capture, the place dwell), ``default`` until it has."""
+    return lambda ctx: ctx.waiting or default
 
 
 def _returning(ctx: MissionContext) -> str:
@@ -92,11 +75,11 @@ _WAITING: Mapping[Phase, Callable[[MissionContext], str]] = {
     Phase.CLIMB_OUT: _climb_out,
     Phase.OFFBOARD_PREP: lambda ctx: "set-points streaming before the mode switch",
     Phase.OFFBOARD: lambda ctx: f"the flight mode (now {ctx.world.mode or 'unknown'})",
-    Phase.TRANSIT: _transit,
-    Phase.ALIGN: _align,
+    Phase.TRANSIT: _guarded("the leg's point"),
+    Phase.ALIGN: _guarded("alignment over the point"),
     Phase.DESCEND: _hook,
-    Phase.GRAB: lambda ctx: "the gripper's report of the grab",
-    Phase.RELEASE: lambda ctx: "the gripper's report of the release",
+    Phase.GRAB: _guarded("the gripper's report of the grab"),
+    Phase.RELEASE: _guarded("the gripper's report of the release"),
     Phase.CLIMB: _hook,
     Phase.HOLD: lambda ctx: "the operator: resume, skip or abort",
     Phase.RETURNING: _returning,

@@ -107,6 +107,8 @@ def demo_report(system: DemoSystem, db_url: str, ended: str) -> dict[str, Any]:
     return {
         "buckets_delivered": len(rep.delivered),
         "grab_attempts": rep.grab_attempts,
+        "place_attempts": rep.place_attempts,
+        "realigns": rep.realigns,
         "mission_time_s": round(mission_time, 1),
         "tracking_error_m": system.tracker.figures(),
         "platform_link": {
@@ -122,6 +124,7 @@ def demo_report(system: DemoSystem, db_url: str, ended: str) -> dict[str, Any]:
         "flavor": system.options.flavor,
         "case": demo_case(system.options),
         "phase": snap.phase,
+        "waiting_for": snap.waiting_for,
         "ended": ended,
         "complete": len(rep.delivered) == 4,
         "buckets": dict(zip(("1", "2", "3", "4"), snap.buckets, strict=True)),
@@ -131,7 +134,6 @@ def demo_report(system: DemoSystem, db_url: str, ended: str) -> dict[str, Any]:
         "alarm_episodes": pilot.mission.alarms.total,
         "alarm_episodes_by_name": dict(pilot.mission.alarms.episodes),
         "alarms_active": list(snap.alarms),
-        "waiting_for": snap.waiting_for,
         "simulator_cargo": system.vehicle.cargo.log.as_dict() if system.vehicle.cargo else {},
     }
 

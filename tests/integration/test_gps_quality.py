@@ -73,5 +73,5 @@ def test_rtk_float_flies_but_refuses_descents_with_one_alarm_saying_why() -> Non
     assert rep["alarms_active"] == [
         "platform GPS degraded: RTK float: descents only while the predicted error is within 0.12 m"
     ]
-    assert rep["waiting_for"].startswith("the platform's GPS (now RTK float: predicted error")
+    assert rep["waiting_for"].startswith("descent refused: platform GPS RTK float: predicted")
     assert rep["dropped"] == [] and rep["alarms"] == 1

@@ -87,7 +87,7 @@ def test_rtk_float_refuses_descents_over_the_predicted_error(world_factory: Fact
     (line,) = w.mission.alarms.lines()
     assert line.startswith("platform GPS degraded: RTK float: descents only while the predicted")
     assert w.mission.waiting_for == (
-        "the platform's GPS (now RTK float: predicted error 0.25 m, over 0.12 m)"
+        "descent refused: platform GPS RTK float: predicted error 0.25 m over 0.12 m"
     )
 
 
@@ -116,7 +116,7 @@ def test_gps_worsening_mid_flight_is_the_same_alarm_with_its_new_cause(
 
 
 def test_a_stalled_mission_says_why_within_the_stall_time(world_factory: Factory) -> None:
-    w = world_factory(turn_deg_s=8.0, stall_s=30.0)  # over the 5 deg/s descent limit
+    w = world_factory(turn_deg_s=18.0, stall_s=30.0)  # over the descent gate's 15 deg/s
     w.operator("start")
     w.run(lambda w: w.mission.phase is Phase.TRANSIT, max_s=200)
     entered = w.now
@@ -127,7 +127,9 @@ def test_a_stalled_mission_says_why_within_the_stall_time(world_factory: Factory
     assert [r.kind for r in stalls] == ["alarm"]
     assert stalls[0].time_s - entered >= 30.0 and stalls[0].time_s - over <= 30.0 + 2.0
     assert stalls[0].name == "mission stalled in transit"
-    assert stalls[0].detail == "the platform to straighten (turning +8.0 deg/s)"
+    assert stalls[0].detail == (
+        "descent refused: platform turning +18.0 deg/s (a descent needs 15 or less)"
+    )
     w.run(lambda w: w.now >= entered + 100.0, max_s=101)
     assert len([r for r in w.records if r.name.startswith("mission stalled")]) == 1
     w.platform.turn_deg_s = 0.0
