@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Mapping
 
-from bridge.mission import gripper_reports
+from bridge.mission import gripper_reports, waiting
 from bridge.mission.config import MissionConfig
 from bridge.mission.context import MissionContext
 from bridge.mission.phases import (
@@ -209,6 +209,7 @@ def go(ctx: MissionContext, phase: Phase, why: str = "") -> None:
     ctx.record("state", phase.value, (why + where).strip())
     if phase is Phase.ALIGN and ctx.phase in LOW_PHASES:
         ctx.report.realigns += 1
+    waiting.progressed(ctx, ctx.phase, phase)
     ctx.phase = phase
     ctx.phase_since = ctx.now
     ctx.sent_at = None

@@ -137,6 +137,9 @@ def demo_report(system: DemoSystem, db_url: str, ended: str) -> dict[str, Any]:
         "skipped": list(rep.skipped),
         "dropped": list(rep.dropped),
         "alarms": rep.alarms,
+        "alarm_episodes": pilot.mission.alarms.total,
+        "alarm_episodes_by_name": dict(pilot.mission.alarms.episodes),
+        "alarms_active": list(snap.alarms),
         "simulator_cargo": system.vehicle.cargo.log.as_dict() if system.vehicle.cargo else {},
     }
 

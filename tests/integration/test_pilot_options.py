@@ -7,6 +7,7 @@ from pathlib import Path
 
 import pytest
 
+from bridge.config_values import ConfigError
 from bridge.pilot.options import ChoiceError, add_pilot_arguments, mavsdk_url, pilot_choice
 from gcs.runtime.options import add_mission_arguments, flavor_of, mission_config
 
@@ -70,3 +71,10 @@ def test_mavsdk_cannot_pin_a_peer() -> None:
     with pytest.raises(ChoiceError, match="cannot pin") as info:
         mavsdk_url("udp:0.0.0.0:14540?peer=10.0.0.2:14550")
     assert "\n" not in str(info.value)
+
+
+def test_the_stall_time_reaches_the_mission_and_must_be_positive() -> None:
+    assert mission_config(parse(), "ardupilot", None).stall_s == 60.0
+    assert mission_config(parse("--stall-time", "90"), "ardupilot", None).stall_s == 90.0
+    with pytest.raises(ConfigError, match="stall_s must be positive"):
+        mission_config(parse("--stall-time", "0"), "ardupilot", None)
