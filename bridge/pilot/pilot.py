@@ -23,8 +23,6 @@ what the console draws.
 
 from __future__ import annotations
 
-import asyncio
-import contextlib
 from collections import deque
 from collections.abc import Callable
 from typing import Any
@@ -62,7 +60,7 @@ from bridge.pilot.config import PilotConfig
 from bridge.pilot.link_alarms import LinkAlarms
 from bridge.pilot.mavlink_side import MavlinkSide
 from bridge.pilot.snapshot import PilotSnapshot, mission_snapshot
-from bridge.pilot.supervisor import Supervisor
+from bridge.pilot.supervisor import Supervisor, Task
 from bridge.pilot.vehicle_words import VehicleWords
 from bridge.station.addressing import for_us
 from bridge.station.station import PlatformMessage, Station, VehicleMessage
@@ -70,6 +68,8 @@ from protocol import Status, Survey, Targets
 
 Listener = Callable[[Record], None]
 ALARM_LINES = 8
+#: The operator's actions, by the method's name (``act``).
+ACTIONS = ("start", "pause", "resume", "skip", "abort", "arm", "disarm")
 
 
 class Pilot:
@@ -110,7 +110,6 @@ class Pilot:
         self.records: list[Record] = []
         self._listeners: list[Listener] = []
         self._status: Status | None = None
-        self._tasks: list[asyncio.Task[None]] = []
         self._vehicle_system: int | None = None
         self._link_alarms = LinkAlarms()
         self._words = VehicleWords()
@@ -125,8 +124,6 @@ class Pilot:
         if survey is not None:
             self._apply([SurveyIn(survey)], self.station.now())
 
-    # --- life cycle -----------------------------------------------------------------------
-
     def add_listener(self, fn: Listener) -> None:
         """Call ``fn(record)`` for every state change, alarm, note and operator action."""
         self._listeners.append(fn)
@@ -139,40 +136,20 @@ class Pilot:
         after it was cancelled.
         """
         self.vehicle.start(self.station.now())
-        loop = asyncio.get_running_loop()
-        keep = self.supervisor.keep
         tick_s, beat_s = 1.0 / self.config.rate_hz, 1.0 / self.config.heartbeat_hz
-        self._tasks = [
-            loop.create_task(keep("station events", self._consume, may_end=True),
-                             name="pilot-events"),
-            loop.create_task(keep("mission tick", lambda: every(tick_s, self._tick)),
-                             name="pilot-tick"),
-            loop.create_task(keep("heartbeat", lambda: every(beat_s, self._heartbeat,
-                                                             catch_up=False)),
-                             name="pilot-heartbeat"),
-        ]  # fmt: skip
+        tasks: list[Task] = [
+            Task("station events", self._consume, may_end=True),
+            Task("mission tick", lambda: every(tick_s, self._tick)),
+            Task("heartbeat", lambda: every(beat_s, self._heartbeat, catch_up=False)),
+        ]
         if self.driver is not None:
-            self._tasks.append(loop.create_task(keep("backend", self.driver.run),
-                                                name="pilot-backend"))  # fmt: skip
-        try:
-            done, _ = await asyncio.wait(self._tasks, return_when=asyncio.FIRST_COMPLETED)
-            for task in done:
-                task.result()
-        finally:
-            await self._end_tasks()
+            tasks.append(Task("backend", self.driver.run))
+        await self.supervisor.run(tasks)
 
     async def stop(self) -> None:
         """Cancel the timers and close the subscription."""
         self._sub.close()
-        await self._end_tasks()
-
-    async def _end_tasks(self) -> None:
-        for task in self._tasks:
-            task.cancel()
-        for task in self._tasks:
-            with contextlib.suppress(asyncio.CancelledError):
-                await task
-        self._tasks = []
+        await self.supervisor.cancel()
 
     # --- operator -------------------------------------------------------------------------
 
@@ -204,16 +181,11 @@ class Pilot:
     def act(self, name: str) -> str:
         """A console action (``mission.start``, ``vehicle.arm``, ...); returns one line."""
         verb = name.split(".", 1)[-1]
-        method = {
-            "start": self.start, "pause": self.pause, "resume": self.resume, "skip": self.skip,
-            "abort": self.abort, "arm": self.arm, "disarm": self.disarm,
-        }.get(verb)  # fmt: skip
-        if method is None:
+        if verb not in ACTIONS:
             return f"unknown action {name!r}"
         before = len(self.records)
-        method()
-        said = self.records[before:]
-        last = said[-1] if said else None
+        getattr(self, verb)()
+        last = self.records[-1] if len(self.records) > before else None
         if last is None:
             return "done"
         return f"{last.name}: {last.detail}" if last.detail else last.name
@@ -259,9 +231,8 @@ class Pilot:
                                   "re-enter OFFBOARD"))  # fmt: skip
         self._operator("pause")
 
-    # --- what the console shows -----------------------------------------------------------
-
     def snapshot(self) -> PilotSnapshot:
+        """What the console draws: the mission's state, the set-point and the active alarms."""
         active = self.mission.alarms.lines() + self.held.lines()  # oldest first in each
         return mission_snapshot(self.mission, self.station.now(), self.setpoint, active)
 
@@ -410,8 +381,6 @@ class Pilot:
         if line is not None:
             self._emit(Record(now, "alarm", "signing", line))
 
-    # --- the survey on the platform -------------------------------------------------------
-
     def set_survey(self, survey: Survey) -> None:
         """Fly with these offsets from now on (the survey service keeps them on the platform)."""
         now = self.station.now()
@@ -426,5 +395,5 @@ class Pilot:
             s is not None
             and v is not None
             and s.survey_loaded
-            and s.survey_id == (v.survey_id & 0xFF)
+            and s.survey_id == v.survey_id & 0xFF
         )
