@@ -75,10 +75,32 @@ if typing.TYPE_CHECKING:
 LOG_LEVELS: Final = ("debug", "info", "warning", "error")
 SYSID_MAX: Final = 255
 FaultAction = typing.Literal["hold", "return", "land"]
+#: The options that set one key each, as ``apply_overrides`` applies them and the reference
+#: (``deckhand config reference``, docs/configuration.md) lists them: (section, key, the
+#: option's argparse dest; "" is the top level). The links (``--platform``, ``--vehicle``,
+#: ``--baud``) and ``[mission]`` (``bridge.config_mission``) have their own.
+OPTION_KEYS: Final = (
+    ("database", "url", "db"),
+    ("", "log_level", "log_level"),
+    ("recorder", "max_backlog_rows", "max_backlog_rows"),
+    ("recorder", "max_backlog_s", "max_backlog_s"),
+    ("station", "vehicle_sysid", "vehicle_sysid"),
+    ("station", "silence_s", "silence"),
+    ("station", "status_interval_s", "status_interval"),
+    ("pilot", "fault_action", "fault_action"),
+)
+
+
+#: The environment variable naming every command's database when neither ``--db`` nor the
+#: file names one (a URL or a path; ``gcs.storage.db.resolve_url``).
+ENV_DB: Final = "DECKHAND_DB"
 
 
 @dataclass(frozen=True, slots=True)
 class DatabaseConfig:
+    """Where every session is recorded: an SQLAlchemy URL or an SQLite file path."""
+
+    #: The default: ``$DECKHAND_DB`` (a URL or a path) when set, else ./deckhand.db.
     url: str = "sqlite:///deckhand.db"
 
 
@@ -90,22 +112,25 @@ class RecorderConfig:
     ``max_backlog_s`` seconds of them wait; past that the oldest raw chunks are shed first.
     """
 
-    commit_interval_s: float = 0.25
-    record_raw: bool = True
-    queue_size: int = 100_000
+    commit_interval_s: float = 0.25  # events are converted and committed at least this often
+    record_raw: bool = True  # keep every chunk's raw bytes (what replay and export need)
+    queue_size: int = 100_000  # the station's events waiting for the recorder (then dropped)
     max_backlog_rows: int = 200_000
     max_backlog_s: float = 60.0
 
 
 @dataclass(frozen=True, slots=True)
 class StationConfig:
-    stats_window_s: float = 5.0
+    """The links' runtime: rates, timeouts, reconnection, the one vehicle to fly."""
+
+    stats_window_s: float = 5.0  # the window of the links' rates and loss
+    #: The vehicle is lost after this long without its HEARTBEAT (the mission's too).
     heartbeat_timeout_s: float = HEARTBEAT_TIMEOUT_S
-    reconnect_initial_s: float = 0.25
-    reconnect_max_s: float = 5.0
-    serial_watch_s: float = 1.0
-    silence_s: float = 2.0
-    status_interval_s: float = 5.0
+    reconnect_initial_s: float = 0.25  # a link that fails is reopened after this, then longer
+    reconnect_max_s: float = 5.0  # up to this between attempts
+    serial_watch_s: float = 1.0  # how often a serial link's device path is checked (unplugged?)
+    silence_s: float = 2.0  # a link without bytes this long is silent (link.silent event)
+    status_interval_s: float = 5.0  # between the status lines of deckhand log and bridge
     #: The vehicle's MAVLink system id (1-255) to pin; None: the first autopilot heard.
     vehicle_sysid: int | None = None
 
@@ -251,16 +276,11 @@ def add_recorder_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def _cli_recorder(config: RecorderConfig, args: argparse.Namespace) -> RecorderConfig:
-    limits = {
-        key: value
-        for key in ("max_backlog_rows", "max_backlog_s")
-        if (value := getattr(args, key, None)) is not None
-    }
-    for key, value in limits.items():
-        if not value > 0:
+def _check_recorder_options(args: argparse.Namespace) -> None:
+    for key in ("max_backlog_rows", "max_backlog_s"):
+        value = getattr(args, key, None)
+        if value is not None and not value > 0:
             raise ConfigError(f"--{key.replace('_', '-')}: must be positive, got {value}")
-    return dataclasses.replace(config, **limits)
 
 
 def _cli_links(role: Role, urls: list[str], baud: int | None) -> list[LinkSpec]:
@@ -287,32 +307,19 @@ def apply_overrides(config: Config, args: argparse.Namespace) -> Config:
     for role, urls in given:
         links = [lk for lk in links if lk.role != role]
         links += _cli_links(role, urls, baud)
-    database = config.database
-    if getattr(args, "db", None):
-        database = DatabaseConfig(args.db)
-    level = getattr(args, "log_level", None) or config.log_level
-    recorder = _cli_recorder(config.recorder, args)
-    station = config.station
-    if getattr(args, "vehicle_sysid", None) is not None:
-        station = dataclasses.replace(station, vehicle_sysid=args.vehicle_sysid)
-    if getattr(args, "silence", None) is not None:
-        station = dataclasses.replace(station, silence_s=args.silence)
-    pilot = config.pilot
-    if getattr(args, "fault_action", None):
-        pilot = PilotSettings(args.fault_action)  # argparse has checked the choice
-    mission = cli_mission(config.mission, args)
-    return _check(
-        dataclasses.replace(
-            config,
-            links=tuple(links),
-            database=database,
-            log_level=level,
-            recorder=recorder,
-            station=station,
-            pilot=pilot,
-            mission=mission,
-        )
-    )
+    _check_recorder_options(args)
+    values: dict[str, Any] = {"links": tuple(links)}
+    for section, key, dest in OPTION_KEYS:
+        value = getattr(args, dest, None)
+        if value is None or value == "":
+            continue
+        if not section:
+            values[key] = value
+            continue
+        table = values.get(section, getattr(config, section))
+        values[section] = dataclasses.replace(table, **{key: value})
+    values["mission"] = cli_mission(config.mission, args)
+    return _check(dataclasses.replace(config, **values))
 
 
 def config_from_args(args: argparse.Namespace) -> Config:
@@ -343,7 +350,9 @@ def to_toml(config: Config) -> str:
 
 
 __all__ = [
+    "ENV_DB",
     "LOG_LEVELS",
+    "OPTION_KEYS",
     "ROLES",
     "Config",
     "ConfigError",

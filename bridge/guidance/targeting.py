@@ -38,9 +38,9 @@ class GuidanceConfig:
     """How guidance predicts and where it puts the reference point."""
 
     timing: LinkTiming = field(default_factory=LinkTiming)
-    compensate: bool = True
+    compensate: bool = True  # predict the points to when the set-point takes effect (latency)
     hook_length_m: float = HOOK_LENGTH_M  # bridge.rig: one default, measured on the rig
-    turn_window_s: float = 0.3
+    turn_window_s: float = 0.3  # the platform's turn rate: a slope over this much heading
     #: How far ahead of the position the velocity feed-forward is taken: an autopilot's
     #: velocity loop lags its command, so a turning point's velocity is sent that much early.
     velocity_lead_s: float = 0.0

@@ -22,74 +22,75 @@ class MissionConfig:
     flavor: Literal["ardupilot", "px4"] = "ardupilot"
     control: Control = "setpoints"
     guidance: GuidanceConfig = field(default_factory=GuidanceConfig)
-    buckets: tuple[int, ...] = (1, 2, 3, 4)
+    buckets: tuple[int, ...] = (1, 2, 3, 4)  # which buckets to carry, in order (i to i+4)
     # --- preflight
-    platform_min_fix: int = 6  # RTK fixed
-    vehicle_min_fix: int = 3
+    platform_min_fix: int = 6  # the platform GPS fix type the preflight needs (6: RTK fixed)
+    vehicle_min_fix: int = 3  # the helicopter GPS fix type the preflight needs (3: 3D)
     require_ekf: bool | None = None  # None: ArduPilot yes, PX4 no
     deck_alt_m: float | None = None  # None: STATUS antenna altitude - antenna_above_deck_m
     antenna_above_deck_m: float = ANTENNA_ABOVE_DECK_M  # bridge.rig: one default, measured
     # --- heights and speeds
-    transit_height_m: float = 4.0
-    grab_height_m: float = 0.3
-    release_height_m: float = 0.3
+    transit_height_m: float = 4.0  # the hook above the deck between points
+    grab_height_m: float = 0.3  # the hook above the deck when it grabs
+    release_height_m: float = 0.3  # the hook above the deck when it releases
     descend_speed_m_s: float = 0.5
-    climb_speed_m_s: float = 1.0
-    alt_tolerance_m: float = 0.15
+    climb_speed_m_s: float = 1.0  # climb speed back to transit height
+    alt_tolerance_m: float = 0.15  # a height counts as reached within this
     # --- alignment
-    transit_capture_m: float = 1.5
-    align_tolerance_m: float = 0.15
-    align_speed_tolerance_m_s: float = 0.2
+    transit_capture_m: float = 1.5  # transit ends (align begins) this close to the point
+    align_tolerance_m: float = 0.15  # aligned: the hook this close to the point, horizontally
+    align_speed_tolerance_m_s: float = 0.2  # aligned: at most this fast relative to the point
     align_dwell_s: float = 1.0
-    descent_abort_m: float = 0.4
+    descent_abort_m: float = 0.4  # a descent this far off the point climbs back to align
     #: No descent (and a descent climbs back) while the hook's predicted error is over budget:
     #: the prediction's residuals, the turn and a swerve (``bridge.guidance.hook_error``).
     descent_gate: HookErrorConfig = field(default_factory=HookErrorConfig)
-    # --- at the deck: the gripper acts only after the hook has been within the place
-    #: tolerance (and the align speed tolerance, at height) for the dwell. The simulator's and
-    #: the original design's rule is 0.25 m of the true point; the mission sees its own
-    #: estimate (the prediction and the helicopter's position), so it asks for less.
+    # --- at the deck
+    #: The gripper acts only after the hook has been within the place tolerance (and the
+    #: align speed tolerance, at height) for the dwell. The simulator's and the original
+    #: design's rule is 0.25 m of the true point; the mission sees its own estimate (the
+    #: prediction and the helicopter's position), so it asks for less.
     place_tolerance_m: float = 0.15
-    place_dwell_s: float = 0.5
+    place_dwell_s: float = 0.5  # the dwell within the place tolerance before the gripper acts
     #: Not settled within this long at the deck (or drifted past ``descent_abort_m``): climb
     #: back to ALIGN and try again (a realign, counted in the report), the gripper unopened.
     place_timeout_s: float = 3.0
     #: The trim (``bridge.mission.heights.trimmed``): how fast guidance moves the set-point
     #: against the error the helicopter keeps in the platform's frame (0: no trim), and how far.
     trim_rate_1_s: float = 0.3
-    trim_max_m: float = 0.5
-    trim_min_turn_deg_s: float = 2.0
+    trim_max_m: float = 0.5  # the trim at most
+    trim_min_turn_deg_s: float = 2.0  # the trim works only while the platform turns this fast
     # --- gripper
-    grab_retries: int = 2
-    gripper_timeout_s: float = 4.0
+    grab_retries: int = 2  # grabs tried again after a failed one, before the bucket is skipped
+    gripper_timeout_s: float = 4.0  # no gripper report this long after the command: a failure
     gripper_ack_confirms: bool = False  # True: an accepted DO_GRIPPER ack is the outcome
     #: A gripper report answers the newest command of its action sent at most this long
     #: before; later than the phase's wait (a late grab) it still counts: the bucket is on.
     gripper_report_window_s: float = 10.0
     # --- failsafes
-    target_stale_s: float = 0.5
-    target_missing_s: float = 5.0
-    missing_action: FailsafeAction = "hold"
+    target_stale_s: float = 0.5  # targets older: stale, no descent, climb to safety
+    target_missing_s: float = 5.0  # targets older: missing, the missing_action
+    missing_action: FailsafeAction = "hold"  # after target_missing_s: hold, return or land
     #: The vehicle is lost after this long without its HEARTBEAT (the station's default too).
     heartbeat_timeout_s: float = HEARTBEAT_TIMEOUT_S
     # --- geofence around the take-off point
-    fence_radius_m: float = 100.0
-    fence_height_m: float = 30.0
+    fence_radius_m: float = 100.0  # the geofence's radius around the take-off point
+    fence_height_m: float = 30.0  # and this high above it; no set-point outside is sent
     # --- autopilot sequencing
     setpoint_period_s: float = 0.1  # the least rate of set-points while airborne (>2 Hz)
     #: The most: accepted TARGETS send a set-point each, but no closer together than this, so
     #: frames arriving far faster than the platform's 20 Hz do not flood the vehicle link.
     setpoint_min_interval_s: float = 0.025
-    offboard_prestream_s: float = 1.5
-    command_retry_s: float = 2.0
-    command_attempts: int = 5
+    offboard_prestream_s: float = 1.5  # PX4: set-points streamed this long before OFFBOARD
+    command_retry_s: float = 2.0  # an unanswered command is sent again after this
+    command_attempts: int = 5  # sent this many times at most
     #: The rotor run-up when H_RSC_RUNUP_TIME cannot be read from the vehicle (its default is
     #: 10 s); a value read is waited for with ``runup_margin_s`` on top.
     runup_s: float = 12.0
-    runup_margin_s: float = 2.0
+    runup_margin_s: float = 2.0  # waited on top of the H_RSC_RUNUP_TIME read
     #: ARMING waits this long at most for the autopilot's pre-arm checks after a refusal.
     arming_timeout_s: float = 120.0
-    home_capture_m: float = 1.0
+    home_capture_m: float = 1.0  # the return ends this close to the take-off point
 
     def __post_init__(self) -> None:
         problems = config_problems(self)

@@ -21,7 +21,7 @@ ROLES: Final[tuple[Role, ...]] = ("platform", "vehicle", "raw")
 class LinkSpec:
     """A link the station opens: a unique name, a URL, a role, a baud for bare devices."""
 
-    name: str
-    url: str
-    role: Role
-    baud: int | None = None
+    name: str  # unique; rows, sessions and replay --out NAME=URL use it
+    url: str  # serial:DEVICE:BAUD or a bare device, udp:, udpout:, tcp:, tcpin: (bridge.links.url)
+    role: Role  # platform: the platform protocol; vehicle: MAVLink; raw: bytes recorded only
+    baud: int | None = None  # for a bare serial device given without one (57600 then)

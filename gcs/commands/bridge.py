@@ -56,7 +56,7 @@ HELP = "headless guidance and cargo mission on real links, recorded as the daemo
 def add_arguments(p: argparse.ArgumentParser) -> None:
     add_mission_arguments(p)
     p.add_argument("--start", action="store_true", help="start the mission at once")
-    p.add_argument("--status-interval", type=float, default=5.0, metavar="S",
+    p.add_argument("--status-interval", type=float, metavar="S",
                    help="seconds between status lines (5)")  # fmt: skip
     p.add_argument("--log-format", choices=("kv", "json"), default="kv", help="log line format")
     p.add_argument("--speedup", type=float, default=1.0, metavar="N",
@@ -137,7 +137,8 @@ def runtime_config(args: argparse.Namespace, config: Config) -> RuntimeConfig:
     """The bridge's runtime: the links, one recording, the pilot."""
     from gcs.runtime.options import runtime_config as from_args
 
-    return from_args(args, config, source="bridge", status_interval_s=args.status_interval)
+    interval = config.station.status_interval_s  # --status-interval, else the file's
+    return from_args(args, config, source="bridge", status_interval_s=interval)
 
 
 def run(args: argparse.Namespace) -> int:

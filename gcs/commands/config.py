@@ -1,4 +1,6 @@
-"""``deckhand config show``: the effective configuration (file, then options) as TOML."""
+"""``deckhand config show``: the effective configuration (file, then options) as TOML;
+``deckhand config reference``: every key, its default, unit and option, as Markdown (the
+generated docs/configuration.md, ``gcs.config_reference``)."""
 
 from __future__ import annotations
 
@@ -10,7 +12,7 @@ from bridge.config import Config, ConfigError, add_config_arguments, config_from
 from bridge.config_mission import add_mission_options
 from gcs.cli import UsageError
 
-HELP = "show the effective configuration (a --config file with options over it) as TOML"
+HELP = "the effective configuration (a --config file with options over it) as TOML; its reference"
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -18,11 +20,21 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     show = sub.add_parser("show", help="print the effective configuration as TOML")
     add_config_arguments(show)
     add_mission_options(show)
+    sub.add_parser(
+        "reference", help="print every key, its default, unit and option (docs/configuration.md)"
+    )
 
 
 def run(args: argparse.Namespace) -> int:
-    if getattr(args, "config_action", None) != "show":
-        raise UsageError("choose an action: show")
+    action = getattr(args, "config_action", None)
+    if action == "reference":
+        from gcs.config_reference import reference
+
+        with contextlib.suppress(BrokenPipeError):
+            sys.stdout.write(reference())
+        return 0
+    if action != "show":
+        raise UsageError("choose an action: show, reference")
     try:
         config = config_from_args(args)
     except ConfigError as exc:
@@ -39,9 +51,8 @@ def _with_default_database(args: argparse.Namespace, config: Config) -> Config:
     import dataclasses
     import os
 
-    from bridge.config import DatabaseConfig
+    from bridge.config import ENV_DB, DatabaseConfig
     from gcs.commands.common import database_of
-    from gcs.storage.db import ENV_DB
 
     env = os.environ.get(ENV_DB)
     if database_of(args, config) is not None or not env:

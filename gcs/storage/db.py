@@ -25,8 +25,9 @@ from urllib.parse import quote
 from sqlalchemy import Engine, create_engine, event, exc, make_url
 from sqlalchemy.engine import URL
 
+from bridge.config import ENV_DB
+
 DEFAULT_DB = "deckhand.db"
-ENV_DB = "DECKHAND_DB"
 
 
 class StorageError(Exception):
