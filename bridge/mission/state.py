@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 from collections import deque
 from dataclasses import dataclass, field
+from typing import Final
 
 from bridge.guidance.targeting import Guidance
 from bridge.mission.config import MissionConfig
@@ -39,6 +40,13 @@ class World:
     params: dict[str, float] = field(default_factory=dict)
     #: The latest STATUSTEXTs as (when, severity, text): a refusal's reason is among them.
     texts: deque[tuple[float, int, str]] = field(default_factory=lambda: deque(maxlen=16))
+
+
+#: The preflight's word for a station that holds no survey: how to make one.
+NO_SURVEY: Final = (
+    "no survey saved: import one with deckhand survey --import FILE, or do the survey "
+    "(deckhand survey --guided, or the console's survey screen)"
+)
 
 
 def deck_alt_m(cfg: MissionConfig, world: World) -> float | None:
@@ -75,7 +83,9 @@ def preflight_problems(
         problems.append("platform link not fresh")
     if not platform_gps_ok(cfg, world):
         problems.append(f"platform GPS fix below {cfg.platform_min_fix}")
-    if not survey_matches(world):
+    if world.survey is None:
+        problems.append(NO_SURVEY)
+    elif not survey_matches(world):
         problems.append("survey not loaded or not matching the platform's survey_id")
     if deck_alt_m(cfg, world) is None:
         problems.append("deck altitude unknown")

@@ -6,6 +6,7 @@ from collections.abc import Callable
 from typing import Any
 
 import pytest
+from mission_world import Heli, Platform, World, make_config
 
 from bridge.mission import (
     Arm,
@@ -67,6 +68,15 @@ def test_preflight_needs_the_matching_survey(world_factory: Factory) -> None:
         w.step()
     assert w.mission.phase is Phase.PREFLIGHT
     assert "survey not loaded or not matching" in w.records[-1].detail
+
+
+def test_preflight_without_a_survey_names_the_command() -> None:
+    w = World(Mission(make_config()), Platform(), Heli())  # no survey held
+    w.operator("start")
+    for _ in range(100):
+        w.step()
+    assert w.mission.phase is Phase.PREFLIGHT
+    assert "deckhand survey --import FILE" in w.records[-1].detail
 
 
 def test_preflight_needs_heartbeat_and_ekf(world_factory: Factory) -> None:
