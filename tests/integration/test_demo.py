@@ -22,6 +22,7 @@ REPORT_KEYS = {"buckets_delivered", "grab_attempts", "mission_time_s", "tracking
                "platform_link", "db"}  # fmt: skip
 
 
+@pytest.mark.slow  # a whole mission
 @pytest.mark.timeout(120)
 @pytest.mark.parametrize("flavor", ["ardupilot", "px4"])
 def test_full_demo_delivers_four_buckets_and_records_them(flavor: str, tmp_path: Path) -> None:
@@ -62,6 +63,7 @@ def test_full_demo_delivers_four_buckets_and_records_them(flavor: str, tmp_path:
     assert [r.name for r in records if r.kind == "state"] == states
 
 
+@pytest.mark.slow  # a whole mission
 @pytest.mark.timeout(120)
 def test_the_demo_on_the_virtual_clock_reports_no_silence(
     tmp_path: Path, caplog: pytest.LogCaptureFixture

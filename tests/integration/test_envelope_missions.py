@@ -23,6 +23,7 @@ def _none_dropped(report: dict[str, Any]) -> None:
     assert report["dropped"] == []
 
 
+@pytest.mark.slow  # a whole mission
 @pytest.mark.timeout(300)
 def test_circle_course_delivers_four() -> None:
     """The 15 m circle at 2 m/s turns at 7.6 deg/s all the time (the old 5 deg/s gate never
@@ -33,6 +34,7 @@ def test_circle_course_delivers_four() -> None:
     assert report["simulator_cargo"]["delivered_to"] == {1: 5, 2: 6, 3: 7, 4: 8}
 
 
+@pytest.mark.slow  # a whole mission
 @pytest.mark.timeout(300)
 def test_figure_eight_delivers_four_or_refuses_with_a_reason() -> None:
     records: list[Record] = []
@@ -45,6 +47,7 @@ def test_figure_eight_delivers_four_or_refuses_with_a_reason() -> None:
     assert all("predicted hook error" in d or "turning" in d for d in refusals)
 
 
+@pytest.mark.slow  # a whole mission
 @pytest.mark.timeout(300)
 def test_line_at_3_m_s_delivers_four_or_says_why() -> None:
     """Issue 13 asks for four at 3 m/s. The line's keyholes turn at 28 deg/s there (beyond the

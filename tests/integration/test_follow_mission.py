@@ -35,6 +35,7 @@ def fly(flavor: str, beacon: bool = False) -> tuple[dict[str, Any], list[Record]
     return report, records, seen
 
 
+@pytest.mark.slow  # a whole mission
 @pytest.mark.timeout(120)
 def test_ardupilot_follow_mode_delivers_four_buckets() -> None:
     report, records, seen = fly("ardupilot", beacon=True)
@@ -51,6 +52,7 @@ def test_ardupilot_follow_mode_delivers_four_buckets() -> None:
     print(f"\nardupilot FOLLOW: {report['tracking_error_m']}")
 
 
+@pytest.mark.slow  # a whole mission
 @pytest.mark.timeout(120)
 def test_px4_follow_target_mode_tracks_the_task_points() -> None:
     report, records, seen = fly("px4")

@@ -23,6 +23,7 @@ SPEEDUP = 4.0
 FAST = (("SIM_GPS_DELAY", 2.0), ("COM_SPOOLUP_TIME", 2.0))
 
 
+@pytest.mark.slow  # a whole mission
 @pytest.mark.timeout(240)
 def test_mission_through_mavsdk_delivers_four_buckets() -> None:
     records: list[Record] = []

@@ -25,7 +25,6 @@ from test_bridge import free_udp_port
 
 from sim_vehicle.platform.world import PlatformSim
 
-pytestmark = [pytest.mark.slow, pytest.mark.timeout(900)]
 ROOT = Path(__file__).resolve().parents[2]
 OFFSETS = ROOT / "examples" / "sim-offsets.csv"
 SPEEDUP = "2"
@@ -84,6 +83,8 @@ def test_the_offsets_file_is_the_simulated_platforms() -> None:
     )
 
 
+@pytest.mark.slow
+@pytest.mark.timeout(900)
 def test_three_terminals_fly_four_buckets(
     tmp_path: Path, python_exe: str, procs: list[subprocess.Popen[str]]
 ) -> None:
