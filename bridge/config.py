@@ -38,9 +38,14 @@ value of the wrong type is a ``ConfigError`` whose one-line message names the ke
     url = "/dev/ttyUSB0"
     baud = 57600
 
+    [[out]]                    # another ground station on the vehicle's traffic (bridge.router)
+    name = "qgc"
+    url = "udpout:127.0.0.1:14550?readonly=1"
+
 Command-line options (``add_config_arguments``) win over the file: ``--platform URL`` (again
 for more links) replaces the file's platform links, ``--vehicle URL`` its vehicle links,
-``--baud`` sets the rate of bare serial devices given on the command line, ``--db URL`` the
+``--out URL`` (``bridge.router.endpoint.add_out_arguments``; again for more) its ``[[out]]``
+tables, ``--baud`` sets the rate of bare serial devices given on the command line, ``--db URL`` the
 database, ``--log-level`` the log level; ``--max-backlog-rows`` and ``--max-backlog-s``
 (``add_recorder_arguments``, for the commands that record) the recorder's limits;
 ``--vehicle-sysid N`` (the bridge's and the console's, ``bridge.pilot.options``) the station's
@@ -65,6 +70,7 @@ from typing import Any, Final
 from bridge.config_mission import MissionSettings, cli_mission, mission_settings, mission_toml
 from bridge.config_values import ConfigError, build_table, toml_value
 from bridge.links.url import LinkUrlError, parse_link_url
+from bridge.router.endpoint import EndpointError, EndpointSpec, OutConfig, endpoints_of
 from bridge.station.link_spec import ROLES, LinkSpec, Role
 from bridge.station.vehicle_state import HEARTBEAT_TIMEOUT_S
 
@@ -132,9 +138,15 @@ class Config:
     #: Every guidance and mission parameter given (``bridge.config_mission``).
     mission: MissionSettings = field(default_factory=MissionSettings)
     log_level: str = "info"
+    #: The [[out]] tables: other ground stations on the vehicle's traffic (the router).
+    out: tuple[OutConfig, ...] = ()
 
     def link_specs(self) -> tuple[LinkSpec, ...]:
         return self.links
+
+    def endpoints(self) -> tuple[EndpointSpec, ...]:
+        """The router's endpoints (checked when the configuration was)."""
+        return endpoints_of(self.out)
 
     def make_station(self) -> Station:
         """A Station with these links and settings (not started)."""
@@ -162,6 +174,10 @@ def _check(config: Config) -> Config:
             parse_link_url(link.url, link.baud)
         except LinkUrlError as exc:
             raise ConfigError(f"links[{i}].url: {exc}") from None
+    try:
+        config.endpoints()
+    except EndpointError as exc:
+        raise ConfigError(f"out: {exc}") from None
     if config.log_level not in LOG_LEVELS:
         raise ConfigError(f"log_level: expected one of {', '.join(LOG_LEVELS)}")
     for section in (config.recorder, config.station):
@@ -301,6 +317,9 @@ def apply_overrides(config: Config, args: argparse.Namespace) -> Config:
     if getattr(args, "fault_action", None):
         pilot = PilotSettings(args.fault_action)  # argparse has checked the choice
     mission = cli_mission(config.mission, args)
+    outs = config.out
+    if getattr(args, "out", None):
+        outs = tuple(OutConfig(url) for url in args.out)
     return _check(
         dataclasses.replace(
             config,
@@ -311,6 +330,7 @@ def apply_overrides(config: Config, args: argparse.Namespace) -> Config:
             station=station,
             pilot=pilot,
             mission=mission,
+            out=outs,
         )
     )
 
@@ -339,6 +359,8 @@ def to_toml(config: Config) -> str:
     lines += ["", *mission_toml(config.mission)]
     for link in config.links:
         lines += ["", "[[links]]", *_toml_table(link)]
+    for out in config.out:
+        lines += ["", "[[out]]", *_toml_table(out)]
     return "\n".join(lines) + "\n"
 
 

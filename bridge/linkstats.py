@@ -59,15 +59,25 @@ class LinkStatsSnapshot:
     invalid_values: int = 0
     #: Datagrams from a peer, or messages from a system, other than the pinned one: dropped.
     foreign: int = 0
+    #: An endpoint's (``bridge.router``): messages the router sent to it, and their rate.
+    sent: int = 0
+    sent_rate_hz: float = 0.0
+    #: An endpoint's: messages it sent that the router dropped (read-only) or refused (safety).
+    refused: int = 0
 
     def line(self) -> str:
         """A short one-line summary: ``name: 20.0 msg/s 1140 B/s loss 0.0% crc 0 age 0.05 s``."""
         age = "-" if self.last_message_age_s is None else f"{self.last_message_age_s:.2f} s"
         state = "" if self.up else " DOWN"
+        out = (
+            f" out {self.sent_rate_hz:.1f} msg/s refused {self.refused}"
+            if self.role == "endpoint"
+            else ""
+        )
         return (
             f"{self.link}{state}: {self.msg_rate_hz:.1f} msg/s {self.bytes_per_s:.0f} B/s "
             f"loss {self.loss_pct:.1f}% crc {self.crc_errors} bad {self.bad_headers} "
-            f"invalid {self.invalid_values} foreign {self.foreign} age {age}"
+            f"invalid {self.invalid_values} foreign {self.foreign} age {age}{out}"
         )
 
 
@@ -103,6 +113,9 @@ class LinkStats:
         self.seq_lost = 0
         self.invalid_values = 0
         self.foreign = 0
+        self.sent = 0
+        self.refused = 0
+        self._sent_times: deque[float] = deque()
         self._msg_times: deque[tuple[float, str]] = deque()
         self._byte_times: deque[tuple[float, int]] = deque()
         self._sources: dict[Source, _SeqTracker] = {}
@@ -156,9 +169,24 @@ class LinkStats:
         """``n`` datagrams or messages from someone other than the pinned peer or system."""
         self.foreign += n
 
+    def on_sent(self, now: float) -> None:
+        """The router sent one message to this endpoint."""
+        self.sent += 1
+        self._sent_times.append(now)
+        if self._first is None:
+            self._first = now
+        if len(self._sent_times) > 64:
+            self._prune(now)
+
+    def on_refused(self) -> None:
+        """A message from this endpoint was dropped (read-only) or refused (safety)."""
+        self.refused += 1
+
     def _prune(self, now: float) -> None:
         edge = now - self.window_s
-        msgs, chunks = self._msg_times, self._byte_times
+        msgs, chunks, sent = self._msg_times, self._byte_times, self._sent_times
+        while sent and sent[0] <= edge:
+            sent.popleft()
         while msgs and msgs[0][0] <= edge:
             msgs.popleft()
         while chunks and chunks[0][0] <= edge:
@@ -207,4 +235,7 @@ class LinkStats:
             sources=sources,
             invalid_values=self.invalid_values,
             foreign=self.foreign,
+            sent=self.sent,
+            sent_rate_hz=len(self._sent_times) / span,
+            refused=self.refused,
         )

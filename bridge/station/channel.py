@@ -4,8 +4,11 @@
 arrival stamp: the chunk is published as a ``RawChunk``; a platform link's decoder yields the
 messages to publish (refused ones are told as ``invalid`` LinkEvents, at most one a second); a
 vehicle link checks each MAVLink message's values, then its identity (the pinned vehicle, or
-``foreign``), and the vehicle state interprets the trusted ones. ``Channel.send(data)`` writes
-to the link and publishes the bytes as outgoing. The ``Station`` owns the channels.
+``foreign``), and the vehicle state interprets the trusted ones; an endpoint link (another
+ground station, ``bridge.router``) is decoded the same way and never trusted.
+``Channel.send(data)`` writes to the link and publishes the bytes as outgoing;
+``Channel.forward(data, t)`` writes without publishing (the router's copies of what the vehicle
+link recorded already), counted as sent. The ``Station`` owns the channels.
 """
 
 from __future__ import annotations
@@ -44,9 +47,11 @@ class Channel:
         self.link = link
         self.stats = LinkStats(spec.name, spec.role, stats_window_s)
         self.platform = Decoder() if spec.role == "platform" else None
-        self.mavlink = MavlinkParser() if spec.role == "vehicle" else None
+        self.mavlink = MavlinkParser() if spec.role in ("vehicle", "endpoint") else None
         self.vehicle = (
-            VehicleState(vehicle_system, heartbeat_timeout_s=hb_s) if self.mavlink else None
+            VehicleState(vehicle_system, heartbeat_timeout_s=hb_s)
+            if spec.role == "vehicle"
+            else None
         )
         self.invalid_values = 0  # vehicle messages refused for their values
         self.foreign_systems: set[int] = set()  # each raised its one ``foreign`` event
@@ -64,6 +69,13 @@ class Channel:
             return False
         now = asyncio.get_running_loop().time()
         self.publish(RawChunk(self.spec.name, now, bytes(data), outgoing=True))
+        return True
+
+    def forward(self, data: bytes, now: float) -> bool:
+        """Write without publishing (the bytes are recorded where they came in); counted."""
+        if not self.link.send(data):
+            return False
+        self.stats.on_sent(now)
         return True
 
     def snapshot(self, now: float) -> LinkStatsSnapshot:
@@ -154,9 +166,10 @@ class Channel:
 
     def _take_vehicle(self, m: Any, t: float) -> tuple[bool, VehicleUpdate | None]:
         """Values, then identity: whether ``m`` is the pinned vehicle's and was taken as data,
-        and the part of the vehicle state it changed."""
+        and the part of the vehicle state it changed (an endpoint's: never trusted)."""
         vehicle = self.vehicle
-        assert vehicle is not None
+        if vehicle is None:
+            return False, None
         name = self.spec.name
         bad = invalid_reason(m)
         if bad is not None:

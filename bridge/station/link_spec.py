@@ -12,9 +12,10 @@ from dataclasses import dataclass
 from typing import Final, Literal
 
 #: ``platform``: the platform protocol's Decoder; ``vehicle``: MAVLink (pymavlink dialect)
-#: and the vehicle state; ``raw``: bytes recorded, nothing decoded.
-Role = Literal["platform", "vehicle", "raw"]
-ROLES: Final[tuple[Role, ...]] = ("platform", "vehicle", "raw")
+#: and the vehicle state; ``raw``: bytes recorded, nothing decoded; ``endpoint``: another
+#: ground station's MAVLink (decoded and recorded, never trusted: ``bridge.router``).
+Role = Literal["platform", "vehicle", "raw", "endpoint"]
+ROLES: Final[tuple[Role, ...]] = ("platform", "vehicle", "raw", "endpoint")
 
 
 @dataclass(frozen=True, slots=True)

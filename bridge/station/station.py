@@ -217,6 +217,15 @@ class Station:
         """Write to a link without blocking; False if the link cannot take the bytes now."""
         return self._channel(link_name).send(data)
 
+    def forward(self, link_name: str, data: bytes, now: float) -> bool:
+        """Write to a link without publishing the bytes (the router's copies of messages the
+        station recorded where they came in), counted in the link's ``sent``."""
+        return self._channel(link_name).forward(data, now)
+
+    def refused(self, link_name: str) -> None:
+        """Count a message from the link that was dropped or refused (the router's)."""
+        self._channel(link_name).stats.on_refused()
+
     def sender(self, link_name: str) -> Callable[[bytes], bool]:
         """The link's ``send(data)``, for a component that sends on it at a high rate."""
         return self._channel(link_name).send

@@ -1,7 +1,10 @@
 """``deckhand log``: the headless logging daemon. Records every link; never transmits.
 
     deckhand log --platform udp::14600 [--platform /dev/ttyUSB0:57600] [--vehicle udp::14550]
-                 [--db URL] [--log-level info] [--config FILE]
+                 [--out URL ...] [--db URL] [--log-level info] [--config FILE]
+
+With ``--out URL`` (``bridge.router``) other ground stations share the vehicle link: they get
+its traffic and what they send reaches the vehicle (the daemon transmits that, and only that).
 
 Logs go to stderr as ``key=value`` lines (``--log-format json`` for JSON objects), with a
 status line every ``--status-interval`` seconds (rates, loss, rows written and shed). SIGTERM
@@ -21,6 +24,7 @@ import signal
 from typing import TYPE_CHECKING
 
 from bridge.config import add_config_arguments, add_recorder_arguments
+from bridge.router.endpoint import add_out_arguments
 
 if TYPE_CHECKING:
     from sqlalchemy import Engine
@@ -34,6 +38,7 @@ HELP = "headless logging daemon: record platform and vehicle links into the data
 def add_arguments(p: argparse.ArgumentParser) -> None:
     add_config_arguments(p)
     add_recorder_arguments(p)
+    add_out_arguments(p)
     p.add_argument(
         "--status-interval", type=float, metavar="S", help="seconds between status lines (5)"
     )
@@ -64,7 +69,10 @@ def runtime_config(args: argparse.Namespace, config: Config) -> RuntimeConfig:
         "log", config.recorder, notes=args.notes,
         status_interval_s=args.status_interval or config.station.status_interval_s,
     )  # fmt: skip
-    return RuntimeConfig(links=config.links, station=config.station, recording=recording)
+    return RuntimeConfig(
+        links=config.links, station=config.station, recording=recording,
+        endpoints=config.endpoints(),
+    )  # fmt: skip
 
 
 async def _daemon(args: argparse.Namespace, rc: RuntimeConfig, engine: Engine) -> int:
@@ -119,6 +127,8 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(str(e)) from None
     if not config.links:
         raise UsageError("nothing to record: give --platform URL and/or --vehicle URL")
+    if config.out and not any(lk.role == "vehicle" for lk in config.links):
+        raise UsageError("--out needs the vehicle link: give --vehicle URL")
     setup_logging(config.log_level, args.log_format)
     db = database_of(args, config)
     rc = runtime_config(args, config)

@@ -1,17 +1,18 @@
 """The station runtime: built in one place from one ``RuntimeConfig``, started, run, closed.
 
-``build_runtime(config, engine)`` makes the station on the configured links and, each only
-when configured, the recording (one session of everything the station hears, the pilot's
-records included), the pilot (the cargo mission, on the station's links or through MAVSDK),
-its MAVSDK backend and the survey service (``gcs.survey``: the pilot's survey kept on the
-platform, uploads for the console and ``deckhand survey``); nothing is opened yet.
-``Runtime.start()`` connects MAVSDK, opens the links, starts the recording and the survey
-service; ``run_until(done)`` waits until ``done()`` says why to stop (or a stop event is
-set), restarting the pilot's run after a fault when asked to; ``aclose()`` closes everything,
-in order: the pilot and the tasks, the survey service, MAVSDK, the station (so the links' last
-events are recorded), the recording. ``async with`` does start and close. ``deckhand log`` is
-the runtime with a recording and no pilot; ``bridge`` and ``console`` add the pilot; the demo
-points the links at its simulators. No Textual, no command line.
+``build_runtime(config, engine)`` makes the station on the configured links and, each only when
+configured, the recording (one session of everything the station hears, the pilot's records
+included), the pilot (the cargo mission, on the station's links or through MAVSDK), its MAVSDK
+backend, the survey service (``gcs.survey``: the pilot's survey kept on the platform, uploads
+for the console and ``deckhand survey``) and the router to other ground stations
+(``bridge.router``: one station link per endpoint); nothing is opened yet. ``Runtime.start()``
+connects MAVSDK, opens the links, starts the recording, the survey service and the router;
+``run_until(done)`` waits until ``done()`` says why to stop (or a stop event is set),
+restarting the pilot's run after a fault when asked to; ``aclose()`` closes everything, in
+order: the pilot and the tasks (the router's too), the survey service, MAVSDK, the station (so
+the links' last events are recorded), the recording. ``async with`` does start and close.
+``deckhand log`` is the runtime with a recording and no pilot; ``bridge`` and ``console`` add
+the pilot; the demo points the links at its simulators. No Textual, no command line.
 """
 
 from __future__ import annotations
@@ -29,6 +30,8 @@ from bridge.config import RecorderConfig, StationConfig
 from bridge.mission import MissionConfig
 from bridge.pilot.config import PilotConfig
 from bridge.pilot.pilot import Pilot
+from bridge.router.endpoint import EndpointSpec
+from bridge.router.router import Router
 from bridge.station.station import LinkSpec, Station
 from gcs.handover import Flight
 from gcs.runtime.recording import MissionRecording, latest_survey
@@ -77,6 +80,8 @@ class RuntimeConfig:
     station_silence: bool = True
     recording: RecordingSettings | None = None
     pilot: PilotSettings | None = None
+    #: Other ground stations on the vehicle link (``--out``, ``[[out]]``): the router.
+    endpoints: tuple[EndpointSpec, ...] = ()
 
 
 @dataclass(slots=True, eq=False)
@@ -90,6 +95,8 @@ class Runtime:
     #: The survey service (with a pilot): keeps the pilot's survey on the platform.
     survey: SurveyService | None = None
     backend_url: str | None = None
+    #: The router to the endpoints (when any are configured).
+    router: Router | None = None
     tasks: list[asyncio.Task[None]] = field(default_factory=list, init=False)
     _pilot_task: asyncio.Task[None] | None = field(default=None, init=False)
     _closed: bool = field(default=False, init=False)
@@ -109,6 +116,8 @@ class Runtime:
                 await self.recording.start()  # it subscribed when made: the links' opening too
             if self.survey is not None:
                 self.survey.start()
+            if self.router is not None:
+                self.spawn(self.router.run(), "router")
         except BaseException:
             await self.aclose()
             raise
@@ -224,7 +233,7 @@ def build_runtime(config: RuntimeConfig, engine: Engine | None = None) -> Runtim
     backend_url = None
     if config.pilot is not None:
         links, backend, backend_url = _pilot_links(config.pilot, links)
-    station = _station(config, links)
+    station = _station(config, _endpoint_links(config, links))
     needs_engine = config.recording is not None or (
         config.pilot is not None and config.pilot.survey == "saved"
     )
@@ -242,7 +251,39 @@ def build_runtime(config: RuntimeConfig, engine: Engine | None = None) -> Runtim
         survey = SurveyService(
             station, engine, config.pilot.pilot.platform_link, flight, pilot=pilot
         )
-    return Runtime(station, recording, pilot, backend, survey, backend_url=backend_url)
+    router = _router(config, station, pilot)
+    return Runtime(
+        station, recording, pilot, backend, survey, backend_url=backend_url, router=router
+    )
+
+
+def _endpoint_links(config: RuntimeConfig, links: tuple[LinkSpec, ...]) -> tuple[LinkSpec, ...]:
+    """The station's links with one ``endpoint`` link per endpoint (none: unchanged)."""
+    if not config.endpoints:
+        return links
+    if not any(lk.role == "vehicle" for lk in links):
+        why = "no vehicle link" if config.pilot is None else "MAVSDK holds the vehicle link"
+        raise RuntimeConfigError(f"--out needs the vehicle link on the station ({why})")
+    names = {lk.name for lk in links}
+    for e in config.endpoints:
+        if e.name in names:
+            raise RuntimeConfigError(f"--out: the name {e.name!r} is taken by another link")
+        names.add(e.name)
+    return links + tuple(LinkSpec(e.name, e.url, "endpoint") for e in config.endpoints)
+
+
+def _router(config: RuntimeConfig, station: Station, pilot: Pilot | None) -> Router | None:
+    if not config.endpoints:
+        return None
+    from bridge.router.pilot_guard import PilotGuard
+
+    if pilot is None:
+        vehicle = next(s.name for s in station.specs if s.role == "vehicle")
+        return Router(station, vehicle, config.endpoints)
+    own = (pilot.config.system_id, pilot.config.component_id)
+    return Router(
+        station, pilot.config.vehicle_link, config.endpoints, own=own, guard=PilotGuard(pilot)
+    )
 
 
 def _pilot_links(

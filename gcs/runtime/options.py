@@ -1,14 +1,14 @@
 """The runtime's configuration from the command line of ``deckhand bridge`` and ``console``.
 
 ``add_mission_arguments`` adds the mission's options (mode, flavour, and every ``[mission]``
-key: ``bridge.config_mission.add_mission_options``) and
-the pilot's (``--backend``, ``--signing-key``, ``--fault-action``, ``--follow-beacon``,
-``--vehicle-sysid``: ``bridge.pilot.options``; the last reaches the station through the
-configuration); ``runtime_config(args, config, source=...)`` turns the parsed options and the
-loaded configuration into the ``RuntimeConfig`` of one station, one recording (mission events
-included) and the pilot flying with the newest survey saved in the database. What cannot be
-run raises ``RuntimeConfigError`` (the front end's usage error). Light to import: the command
-line's ``--help`` imports it.
+key: ``bridge.config_mission.add_mission_options``) and the pilot's (``--backend``,
+``--signing-key``, ``--fault-action``, ``--follow-beacon``, ``--vehicle-sysid``:
+``bridge.pilot.options``; the last reaches the station through the configuration) and ``--out
+URL`` (the router's endpoints, ``bridge.router``); ``runtime_config(args, config, source=...)``
+turns the parsed options and the loaded configuration into the ``RuntimeConfig`` of one
+station, one recording (mission events included) and the pilot flying with the newest survey
+saved in the database. What cannot be run raises ``RuntimeConfigError`` (the front end's usage
+error). Light to import: the command line's ``--help`` imports it.
 """
 
 from __future__ import annotations
@@ -19,6 +19,7 @@ from typing import TYPE_CHECKING, Literal
 from bridge.config import add_config_arguments, add_recorder_arguments
 from bridge.config_mission import MissionSettings, add_mission_options, cli_mission
 from bridge.pilot.options import add_pilot_arguments
+from bridge.router.endpoint import add_out_arguments
 from bridge.station.vehicle_state import HEARTBEAT_TIMEOUT_S
 
 if TYPE_CHECKING:
@@ -35,6 +36,7 @@ def add_mission_arguments(p: argparse.ArgumentParser) -> None:
     """Links, database, and how the mission flies (shared by the bridge and the console)."""
     add_config_arguments(p)
     add_recorder_arguments(p)
+    add_out_arguments(p)
     p.add_argument("--mode", choices=tuple(MODES),
                    help="guided (ArduPilot), offboard (PX4), or follow (the autopilot's own "
                    "FOLLOW / AUTO.FOLLOW_TARGET fed FOLLOW_TARGET)")  # fmt: skip
@@ -111,6 +113,8 @@ def runtime_config(
     backend: Literal["pymavlink", "mavsdk"] = (
         "mavsdk" if choice.backend == "mavsdk" else "pymavlink"
     )
+    if config.out and backend == "mavsdk":
+        raise RuntimeConfigError("--out needs the pymavlink backend: MAVSDK holds the vehicle link")
     return RuntimeConfig(
         links=config.links,
         station=config.station,
@@ -120,4 +124,5 @@ def runtime_config(
             pilot,
             backend,
         ),
+        endpoints=config.endpoints(),
     )

@@ -1,0 +1,126 @@
+"""An endpoint: a link URL for another ground station, with the router's options.
+
+``parse_endpoint("udpout:127.0.0.1:14550?types=HEARTBEAT,GLOBAL_POSITION_INT&readonly=1",
+"out1")`` -> ``EndpointSpec``. The router's options are taken off the URL, the rest stays the
+link's (``peer=`` and ``repin=`` on a listener, ``bridge.links.url``):
+
+- ``types=A,B,...``: only these MAVLink messages go to the endpoint (mavlink-router's
+  ``AllowMsgIdOut``); names of the ardupilotmega dialect, checked here;
+- ``readonly=1``: what the endpoint sends is dropped and counted (it only watches);
+- ``control=1``: while the mission flies, its commands that move or disarm the helicopter pass
+  (the safety pilot's ground station); without it they are refused;
+- ``name=NAME``: the link's name (default ``out1``, ``out2``...).
+
+A bad endpoint raises ``EndpointError`` (a ``ValueError``), one line. ``OutConfig`` is a
+``[[out]]`` table of the configuration file, ``endpoints_of(outs)`` their specs, and
+``add_out_arguments(parser)`` the command line's ``--out URL``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Final
+
+from bridge.links.url import LinkUrlError, parse_link_url
+
+ROUTER_OPTIONS: Final = ("types", "readonly", "control", "name")
+FLAGS: Final = {"1": True, "true": True, "yes": True, "0": False, "false": False, "no": False}
+
+
+class EndpointError(ValueError):
+    """An endpoint URL that cannot be used; one line."""
+
+
+@dataclass(frozen=True, slots=True)
+class EndpointSpec:
+    """One endpoint: its link's name and URL (router options removed) and the options."""
+
+    name: str
+    url: str
+    types: frozenset[str] | None = None  # None: every message
+    readonly: bool = False
+    control: bool = False
+
+
+def _flag(text: str, key: str, value: str) -> bool:
+    if value.lower() not in FLAGS:
+        raise EndpointError(f"endpoint {text!r}: {key}={value!r} is not 1 or 0")
+    return FLAGS[value.lower()]
+
+
+def _types(text: str, value: str) -> frozenset[str]:
+    from pymavlink.dialects.v20 import ardupilotmega as mavlink
+
+    known = {m.msgname for m in mavlink.mavlink_map.values()}
+    names = [n.strip().upper() for n in value.split(",") if n.strip()]
+    unknown = [n for n in names if n not in known]
+    if unknown or not names:
+        why = f"unknown message {unknown[0]!r}" if unknown else "no message named"
+        raise EndpointError(f"endpoint {text!r}: types= {why}")
+    return frozenset(names)
+
+
+def _split(text: str) -> tuple[str, dict[str, str]]:
+    """The link's URL (its own options kept) and the router's options."""
+    base, sep, query = text.partition("?")
+    if not sep:
+        return text, {}
+    ours: dict[str, str] = {}
+    theirs = []
+    for item in query.split("&"):
+        key, _, value = item.partition("=")
+        if key not in ROUTER_OPTIONS:
+            theirs.append(item)
+        elif key in ours:
+            raise EndpointError(f"endpoint {text!r}: option {key}= given twice")
+        else:
+            ours[key] = value
+    return (base + "?" + "&".join(theirs) if theirs else base), ours
+
+
+def parse_endpoint(text: str, name: str) -> EndpointSpec:
+    """The endpoint ``text`` (a link URL with the router's options), named ``name`` unless
+    it says ``name=``."""
+    url, options = _split(text.strip())
+    try:
+        parse_link_url(url)
+    except LinkUrlError as exc:
+        raise EndpointError(f"endpoint: {exc}") from None
+    types = _types(text, options["types"]) if "types" in options else None
+    readonly = _flag(text, "readonly", options.get("readonly", "0"))
+    control = _flag(text, "control", options.get("control", "0"))
+    if readonly and control:
+        raise EndpointError(f"endpoint {text!r}: readonly=1 and control=1 exclude each other")
+    own = options.get("name", name)
+    if not own:
+        raise EndpointError(f"endpoint {text!r}: name= is empty")
+    return EndpointSpec(own, url, types, readonly, control)
+
+
+@dataclass(frozen=True, slots=True)
+class OutConfig:
+    """One ``[[out]]`` table of the configuration file: ``url`` (with the router's options)
+    and an optional ``name`` (else ``out1``, ``out2``...)."""
+
+    url: str
+    name: str | None = None
+
+
+def endpoints_of(outs: tuple[OutConfig, ...]) -> tuple[EndpointSpec, ...]:
+    """The endpoints of the ``[[out]]`` tables (or ``--out`` options); ``EndpointError``."""
+    specs: list[EndpointSpec] = []
+    for i, out in enumerate(outs):
+        spec = parse_endpoint(out.url, out.name or f"out{i + 1}")
+        if any(s.name == spec.name for s in specs):
+            raise EndpointError(f"endpoint {out.url!r}: the name {spec.name!r} is used twice")
+        specs.append(spec)
+    return tuple(specs)
+
+
+def add_out_arguments(parser: Any) -> None:
+    """``--out URL`` (repeatable), for ``deckhand log``, ``bridge`` and ``console``."""
+    parser.add_argument(
+        "--out", metavar="URL", action="append",
+        help="another ground station on the vehicle's traffic (repeat for more): a link URL "
+        "with ?types=A,B&readonly=1&control=1&name=N; replaces the file's [[out]] tables",
+    )  # fmt: skip

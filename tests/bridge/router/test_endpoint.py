@@ -1,0 +1,63 @@
+"""Endpoint URLs: the router's options taken off, the link's kept, bad ones one line."""
+
+from __future__ import annotations
+
+import pytest
+
+from bridge.config import ConfigError, config_from_dict, load_config, to_toml
+from bridge.router.endpoint import EndpointError, OutConfig, endpoints_of, parse_endpoint
+
+
+def test_options_come_off_the_link_url() -> None:
+    spec = parse_endpoint(
+        "udpout:127.0.0.1:14550?types=heartbeat,GLOBAL_POSITION_INT&readonly=1&name=qgc", "out1"
+    )
+    assert spec.name == "qgc"
+    assert spec.url == "udpout:127.0.0.1:14550"
+    assert spec.types == frozenset({"HEARTBEAT", "GLOBAL_POSITION_INT"})
+    assert spec.readonly and not spec.control
+
+
+def test_a_listeners_own_options_stay_on_its_url() -> None:
+    spec = parse_endpoint("udp:127.0.0.1:14560?peer=127.0.0.1&control=1", "out2")
+    assert (spec.name, spec.url, spec.control) == (
+        "out2",
+        "udp:127.0.0.1:14560?peer=127.0.0.1",
+        True,
+    )
+
+
+@pytest.mark.parametrize(
+    ("text", "why"),
+    [
+        ("udpout:127.0.0.1:14550?types=HEARTBEAT,NO_SUCH", "unknown message 'NO_SUCH'"),
+        ("udpout:127.0.0.1:14550?readonly=maybe", "is not 1 or 0"),
+        ("udpout:127.0.0.1:14550?readonly=1&control=1", "exclude each other"),
+        ("udpout:127.0.0.1:14550?peer=127.0.0.1", "takes no options"),
+        ("udpout:127.0.0.1", "needs HOST:PORT"),
+        ("udpout:127.0.0.1:1?types=HEARTBEAT&types=ATTITUDE", "given twice"),
+    ],
+)
+def test_bad_endpoints_are_one_line(text: str, why: str) -> None:
+    with pytest.raises(EndpointError, match=why) as info:
+        parse_endpoint(text, "out1")
+    assert "\n" not in str(info.value)
+
+
+def test_names_default_in_order_and_must_differ() -> None:
+    specs = endpoints_of((OutConfig("udpout:127.0.0.1:1"), OutConfig("tcpin:127.0.0.1:0")))
+    assert [s.name for s in specs] == ["out1", "out2"]
+    with pytest.raises(EndpointError, match="used twice"):
+        endpoints_of((OutConfig("udpout:127.0.0.1:1", "a"), OutConfig("udpout:127.0.0.1:2", "a")))
+
+
+def test_out_tables_in_the_configuration_file_round_trip(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    config = config_from_dict(
+        {"out": [{"url": "udpout:127.0.0.1:14550?readonly=1", "name": "qgc"}]}
+    )
+    assert config.endpoints()[0].readonly
+    path = tmp_path / "deckhand.toml"
+    path.write_text(to_toml(config))
+    assert load_config(path) == config
+    with pytest.raises(ConfigError, match="out: endpoint"):
+        config_from_dict({"out": [{"url": "udpout:127.0.0.1:14550?control=2"}]})

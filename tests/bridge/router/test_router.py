@@ -1,0 +1,175 @@
+"""The router on real UDP sockets: pymavlink clients as the vehicle and the ground stations.
+
+Absence is shown by order, not by waiting: after the message that must not arrive, a marker
+that must arrive is sent along the same path, and the client checks what came before it.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import socket
+from collections.abc import AsyncIterator, Callable
+from typing import Any
+
+import pytest
+from pymavlink.dialects.v20 import ardupilotmega as mavlink
+
+from bridge.router.endpoint import parse_endpoint
+from bridge.router.router import Router
+from bridge.station.link_spec import LinkSpec
+from bridge.station.station import Station
+
+M = mavlink
+
+
+class Peer:
+    """A MAVLink sender and receiver on its own loopback UDP socket."""
+
+    def __init__(self, system: int, component: int, to: tuple[str, int] | None = None) -> None:
+        self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        self.sock.bind(("127.0.0.1", 0))
+        self.sock.setblocking(False)
+        self.port = self.sock.getsockname()[1]
+        self.to = to
+        self.mav = M.MAVLink(None, system, component)
+        self.reader = M.MAVLink(None)
+        self.reader.robust_parsing = True
+        self.got: list[Any] = []
+        self.cursor = 0  # what ``until`` has returned so far
+
+    def send(self, msg: Any) -> None:
+        assert self.to is not None
+        self.sock.sendto(msg.pack(self.mav), self.to)
+        self.mav.seq = (self.mav.seq + 1) % 256
+
+    def heartbeat(self, mav_type: int = M.MAV_TYPE_GCS) -> None:
+        autopilot = M.MAV_AUTOPILOT_INVALID if mav_type == M.MAV_TYPE_GCS else 3
+        self.send(self.mav.heartbeat_encode(mav_type, autopilot, 1, 4, M.MAV_STATE_ACTIVE))
+
+    async def until(self, match: Callable[[Any], bool]) -> list[Any]:
+        """Receive until a message matches; everything received before it (with it last)."""
+        loop = asyncio.get_running_loop()
+        start = self.cursor
+        while True:
+            for i, m in enumerate(self.got[start:], start):
+                if match(m):
+                    self.cursor = i + 1
+                    return self.got[start : i + 1]
+            data, addr = await asyncio.wait_for(loop.sock_recvfrom(self.sock, 4096), 20)
+            if self.to is None:
+                self.to = addr  # a listener's peer: reply to where the bytes came from
+            self.got += [
+                m for m in self.reader.parse_buffer(data) or [] if m.get_type() != "BAD_DATA"
+            ]
+
+
+async def counted(router: Router, link: str, what: str, n: int) -> None:
+    """Await the router's count of ``what`` on ``link`` reaching ``n``."""
+    while router.counts[link, what] < n:
+        await asyncio.sleep(0.005)
+
+
+def types_from(got: list[Any], system: int) -> list[str]:
+    """The types of the messages in ``got`` that ``system`` sent."""
+    return [m.get_type() for m in got if m.get_srcSystem() == system]
+
+
+def kind(name: str, **fields: int) -> Callable[[Any], bool]:
+    return lambda m: m.get_type() == name and all(getattr(m, k) == v for k, v in fields.items())
+
+
+@pytest.fixture
+async def rig() -> AsyncIterator[tuple[Station, Router, dict[str, Peer]]]:
+    peers = {"qgc": Peer(255, 190), "mp": Peer(254, 1), "view": Peer(253, 1), "ro": Peer(252, 1)}
+    urls = {
+        "qgc": "udpout:127.0.0.1:{}",
+        "mp": "udpout:127.0.0.1:{}",
+        "view": "udpout:127.0.0.1:{}?types=HEARTBEAT",
+        "ro": "udpout:127.0.0.1:{}?readonly=1",
+    }
+    specs = [parse_endpoint(urls[n].format(p.port), n) for n, p in peers.items()]
+    links = [LinkSpec("vehicle", "udp:127.0.0.1:0", "vehicle")]
+    links += [LinkSpec(s.name, s.url, "endpoint") for s in specs]
+    station = Station(links, silence_s=None)
+    router = Router(station, "vehicle", specs)
+    await station.start()
+    router.start()
+    address = station.links["vehicle"].local_address
+    assert address is not None
+    peers["heli"] = Peer(1, 1, ("127.0.0.1", address[1]))
+    peers["heli"].heartbeat(M.MAV_TYPE_HELICOPTER)
+    for name in ("qgc", "mp", "view", "ro"):  # each hears the vehicle, then says who it is
+        await peers[name].until(kind("HEARTBEAT", type=M.MAV_TYPE_HELICOPTER))
+        peers[name].heartbeat()
+        await counted(router, name, "from", 1)
+
+    yield station, router, peers
+    await router.stop()
+    await station.stop()
+    for p in peers.values():
+        p.sock.close()
+
+
+async def test_vehicle_traffic_reaches_every_endpoint_by_its_filter(rig: Any) -> None:
+    station, router, peers = rig
+    heli = peers["heli"]
+    heli.send(
+        heli.mav.global_position_int_encode(1000, 473977000, 85365000, 500000, 10000, 0, 0, 0, 0)
+    )
+    heli.heartbeat(M.MAV_TYPE_HELICOPTER)
+    for name in ("qgc", "mp", "ro"):
+        got = await peers[name].until(kind("HEARTBEAT", type=M.MAV_TYPE_HELICOPTER))
+        assert types_from(got, 1) == ["GLOBAL_POSITION_INT", "HEARTBEAT"]
+    got = await peers["view"].until(kind("HEARTBEAT", type=M.MAV_TYPE_HELICOPTER))
+    assert types_from(got, 1) == ["HEARTBEAT"]  # types=HEARTBEAT: no position
+    assert router.counts["view", "filtered"] >= 1
+    assert station.stats()["qgc"].sent >= 2
+
+
+async def test_an_answer_goes_only_to_the_ground_station_it_is_addressed_to(rig: Any) -> None:
+    _, _, peers = rig
+    heli = peers["heli"]
+    heli.send(heli.mav.command_ack_encode(M.MAV_CMD_DO_SET_MODE, 0, 0, 0, 254, 1))
+    heli.heartbeat(M.MAV_TYPE_HELICOPTER)
+    got = await peers["mp"].until(kind("HEARTBEAT", type=M.MAV_TYPE_HELICOPTER))
+    assert types_from(got, 1) == ["COMMAND_ACK", "HEARTBEAT"]
+    got = await peers["qgc"].until(kind("HEARTBEAT", type=M.MAV_TYPE_HELICOPTER))
+    assert types_from(got, 1) == ["HEARTBEAT"]
+
+
+async def test_a_broadcast_from_an_endpoint_goes_everywhere_but_back(rig: Any) -> None:
+    _, _, peers = rig
+    qgc = peers["qgc"]
+    qgc.send(qgc.mav.statustext_encode(M.MAV_SEVERITY_INFO, b"hello from qgc"))
+    got = await peers["heli"].until(kind("STATUSTEXT"))
+    assert got[-1].get_srcSystem() == 255
+    assert (await peers["mp"].until(kind("STATUSTEXT")))[-1].text == "hello from qgc"
+    peers["heli"].heartbeat(M.MAV_TYPE_HELICOPTER)  # the marker: qgc hears it, not its own text
+    got = await qgc.until(kind("HEARTBEAT", type=M.MAV_TYPE_HELICOPTER))
+    assert "STATUSTEXT" not in [m.get_type() for m in got]
+
+
+async def test_a_command_reaches_the_vehicle_and_one_for_deckhand_stays(rig: Any) -> None:
+    _, router, peers = rig
+    mp, heli = peers["mp"], peers["heli"]
+    mp.send(mp.mav.command_long_encode(255, 190, M.MAV_CMD_REQUEST_MESSAGE, 0, 0, 0, 0, 0, 0, 0, 0))
+    mp.send(mp.mav.param_request_list_encode(1, 1))
+    got = await heli.until(kind("PARAM_REQUEST_LIST"))
+    assert "COMMAND_LONG" not in types_from(got, 254)  # the one for 255/190 stayed here
+    got = await peers["qgc"].until(kind("COMMAND_LONG"))  # the endpoint with 255/190 has it
+    assert got[-1].target_component == 190
+    assert router.counts["mp", "to_vehicle"] >= 2  # its heartbeat and the request
+
+
+async def test_a_read_only_endpoint_is_dropped_and_counted(rig: Any) -> None:
+    station, router, peers = rig
+    ro, mp, heli = peers["ro"], peers["mp"], peers["heli"]
+    before = station.stats()["ro"].refused
+    ro.send(ro.mav.command_long_encode(1, 1, M.MAV_CMD_DO_SET_MODE, 0, 1, 6, 0, 0, 0, 0, 0))
+    ro.send(ro.mav.statustext_encode(M.MAV_SEVERITY_INFO, b"ro"))
+    await counted(router, "ro", "from", 3)  # its heartbeat, the command, the text
+    mp.send(mp.mav.statustext_encode(M.MAV_SEVERITY_INFO, b"marker"))
+    got = await heli.until(kind("STATUSTEXT"))
+    assert 252 not in [m.get_srcSystem() for m in got] and got[-1].text == "marker"
+    assert station.stats()["ro"].refused == before + 2
+    assert "refused 3" in station.stats()["ro"].line()
