@@ -38,6 +38,7 @@ from bridge.mission.config import Control, FailsafeAction
 from bridge.pilot.config import PilotConfig
 from bridge.pilot.pilot import Pilot
 from bridge.rig import PLATFORM_BAUD
+from bridge.router.endpoint import OutConfig, endpoints_of
 from bridge.station.link_spec import LinkSpec
 from bridge.station.station import Station
 from gcs.demo.tracking import TruthTracker
@@ -80,6 +81,8 @@ class DemoOptions:
     control: Control = "setpoints"  # or "follow": the autopilot's follow mode
     follow_beacon: bool = False
     vehicle_sysid: int | None = None  # pin this system (else the first autopilot heard)
+    #: Other ground stations on the vehicle link (``--out`` URLs: ``bridge.router``).
+    out: tuple[str, ...] = ()
     #: The platform link's radio. Only its baud is in the mission's configuration: its
     #: latency, jitter and bursts are unknown to the bridge, as a real link's are.
     radio: RadioConfig = field(default_factory=lambda: RadioConfig(baud=PLATFORM_BAUD))
@@ -135,6 +138,7 @@ class DemoSystem:
             station_silence=o.silence_s is not None,
             recording=recording if recorded else None,
             pilot=pilot,
+            endpoints=endpoints_of(tuple(OutConfig(url) for url in o.out)),
         )
 
     @property
