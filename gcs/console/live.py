@@ -160,6 +160,8 @@ class StationBackend:
                     crc_errors=snap.crc_errors,
                     age_s=snap.last_message_age_s,
                     invalid_values=snap.invalid_values,
+                    sent_per_s=snap.sent_rate_hz,
+                    refused=snap.refused,
                 )
             )
         heli = heli_view(self.station.vehicle().snapshot(now), tuple(self.track))

@@ -24,6 +24,9 @@ class LinkView:
     crc_errors: int
     age_s: float | None  # None: nothing received yet
     invalid_values: int = 0  # messages refused for their values (CRC good, values not)
+    #: An endpoint's (another ground station, ``bridge.router``): sent to it, and refused.
+    sent_per_s: float = 0.0
+    refused: int = 0
 
 
 @dataclass(frozen=True, slots=True)

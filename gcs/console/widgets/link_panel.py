@@ -1,5 +1,6 @@
 """Link health, always visible: rate, loss, CRC errors, messages refused for their values
-(``inval``) and age per link, coloured when bad."""
+(``inval``) and age per link, coloured when bad; with endpoints (``--out``), one line of what
+the router sends each and what it refused from each."""
 
 from __future__ import annotations
 
@@ -46,6 +47,18 @@ def link_table(view: ConsoleView) -> Table:
     return t
 
 
+def endpoints_line(view: ConsoleView) -> Text | None:
+    """The endpoints' outgoing rates and refusals (their incoming ones are in the table)."""
+    ends = [lk for lk in view.links if lk.role == "endpoint"]
+    if not ends:
+        return None
+    line = Text(" out ")
+    for lk in ends:
+        line += Text(f"{lk.name} {lk.sent_per_s:.1f} msg/s ")
+        line += Text(f"refused {lk.refused}  ", style="yellow" if lk.refused else "")
+    return line
+
+
 def recording_line(view: ConsoleView) -> Text:
     """Whether the session is being recorded, and where."""
     rec = Text(
@@ -60,4 +73,7 @@ class LinkPanel(ViewPanel):
 
     def show(self, view: ConsoleView) -> None:
         table, rec = link_table(view), recording_line(view)
-        self.put(Group(table, rec), (*table_key(table), str(rec)), table.row_count)
+        ends = endpoints_line(view)
+        parts = (table, rec) if ends is None else (table, ends, rec)
+        key = (*table_key(table), *(str(p) for p in parts[1:]))
+        self.put(Group(*parts), key, table.row_count)

@@ -64,3 +64,14 @@ async def test_refused_values_reach_the_link_panel_and_the_event_log() -> None:
     Console(width=80, file=io.StringIO()).print(table)  # it renders
     (line,) = backend.events
     assert "platform invalid: TARGETS seq 2: points[1].lat is nan (not finite)" in line
+
+
+def test_endpoints_get_one_line_of_what_the_router_sent_and_refused() -> None:
+    from gcs.console.widgets.link_panel import endpoints_line
+
+    vehicle = LinkView("vehicle", "vehicle", "udp::14550", True, 20.0, 900.0, 0.0, 0, 0.05)
+    assert endpoints_line(ConsoleView(links=(vehicle,))) is None  # no endpoint, no line
+    qgc = LinkView("qgc", "endpoint", "udpout:127.0.0.1:14550", True, 1.0, 21.0, 0.0, 0, 0.5,
+                   sent_per_s=24.5, refused=3)  # fmt: skip
+    line = endpoints_line(ConsoleView(links=(vehicle, qgc)))
+    assert line is not None and line.plain.strip() == "out qgc 24.5 msg/s refused 3"
