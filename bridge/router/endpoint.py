@@ -23,6 +23,7 @@ from typing import Any, Final
 
 from bridge.links.url import LinkUrlError, parse_link_url
 
+PLATFORM_SYSID: Final = 17  # ArduPilot's ship-landing documentation's beacon
 ROUTER_OPTIONS: Final = ("types", "readonly", "control", "name")
 FLAGS: Final = {"1": True, "true": True, "yes": True, "0": False, "false": False, "no": False}
 
@@ -124,3 +125,18 @@ def add_out_arguments(parser: Any) -> None:
         help="another ground station on the vehicle's traffic (repeat for more): a link URL "
         "with ?types=A,B&readonly=1&control=1&name=N; replaces the file's [[out]] tables",
     )  # fmt: skip
+    parser.add_argument(
+        "--platform-sysid", type=int, metavar="N", default=PLATFORM_SYSID,
+        help="the platform's own MAVLink system id, its beacon to the --out endpoints "
+        f"(default {PLATFORM_SYSID}; 0: none)",
+    )  # fmt: skip
+
+
+def platform_sysid_of(args: Any) -> int | None:
+    """``--platform-sysid``: 1-255, or None for 0 (no beacon); ``EndpointError`` else."""
+    value = getattr(args, "platform_sysid", PLATFORM_SYSID)
+    if not 0 <= value <= 255:
+        raise EndpointError(
+            f"--platform-sysid: a MAVLink system id is 1-255 (0: none), got {value}"
+        )
+    return value or None

@@ -131,6 +131,14 @@ class Router:
         if what is not None and flying and self.guard is not None:
             self._watch_mode(spec, msg, what, self.guard)
 
+    def originate(self, msg: Any, t: float, *, to_vehicle: bool = False) -> None:
+        """A message of deckhand's own (packed: the platform beacon's) to every endpoint that
+        accepts it, and to the vehicle link when asked."""
+        source = (int(msg.get_srcSystem()), int(msg.get_srcComponent()))
+        self._out("", msg, source, t)
+        if to_vehicle:
+            self._to_vehicle("beacon", msg)
+
     def _out(self, origin: str, msg: Any, source: tuple[int, int], t: float) -> None:
         """To every endpoint but ``origin`` that accepts the message."""
         target = target_of(msg)

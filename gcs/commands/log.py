@@ -69,9 +69,16 @@ def runtime_config(args: argparse.Namespace, config: Config) -> RuntimeConfig:
         "log", config.recorder, notes=args.notes,
         status_interval_s=args.status_interval or config.station.status_interval_s,
     )  # fmt: skip
+    from bridge.router.endpoint import EndpointError, platform_sysid_of
+    from gcs.cli import UsageError
+
+    try:
+        sysid = platform_sysid_of(args)
+    except EndpointError as e:
+        raise UsageError(str(e)) from None
     return RuntimeConfig(
         links=config.links, station=config.station, recording=recording,
-        endpoints=config.endpoints(),
+        endpoints=config.endpoints(), platform_sysid=sysid,
     )  # fmt: skip
 
 

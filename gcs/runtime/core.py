@@ -30,6 +30,7 @@ from bridge.config import RecorderConfig, StationConfig
 from bridge.mission import MissionConfig
 from bridge.pilot.config import PilotConfig
 from bridge.pilot.pilot import Pilot
+from bridge.router.beacon import PlatformBeacon
 from bridge.router.endpoint import EndpointSpec
 from bridge.router.router import Router
 from bridge.station.station import LinkSpec, Station
@@ -82,6 +83,9 @@ class RuntimeConfig:
     pilot: PilotSettings | None = None
     #: Other ground stations on the vehicle link (``--out``, ``[[out]]``): the router.
     endpoints: tuple[EndpointSpec, ...] = ()
+    #: With endpoints and a platform link: the platform's own MAVLink system id (its beacon,
+    #: ``bridge.router.beacon``); None: no beacon.
+    platform_sysid: int | None = 17
 
 
 @dataclass(slots=True, eq=False)
@@ -95,8 +99,9 @@ class Runtime:
     #: The survey service (with a pilot): keeps the pilot's survey on the platform.
     survey: SurveyService | None = None
     backend_url: str | None = None
-    #: The router to the endpoints (when any are configured).
+    #: The router to the endpoints (when any are configured) and the platform's beacon.
     router: Router | None = None
+    beacon: PlatformBeacon | None = None
     tasks: list[asyncio.Task[None]] = field(default_factory=list, init=False)
     _pilot_task: asyncio.Task[None] | None = field(default=None, init=False)
     _closed: bool = field(default=False, init=False)
@@ -118,6 +123,8 @@ class Runtime:
                 self.survey.start()
             if self.router is not None:
                 self.spawn(self.router.run(), "router")
+            if self.beacon is not None:
+                self.spawn(self.beacon.run(), "beacon")
         except BaseException:
             await self.aclose()
             raise
@@ -253,8 +260,18 @@ def build_runtime(config: RuntimeConfig, engine: Engine | None = None) -> Runtim
         )
     router = _router(config, station, pilot)
     return Runtime(
-        station, recording, pilot, backend, survey, backend_url=backend_url, router=router
-    )
+        station, recording, pilot, backend, survey, backend_url=backend_url, router=router,
+        beacon=_beacon(config, station, router),
+    )  # fmt: skip
+
+
+def _beacon(
+    config: RuntimeConfig, station: Station, router: Router | None
+) -> PlatformBeacon | None:
+    platform = [s.name for s in station.specs if s.role == "platform"]
+    if router is None or not platform or config.platform_sysid is None:
+        return None
+    return PlatformBeacon(station, platform[0], router, system_id=config.platform_sysid)
 
 
 def _endpoint_links(config: RuntimeConfig, links: tuple[LinkSpec, ...]) -> tuple[LinkSpec, ...]:

@@ -125,4 +125,15 @@ def runtime_config(
             backend,
         ),
         endpoints=config.endpoints(),
+        platform_sysid=_platform_sysid(args),
     )
+
+
+def _platform_sysid(args: argparse.Namespace) -> int | None:
+    from bridge.router.endpoint import EndpointError, platform_sysid_of
+    from gcs.runtime.core import RuntimeConfigError
+
+    try:
+        return platform_sysid_of(args)
+    except EndpointError as e:
+        raise RuntimeConfigError(str(e)) from None

@@ -2,7 +2,8 @@
 
 Two MAVProxy processes (headless: ``--master`` on the endpoint, commands on a pipe) watch the
 demo fly: the safety pilot's on a ``control=1`` endpoint, a watcher's on a ``readonly=1``
-one. Both see the helicopter (its HEARTBEAT, GLOBAL_POSITION_INT, its parameters); the
+one. Both see the helicopter (its HEARTBEAT, GLOBAL_POSITION_INT, its parameters) and the
+platform as a second system (17, ``bridge.router.beacon``); the
 watcher's ``mode RTL`` is dropped and counted, the safety pilot's reaches the simulated
 helicopter, which flies RTL, and the mission holds, naming the endpoint.
 """
@@ -83,6 +84,7 @@ def test_mavproxy_watches_and_the_safety_pilot_takes_over(tmp_path: Path) -> Non
         for mp in (safety, watch):
             await mp.heard("online system 1")
         await safety.heard("Received ")  # "Received 68 parameters": through the router
+        await safety.heard("Detected vehicle 17:1")  # the platform's beacon, a second system
         await wait_for(ctx, phase_is(ctx, "transit", "align", "descend", "grab", "climb"))
         for mp in (safety, watch):
             mp.say("status GLOBAL_POSITION_INT")
