@@ -48,7 +48,6 @@ class PlatformBeacon:
         self.router = router
         self.to_vehicle = to_vehicle
         self.mav = M.MAVLink(None, system_id, 1)
-        self.sent = 0
         self._fix: tuple[Status, float] | None = None  # the last STATUS and its arrival
         self._sub = station.subscribe(
             "beacon", maxsize=256, kinds=[PlatformMessage], links=[platform_link]
@@ -106,7 +105,6 @@ class PlatformBeacon:
 
     def _send(self, msg: Any, t: float) -> None:
         pack_next(msg, self.mav)
-        self.sent += 1
         self.router.originate(msg, t, to_vehicle=self.to_vehicle)
 
 

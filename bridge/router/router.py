@@ -77,11 +77,6 @@ class Router:
         )  # fmt: skip
         self._task: asyncio.Task[None] | None = None
 
-    @property
-    def dropped(self) -> int:
-        """Events the router's full queue dropped."""
-        return int(self._sub.dropped)
-
     async def run(self) -> None:
         """Route every vehicle message of the subscription until it ends."""
         while True:

@@ -48,9 +48,6 @@ class Routes:
             pairs.add(source)
             self._systems.setdefault(link, set()).add(source[0])
 
-    def pairs(self, link: str) -> frozenset[Pair]:
-        return frozenset(self._heard.get(link, ()))
-
     def accepts(self, link: str, source: Pair, target: Pair) -> bool:
         """Whether ``link`` should get a message from ``source`` addressed to ``target``."""
         if source in self._heard.get(link, ()):

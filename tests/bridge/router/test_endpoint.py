@@ -61,3 +61,33 @@ def test_out_tables_in_the_configuration_file_round_trip(tmp_path) -> None:  # t
     assert load_config(path) == config
     with pytest.raises(ConfigError, match="out: endpoint"):
         config_from_dict({"out": [{"url": "udpout:127.0.0.1:14550?control=2"}]})
+
+
+def _bridge_runtime_config(*extra: str):  # type: ignore[no-untyped-def]
+    import argparse
+
+    from bridge.config import config_from_args
+    from gcs.commands import bridge as bridge_command
+
+    p = argparse.ArgumentParser()
+    bridge_command.add_arguments(p)
+    args = p.parse_args(["--platform", "udp:127.0.0.1:0", "--vehicle", "udp:127.0.0.1:0", *extra])
+    return bridge_command.runtime_config(args, config_from_args(args))
+
+
+def test_the_bridges_out_options_reach_the_runtime() -> None:
+    from gcs.runtime.core import RuntimeConfigError
+
+    rc = _bridge_runtime_config(
+        "--out", "udpout:127.0.0.1:14550?control=1", "--out", "tcpin:127.0.0.1:0?name=mp"
+    )
+    assert [(e.name, e.control) for e in rc.endpoints] == [("out1", True), ("mp", False)]
+    assert rc.platform_sysid == 17
+    with pytest.raises(RuntimeConfigError, match="MAVSDK holds the vehicle link"):
+        _bridge_runtime_config(
+            "--out", "udpout:127.0.0.1:14550", "--backend", "mavsdk", "--flavor", "px4"
+        )
+    with pytest.raises(RuntimeConfigError, match="platform-sysid"):
+        _bridge_runtime_config("--out", "udpout:127.0.0.1:14550", "--platform-sysid", "300")
+    off = _bridge_runtime_config("--out", "udpout:127.0.0.1:14550", "--platform-sysid", "0")
+    assert off.platform_sysid is None
