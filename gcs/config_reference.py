@@ -26,6 +26,7 @@ from typing import Any, Final
 from bridge.config import OPTION_KEYS, Config
 from bridge.config_mission import DEFAULTS, KEYS
 from bridge.config_values import toml_value
+from bridge.router.endpoint import OutConfig
 from bridge.station.link_spec import LinkSpec
 
 #: A key's unit, by the suffix of its name (the longest first).
@@ -151,7 +152,8 @@ def type_name(tp: Any) -> str:
     if origin is typing.Literal:
         return " \\| ".join(f'`"{a}"`' for a in typing.get_args(tp))
     if origin is tuple:
-        return "list of integers"
+        elem = typing.get_args(tp)[0]
+        return "list of integers" if elem is int else f"tables (`{elem.__name__}`)"
     args = [a for a in typing.get_args(tp) if a is not type(None)]
     if args and len(args) < len(typing.get_args(tp)):
         return type_name(args[0])
@@ -193,7 +195,7 @@ def section_keys(cls: type, section: str, options: dict[str, Option]) -> list[Ke
     made = cls()
     rows = []
     for f in dataclasses.fields(made):
-        if dataclasses.is_dataclass(hints[f.name]) or f.name in ("links", "mission"):
+        if dataclasses.is_dataclass(hints[f.name]) or f.name in ("links", "mission", "out"):
             continue
         option = by_key.get(f.name)
         meaning = comments.get(f.name) or (option.help if option else "")
@@ -216,13 +218,17 @@ def mission_keys(options: dict[str, Option]) -> list[Key]:
     return rows
 
 
-def link_keys(options: dict[str, Option]) -> list[Key]:
-    """The ``[[links]]`` rows: a LinkSpec's fields; no default means the key is required."""
-    hints = typing.get_type_hints(LinkSpec)
-    comments = field_comments(LinkSpec)
-    flags = {"url": ("platform", "vehicle"), "baud": ("baud",)}
+def link_keys(
+    options: dict[str, Option],
+    cls: type = LinkSpec,
+    flags: dict[str, tuple[str, ...]] | None = None,
+) -> list[Key]:
+    """The ``[[links]]`` (or ``[[out]]``) rows: the table's fields; no default: required."""
+    hints = typing.get_type_hints(cls)
+    comments = field_comments(cls)
+    flags = {"url": ("platform", "vehicle"), "baud": ("baud",)} if flags is None else flags
     rows = []
-    for f in dataclasses.fields(LinkSpec):
+    for f in dataclasses.fields(cls):
         default = "required" if f.default is dataclasses.MISSING else _default(f.default)
         flag = ", ".join(_option_text(options.get(d)) for d in flags.get(f.name, ()))
         rows.append(Key(f.name, type_name(hints[f.name]), default, unit_of(f.name), flag,
@@ -267,9 +273,11 @@ def reference() -> str:
         parts += ["", f"## [{section}]", "", *intro, *_table(keys)]
     mission = mission_keys(options)
     links = link_keys(options)
-    rows += mission + links
+    outs = link_keys(options, OutConfig, {"url": ("out",)})
+    rows += mission + links + outs
     parts += ["", "## [mission]", "", _cell(MISSION_INTRO), "", *_table(mission)]
     parts += ["", "## [[links]]", "", _cell(LINKS_INTRO), "", *_table(links)]
+    parts += ["", "## [[out]]", "", _cell(OUT_INTRO), "", *_table(outs)]
     parts += ["", "## Which command takes which option", "", *_options_table(options, rows)]
     return "\n".join(parts) + "\n"
 
@@ -287,3 +295,9 @@ command line `--platform URL` (repeatable) replaces the file's platform links an
 URL` its vehicle link; they are named `platform`, `platform2`, ... and `vehicle`. The URLs are
 those of [operations.md](operations.md#running-the-daemon) (`serial:/dev/ttyUSB0:57600`, a
 bare device, `udp:HOST:PORT`, `udpout:`, `tcp:`, `tcpin:`)."""
+OUT_INTRO: Final = """One table per other ground station that shares the vehicle's traffic
+(the router, `bridge/router/`; repeat `[[out]]`). On the command line `--out URL`
+(repeatable) replaces them. The URL is a link URL with the router's options after `?`:
+`types=A,B` (only those message types), `readonly=1` (what it sends is dropped and counted),
+`control=1` (it may command the helicopter while the mission flies), `name=N`. See
+[operations.md](operations.md#sharing-the-flight)."""

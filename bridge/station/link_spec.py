@@ -12,9 +12,10 @@ from dataclasses import dataclass
 from typing import Final, Literal
 
 #: ``platform``: the platform protocol's Decoder; ``vehicle``: MAVLink (pymavlink dialect)
-#: and the vehicle state; ``raw``: bytes recorded, nothing decoded.
-Role = Literal["platform", "vehicle", "raw"]
-ROLES: Final[tuple[Role, ...]] = ("platform", "vehicle", "raw")
+#: and the vehicle state; ``raw``: bytes recorded, nothing decoded; ``endpoint``: another
+#: ground station's MAVLink (decoded and recorded, never trusted: ``bridge.router``).
+Role = Literal["platform", "vehicle", "raw", "endpoint"]
+ROLES: Final[tuple[Role, ...]] = ("platform", "vehicle", "raw", "endpoint")
 
 
 @dataclass(frozen=True, slots=True)
@@ -23,5 +24,7 @@ class LinkSpec:
 
     name: str  # unique; rows, sessions and replay --out NAME=URL use it
     url: str  # serial:DEVICE:BAUD or a bare device, udp:, udpout:, tcp:, tcpin: (bridge.links.url)
-    role: Role  # platform: the platform protocol; vehicle: MAVLink; raw: bytes recorded only
+    #: platform: the platform protocol; vehicle: MAVLink; raw: bytes recorded only; endpoint:
+    #: another ground station (the router)
+    role: Role
     baud: int | None = None  # for a bare serial device given without one (57600 then)
