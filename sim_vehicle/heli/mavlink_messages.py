@@ -80,6 +80,15 @@ def attitude(v: SimVehicle, now: float) -> Any:
     return v.mav.attitude_encode(_ms(now, v), d.roll, d.pitch, d.yaw, d.p, d.q, d.r)
 
 
+def simstate(v: SimVehicle, now: float) -> Any:
+    """The simulator's true state, as ArduPilot's SITL sends it (no accelerations here)."""
+    d = v.flight.dyn
+    lat, lon, _ = position(v)
+    return v.mav.simstate_encode(
+        d.roll, d.pitch, d.yaw, 0.0, 0.0, 0.0, d.p, d.q, d.r, round(lat * 1e7), round(lon * 1e7)
+    )
+
+
 def gps_raw_int(v: SimVehicle, now: float) -> Any:
     d = v.flight.dyn
     lat, lon, alt = position(v)
@@ -192,6 +201,7 @@ BUILDERS: dict[int, Any] = {
     M.MAVLINK_MSG_ID_GLOBAL_POSITION_INT: global_position_int,
     M.MAVLINK_MSG_ID_LOCAL_POSITION_NED: local_position_ned,
     M.MAVLINK_MSG_ID_ATTITUDE: attitude,
+    M.MAVLINK_MSG_ID_SIMSTATE: simstate,
     M.MAVLINK_MSG_ID_GPS_RAW_INT: gps_raw_int,
     M.MAVLINK_MSG_ID_SYS_STATUS: sys_status,
     M.MAVLINK_MSG_ID_EXTENDED_SYS_STATE: extended_sys_state,

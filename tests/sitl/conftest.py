@@ -1,122 +1,25 @@
 """ArduPilot's own traditional-helicopter SITL (``../shared/sitl/arducopter-heli``) for tests.
 
-``sitl(speedup=N)`` starts it from the test process (it exits when its parent does: README of
-the SITL folder) in a scratch directory of the test, as ``--model heli -w --speedup N
---defaults copter-heli.parm,gripper.parm -I INSTANCE`` with its home at the simulated
-platform's take-off point, and returns once its SERIAL0 (TCP 5760 + 10*INSTANCE) listens. The
-instance is one no other test holds (a lock file per instance) whose ports are free, so tests
-run side by side. The process is killed and waited for after the test.
-
-The folder is found beside the repository (``../shared/sitl``, where CI has it) or at
-``$DECKHAND_SITL_DIR``; a test skips, saying where it looked, only when the binary is absent.
+``sitl(speedup=N)`` starts it (``sim_vehicle.sitl.launch.start``: from the test process, in a
+scratch directory of the test, on an instance no other test holds, home at the simulated
+platform's take-off point) and returns once its SERIAL0 listens; it is killed and waited for
+after the test. A test skips, saying where it looked, only when the binary is absent
+(``../shared/sitl`` beside the repository, or ``$DECKHAND_SITL_DIR``).
 """
 
 from __future__ import annotations
 
-import contextlib
-import fcntl
-import os
-import socket
-import subprocess
-import tempfile
-import time
+import sys
 from collections.abc import Callable, Iterator
-from dataclasses import dataclass
 from pathlib import Path
-from typing import IO
 
 import pytest
 
-from sim_vehicle.platform.courses import build_course
-from sim_vehicle.platform.world import PlatformSim
+from sim_vehicle.sitl.launch import BINARY, Sitl, platform_home, start
 
-REPO = Path(__file__).resolve().parents[2]
-SITL_DIR = Path(os.environ.get("DECKHAND_SITL_DIR") or REPO.parent / "shared" / "sitl")
-BINARY = SITL_DIR / "arducopter-heli"
-INSTANCES = range(10, 90)  # 5860..6653: clear of a SITL a user runs by hand on instance 0
-START_TIMEOUT_S = 30.0
+sys.path.insert(0, str(Path(__file__).parent))
 
-
-@dataclass
-class Sitl:
-    """One running SITL: its instance, its ports, its process and its output file."""
-
-    instance: int
-    speedup: float
-    home: tuple[float, float, float]
-    proc: subprocess.Popen[bytes]
-    output: Path
-
-    @property
-    def url(self) -> str:
-        """SERIAL0, the port a ground station (the bridge) connects to."""
-        return f"tcp:127.0.0.1:{5760 + 10 * self.instance}"
-
-    @property
-    def watch_url(self) -> str:
-        """SERIAL1: a second MAVLink port, for a test to read the SITL's own telemetry. It
-        listens only once SERIAL0 has a client: call ``await_serial1`` first."""
-        return f"tcp:127.0.0.1:{5762 + 10 * self.instance}"
-
-    def await_serial1(self) -> None:
-        await_listening(self, 5762 + 10 * self.instance)
-
-
-def await_listening(s: Sitl, port: int) -> None:
-    """Until ``port`` listens; fails if the SITL exits or takes longer than START_TIMEOUT_S."""
-    deadline = time.monotonic() + START_TIMEOUT_S
-    while not _listening(port):
-        assert s.proc.poll() is None, f"the SITL exited: {s.output.read_text(errors='replace')}"
-        assert time.monotonic() < deadline, f"the SITL's port {port} never listened"
-        time.sleep(0.05)
-
-
-def platform_home(course: str = "line") -> tuple[float, float, float]:
-    """The simulated platform's take-off point (lat, lon, ground altitude), as ``deckhand sim
-    platform --course COURSE`` puts it in STATUS."""
-    sim = PlatformSim(course=build_course(course))
-    lat, lon = sim.latlon(*sim.takeoff_ne_m)
-    return lat, lon, sim.geometry.ground_alt_m
-
-
-def _ports(instance: int) -> tuple[int, ...]:
-    return tuple(5760 + 10 * instance + k for k in (0, 2, 3))
-
-
-def _free(port: int) -> bool:
-    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
-        try:
-            s.bind(("0.0.0.0", port))
-        except OSError:
-            return False
-    return True
-
-
-def _listening(port: int) -> bool:
-    """Whether a TCP socket listens on ``port`` (/proc/net/tcp, without connecting: the first
-    connection to SERIAL0 starts the SITL's clock)."""
-    for table in ("/proc/net/tcp", "/proc/net/tcp6"):
-        with contextlib.suppress(OSError), open(table) as f:
-            for line in f.readlines()[1:]:
-                fields = line.split()
-                if fields[3] == "0A" and int(fields[1].rsplit(":", 1)[1], 16) == port:
-                    return True
-    return False
-
-
-def _claim_instance() -> tuple[int, IO[str]]:
-    """An instance no other test holds (its lock file taken) with all its ports free."""
-    for instance in INSTANCES:
-        lock = open(Path(tempfile.gettempdir()) / f"deckhand-sitl-{instance}.lock", "w")  # noqa: SIM115
-        try:
-            fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except OSError:
-            lock.close()
-            continue
-        if all(_free(p) for p in _ports(instance)):
-            return instance, lock
-        lock.close()
-    raise RuntimeError(f"no free SITL instance in {INSTANCES}")
+__all__ = ["Sitl", "platform_home"]
 
 
 @pytest.fixture
@@ -124,29 +27,13 @@ def sitl(tmp_path: Path) -> Iterator[Callable[..., Sitl]]:
     """``sitl(speedup=5.0, home=platform_home())``: a fresh ArduPilot heli SITL."""
     if not BINARY.is_file():
         pytest.skip(f"ArduPilot SITL not found: no {BINARY} (set DECKHAND_SITL_DIR)")
-    started: list[tuple[Sitl, IO[str], IO[bytes]]] = []
+    started: list[Sitl] = []
 
-    def start(speedup: float = 5.0, home: tuple[float, float, float] | None = None) -> Sitl:
-        instance, lock = _claim_instance()
-        home = home or platform_home()
-        scratch = tmp_path / f"sitl-{instance}"
-        scratch.mkdir()
-        output = scratch / "sitl.out"
-        out = open(output, "wb")  # noqa: SIM115
-        defaults = f"{SITL_DIR / 'copter-heli.parm'},{SITL_DIR / 'gripper.parm'}"
-        cmd = [str(BINARY), "--model", "heli", "--speedup", f"{speedup:g}", "-w",
-               "--home", f"{home[0]:.7f},{home[1]:.7f},{home[2]:g},0",
-               "--defaults", defaults, "-I", str(instance)]  # fmt: skip
-        proc = subprocess.Popen(cmd, cwd=scratch, stdout=out, stderr=subprocess.STDOUT)
-        s = Sitl(instance, speedup, home, proc, output)
-        started.append((s, lock, out))
-        await_listening(s, _ports(instance)[0])
+    def make(speedup: float = 5.0, home: tuple[float, float, float] | None = None) -> Sitl:
+        s = start(tmp_path / f"sitl-{len(started)}", speedup, home)
+        started.append(s)
         return s
 
-    yield start
-    for s, lock, out in started:
-        if s.proc.poll() is None:
-            s.proc.kill()
-        s.proc.wait(timeout=10)
-        out.close()
-        lock.close()
+    yield make
+    for s in started:
+        s.stop()
