@@ -68,7 +68,7 @@ def fly(vehicle: str, case: Case, speedup: float, duration_s: float, work: Path)
 
 def row(vehicle: str, speedup: float, flown: Flown, wall_s: float) -> dict[str, Any]:
     figs = tracking_figures(flown.low_errors_m)
-    along = flown.low_along_m
+    along, cross, ekf = flown.low_along_m, flown.low_cross_m, flown.ekf_along_m
     return {
         "vehicle": vehicle,
         "speedup": speedup,
@@ -76,12 +76,25 @@ def row(vehicle: str, speedup: float, flown: Flown, wall_s: float) -> dict[str, 
         "p95": figs["p95"],
         "max": figs["max"],
         "samples": len(flown.low_errors_m),
-        "along": sum(along) / len(along) if along else math.nan,
+        "along": mean(along),
+        "along_sd": sd(along),
+        "cross": mean(cross),
+        "cross_sd": sd(cross),
+        "ekf": mean(ekf),
         "delivered": flown.delivered,
         "grippers": len(flown.checks),
         "grippers_ok": sum(c.ok for c in flown.checks),
         "wall_s": wall_s,
     }
+
+
+def mean(xs: list[float]) -> float:
+    return sum(xs) / len(xs) if xs else math.nan
+
+
+def sd(xs: list[float]) -> float:
+    m = mean(xs)
+    return math.sqrt(sum((x - m) ** 2 for x in xs) / len(xs)) if xs else math.nan
 
 
 def cm(x: float | None) -> str:
@@ -90,13 +103,15 @@ def cm(x: float | None) -> str:
 
 def table(rows: list[dict[str, Any]]) -> str:
     head = (
-        "| vehicle | speedup | rms cm | p95 cm | max cm | mean along cm | samples | delivered "
-        "| DO_GRIPPER on point | wall s |\n|---|---|---|---|---|---|---|---|---|---|"
+        "| vehicle | speedup | rms cm | p95 cm | max cm | along cm (mean, sd) "
+        "| across cm (mean, sd) | autopilot's estimate along cm | samples | delivered "
+        "| DO_GRIPPER on point | wall s |\n|---|---|---|---|---|---|---|---|---|---|---|---|"
     )
     lines = [
         f"| {r['vehicle']} | {r['speedup']:g} | {cm(r['rms'])} | {cm(r['p95'])} | {cm(r['max'])} "
-        f"| {cm(r['along'])} | {r['samples']} | {r['delivered']}/4 | {r['grippers_ok']}/"
-        f"{r['grippers']} | {r['wall_s']:.0f} |"
+        f"| {cm(r['along'])}, {cm(r['along_sd'])} | {cm(r['cross'])}, {cm(r['cross_sd'])} "
+        f"| {cm(r['ekf'])} | {r['samples']} | {r['delivered']}/4 "
+        f"| {r['grippers_ok']}/{r['grippers']} | {r['wall_s']:.0f} |"
         for r in rows
     ]
     return "\n".join([head, *lines])

@@ -106,7 +106,9 @@ class Streams:
         return -1 if s is None else round(s * 1e6)
 
     def due(self, now: float) -> list[int]:
-        """Messages due now; each is rescheduled one interval on (not bunched after a gap)."""
+        """Messages due now, in message id order (a fixed order, as ArduPilot sends a stream:
+        ATTITUDE just before SIMSTATE, so a listener can time SIMSTATE by it); each is
+        rescheduled one interval on (not bunched after a gap)."""
         out = []
         for msg_id, interval in self.interval_s.items():
             t = self._next.get(msg_id)
@@ -114,4 +116,4 @@ class Streams:
                 out.append(msg_id)
                 base = now if t is None or now - t > interval else t
                 self._next[msg_id] = base + interval
-        return out
+        return sorted(out)

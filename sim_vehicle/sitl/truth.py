@@ -154,6 +154,8 @@ class Hook:
     lon_deg: np.ndarray
     alt_boot_s: np.ndarray
     alt_m: np.ndarray
+    ekf_lat_deg: np.ndarray  # GLOBAL_POSITION_INT: what the autopilot believes
+    ekf_lon_deg: np.ndarray
 
     @classmethod
     def from_heard(cls, heard: Sequence[tuple[float, str, Any]]) -> Hook:
@@ -163,12 +165,12 @@ class Hook:
             if kind == "SIMSTATE" and prev is not None and prev.get_type() == "ATTITUDE":
                 track.append((prev.time_boot_ms / 1000.0, m.lat / 1e7, m.lng / 1e7))
             elif kind == "GLOBAL_POSITION_INT":
-                alts.append((m.time_boot_ms / 1000.0, m.alt / 1000.0))
+                alts.append((m.time_boot_ms / 1000.0, m.alt / 1000.0, m.lat / 1e7, m.lon / 1e7))
             prev = m
         if len(track) < 2 or len(alts) < 2:
             raise TruthError(f"heard {len(track)} SIMSTATE and {len(alts)} positions: too few")
         t, a = np.array(sorted(track)), np.array(sorted(alts))
-        return cls(t[:, 0], t[:, 1], t[:, 2], a[:, 0], a[:, 1])
+        return cls(t[:, 0], t[:, 1], t[:, 2], a[:, 0], a[:, 1], a[:, 2], a[:, 3])
 
     def at(self, boot_s: float, home: tuple[float, float, float]) -> tuple[float, ...]:
         """(north, east, up from home, v_north, v_east) of the reference point at ``boot_s``."""
@@ -177,6 +179,12 @@ class Hook:
         n0, e0 = self._ne(boot_s - 0.1, home)
         up = float(np.interp(boot_s, self.alt_boot_s, self.alt_m)) - home[2]
         return n, e, up, (n1 - n0) / 0.2, (e1 - e0) / 0.2
+
+    def ekf_ne(self, boot_s: float, home: tuple[float, float, float]) -> tuple[float, float]:
+        """Where the autopilot's estimate put the reference point at ``boot_s``."""
+        lat = float(np.interp(boot_s, self.alt_boot_s, self.ekf_lat_deg))
+        lon = float(np.interp(boot_s, self.alt_boot_s, self.ekf_lon_deg))
+        return flat_earth_offset(home[0], home[1], lat, lon)
 
     def _ne(self, boot_s: float, home: tuple[float, float, float]) -> tuple[float, float]:
         lat = float(np.interp(boot_s, self.boot_s, self.lat_deg))
@@ -233,11 +241,34 @@ class Flown:
     low_errors_m: list[float] = field(default_factory=list)
     #: the same samples' component along the point's motion (negative: the hook lags behind)
     low_along_m: list[float] = field(default_factory=list)
+    #: ... and across it (positive: to the right of the motion)
+    low_cross_m: list[float] = field(default_factory=list)
+    #: the autopilot's estimate minus the truth along the motion (negative: it lags)
+    ekf_along_m: list[float] = field(default_factory=list)
     checks: list[GripperCheck] = field(default_factory=list)
     delivered: int = 0
 
 
 _LEG = re.compile(r"bucket (\d+) point (\d+)")
+
+
+@dataclass(frozen=True, slots=True)
+class Clocks:
+    """The bridge's, the vehicle's and the platform's clocks, tied together."""
+
+    vehicle: LowerEnvelope  # bridge t_s - vehicle boot_s, by boot_s
+    t0: float  # the bridge's first TARGETS
+    platform: float  # (bridge t_s - t0) - platform time
+
+    def boot_of(self, t_s: float) -> float:
+        """The vehicle's boot time at bridge time ``t_s`` (the inverse of boot + offset)."""
+        b = t_s - float(self.vehicle.d.mean())
+        for _ in range(3):
+            b = t_s - self.vehicle.offset(b)
+        return b
+
+    def platform_of(self, boot_s: float) -> float:
+        return float(boot_s + self.vehicle.offset(boot_s) - self.t0 - self.platform)
 
 
 def judge(
@@ -260,79 +291,62 @@ def judge(
             "where kind in ('mission.state', 'mission.info') order by id"
         ).fetchall()
     hook = Hook.from_heard(heard)
-    vehicle = LowerEnvelope(positions, ENVELOPE_WINDOW_S)  # bridge t_s - boot_s
     t0 = min(r[0] for r in targets)
     truth = PlatformTruth(case, max(r[0] for r in targets) - t0 + 60.0)
-    platform = truth.offset_to([(t - t0, vn, ve, h) for t, vn, ve, h in targets])
-
-    def boot_of(t_s: float) -> float:  # the inverse of boot + offset(boot)
-        b = t_s - float(vehicle.d.mean())
-        for _ in range(3):
-            b = t_s - vehicle.offset(b)
-        return b
-
-    def plat_of(boot_s: float) -> float:
-        return float(boot_s + vehicle.offset(boot_s) - t0 - platform)
-
+    offset = truth.offset_to([(t - t0, vn, ve, h) for t, vn, ve, h in targets])
+    clocks = Clocks(LowerEnvelope(positions, ENVELOPE_WINDOW_S), t0, offset)
     flown = Flown()
-    states = [(t, json_detail(d)) for t, k, d in rows if k == "mission.state"]
-    start = states[0][0] if states else 0.0
-    for (t, (name, detail)), nxt in zip(states, [*states[1:], None], strict=True):
+    states = [(t, *json_detail(d)) for t, k, d in rows if k == "mission.state"]
+    for (t, name, detail), nxt in zip(states, [*states[1:], None], strict=True):
         leg = _LEG.search(detail)
         if name not in LOW_PHASES or leg is None:
             continue
-        bucket, point = int(leg[1]), int(leg[2])
-        b0, b1 = boot_of(t), boot_of(nxt[0]) if nxt else hook.boot_s[-1]
+        point = int(leg[2])
+        b0 = clocks.boot_of(t)
+        b1 = clocks.boot_of(nxt[0]) if nxt else float(hook.boot_s[-1])
         for b in hook.boot_s[(hook.boot_s >= b0) & (hook.boot_s < b1)]:
-            hn, he, *_ = hook.at(float(b), home)
-            pn, pe, vn, ve = truth.point(plat_of(float(b)), point, home)
-            flown.low_errors_m.append(math.hypot(hn - pn, he - pe))
-            speed = math.hypot(vn, ve)
-            if speed > 0.1:
-                flown.low_along_m.append(((hn - pn) * vn + (he - pe) * ve) / speed)
+            _sample(flown, hook, truth.point(clocks.platform_of(b), point, home), float(b), home)
         if name in ("grab", "release"):
-            flown.checks.append(
-                _check(
-                    name,
-                    bucket,
-                    point,
-                    t - start,
-                    hook.at(b0, home),
-                    truth.point(plat_of(b0), point, home),
-                    truth,
-                    home,
-                    hook_m,
-                )
-            )
+            pt = truth.point(clocks.platform_of(b0), point, home)
+            at = (name, int(leg[1]), point, t - states[0][0])
+            flown.checks.append(_check(at, hook.at(b0, home), pt, truth, home, hook_m))
     flown.delivered = sum(
         1 for _, k, d in rows if k == "mission.info" and json_detail(d)[0] == "release ok"
     )
     return flown
 
 
+def _sample(
+    flown: Flown, hook: Hook, pt: tuple[float, ...], b: float, home: tuple[float, float, float]
+) -> None:
+    """One low-phase sample: the error, its parts along and across the motion, the EKF's."""
+    hn, he, *_ = hook.at(b, home)
+    pn, pe, vn, ve = pt
+    flown.low_errors_m.append(math.hypot(hn - pn, he - pe))
+    speed = math.hypot(vn, ve)
+    if speed < 0.1:
+        return
+    un, ue = vn / speed, ve / speed
+    flown.low_along_m.append((hn - pn) * un + (he - pe) * ue)
+    flown.low_cross_m.append(-(hn - pn) * ue + (he - pe) * un)
+    en, ee = hook.ekf_ne(b, home)
+    flown.ekf_along_m.append((en - hn) * un + (ee - he) * ue)
+
+
 def _check(
-    action: str,
-    bucket: int,
-    point: int,
-    t_s: float,
+    at: tuple[str, int, int, float],
     ref: tuple[float, ...],
     pt: tuple[float, ...],
     truth: PlatformTruth,
     home: tuple[float, float, float],
     hook_m: float,
 ) -> GripperCheck:
+    """``at``: (action, bucket, point, mission time); ``ref`` the reference point's truth."""
     hn, he, up, hvn, hve = ref
     deck_up = truth.deck_alt_m - home[2]
-    height = up - hook_m - deck_up - (HANDLE_M if action == "grab" else 0.0)
-    return GripperCheck(
-        action,
-        bucket,
-        point,
-        t_s,
-        math.hypot(hn - pt[0], he - pt[1]),
-        height,
-        math.hypot(hvn - pt[2], hve - pt[3]),
-    )
+    height = up - hook_m - deck_up - (HANDLE_M if at[0] == "grab" else 0.0)
+    distance = math.hypot(hn - pt[0], he - pt[1])
+    return GripperCheck(*at, distance, height, math.hypot(hvn - pt[2], hve - pt[3]))
 
 
 def json_detail(detail: str) -> tuple[str, str]:
