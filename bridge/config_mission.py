@@ -155,6 +155,7 @@ NAMED: Final = (
      f"the platform's delay from GPS fix to the frame, seconds ({FIX_LATENCY_S:g})"),
     ("--descend-speed", "descend_speed_m_s", "M_S", "descent speed onto a point, m/s (0.5)"),
     ("--align-dwell", "align_dwell_s", "S", "time aligned over a point before descending (1)"),
+    ("--stall-time", "stall_s", "S", "one alarm after this long without progress, seconds (60)"),
     ("--platform-baud", "platform_baud", "N",
      "baud of the platform's radio when the link is a network bridge to it (serial links use "
      "their own; for the latency compensation)"),

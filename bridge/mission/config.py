@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Literal
 
+from bridge.guidance.hook_error import HookErrorConfig
 from bridge.guidance.targeting import GuidanceConfig
 from bridge.rig import ANTENNA_ABOVE_DECK_M
 from bridge.station.vehicle_state import HEARTBEAT_TIMEOUT_S
@@ -23,7 +24,16 @@ class MissionConfig:
     guidance: GuidanceConfig = field(default_factory=GuidanceConfig)
     buckets: tuple[int, ...] = (1, 2, 3, 4)
     # --- preflight
-    platform_min_fix: int = 6  # RTK fixed
+    #: The least platform GPS fix (STATUS fix_type) a mission flies with: 5, RTK float. Below
+    #: it preflight waits and no descent is made; from it up to RTK fixed (6) a descent needs
+    #: the predicted error within ``float_max_error_m``.
+    platform_min_fix: int = 5
+    #: Below RTK fixed, the most predicted hook error (the platform's GPS error included,
+    #: ``bridge.mission.checks.predicted_error_m``) a descent may start with: half the 0.25 m
+    #: a grab or a placing has, so that twice the predicted error still fits. RTK float's
+    #: expected 0.25 m is over it: the demo on RTK float descended and dropped two buckets of
+    #: four (hook 24 cm rms off the true point), so by default RTK float waits for RTK fixed.
+    float_max_error_m: float = 0.12
     vehicle_min_fix: int = 3
     require_ekf: bool | None = None  # None: ArduPilot yes, PX4 no
     deck_alt_m: float | None = None  # None: STATUS antenna altitude - antenna_above_deck_m
@@ -41,9 +51,23 @@ class MissionConfig:
     align_speed_tolerance_m_s: float = 0.2
     align_dwell_s: float = 1.0
     descent_abort_m: float = 0.4
-    #: No descent while the platform turns faster than this (None: no limit): in a turn the
-    #: points accelerate and a grab there asks the most of the helicopter's tracking.
-    max_descent_turn_deg_s: float | None = 5.0
+    #: No descent (and a descent climbs back) while the hook's predicted error is over budget:
+    #: the prediction's residuals, the turn and a swerve (``bridge.guidance.hook_error``).
+    descent_gate: HookErrorConfig = field(default_factory=HookErrorConfig)
+    # --- at the deck: the gripper acts only after the hook has been within the place
+    #: tolerance (and the align speed tolerance, at height) for the dwell. The simulator's and
+    #: the original design's rule is 0.25 m of the true point; the mission sees its own
+    #: estimate (the prediction and the helicopter's position), so it asks for less.
+    place_tolerance_m: float = 0.15
+    place_dwell_s: float = 0.5
+    #: Not settled within this long at the deck (or drifted past ``descent_abort_m``): climb
+    #: back to ALIGN and try again (a realign, counted in the report), the gripper unopened.
+    place_timeout_s: float = 3.0
+    #: The trim (``bridge.mission.heights.trimmed``): how fast guidance moves the set-point
+    #: against the error the helicopter keeps in the platform's frame (0: no trim), and how far.
+    trim_rate_1_s: float = 0.3
+    trim_max_m: float = 0.5
+    trim_min_turn_deg_s: float = 2.0
     # --- gripper
     grab_retries: int = 2
     gripper_timeout_s: float = 4.0
@@ -57,6 +81,9 @@ class MissionConfig:
     missing_action: FailsafeAction = "hold"
     #: The vehicle is lost after this long without its HEARTBEAT (the station's default too).
     heartbeat_timeout_s: float = HEARTBEAT_TIMEOUT_S
+    #: No phase change for this long (outside IDLE and HOLD) and no other alarm active: one
+    #: ``mission stalled in PHASE: REASON`` alarm (``bridge.mission.waiting``).
+    stall_s: float = 60.0
     # --- geofence around the take-off point
     fence_radius_m: float = 100.0
     fence_height_m: float = 30.0
@@ -94,9 +121,10 @@ _POSITIVE = (
     "descend_speed_m_s", "climb_speed_m_s", "alt_tolerance_m", "transit_capture_m",
     "align_tolerance_m", "align_speed_tolerance_m_s", "descent_abort_m", "gripper_timeout_s",
     "gripper_report_window_s",
+    "place_tolerance_m", "place_timeout_s",
     "target_stale_s", "target_missing_s", "heartbeat_timeout_s", "fence_radius_m",
     "fence_height_m", "setpoint_period_s", "setpoint_min_interval_s", "command_retry_s",
-    "home_capture_m", "arming_timeout_s",
+    "home_capture_m", "arming_timeout_s", "float_max_error_m", "stall_s",
 )  # fmt: skip
 
 
@@ -114,6 +142,9 @@ def config_problems(cfg: MissionConfig) -> list[str]:
     problems += [f"{name} must be positive" for name in _POSITIVE if not getattr(cfg, name) > 0]
     if cfg.grab_retries < 0 or cfg.command_attempts < 1:
         problems.append("grab_retries must be >= 0 and command_attempts >= 1")
+    for name in ("place_dwell_s", "trim_rate_1_s", "trim_max_m", "trim_min_turn_deg_s"):
+        if not getattr(cfg, name) >= 0:
+            problems.append(f"{name} must be >= 0")
     if cfg.target_missing_s < cfg.target_stale_s:
         problems.append("target_missing_s must not be shorter than target_stale_s")
     if cfg.setpoint_period_s >= 0.5:

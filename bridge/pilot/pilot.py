@@ -16,8 +16,9 @@ a set-point leaves is the output guard (``bridge.guidance.gates.setpoint_problem
 finite or outside the geofence is counted (``setpoints_refused``), not sent, and is one alarm
 and the safe state. Operator actions are methods (``start``, ``pause``, ``resume``, ``skip``,
 ``abort``, ``arm``, ``disarm``; ``act(name)`` for the console). Every state change, alarm, note
-and operator action is a ``Record`` for the listeners (``add_listener``); ``snapshot()`` is what
-the console draws.
+and operator action is a ``Record`` for the listeners (``add_listener``), and so is what the
+autopilot says (its STATUSTEXT, its refusals: ``bridge.pilot.vehicle_words``); ``snapshot()`` is
+what the console draws.
 """
 
 from __future__ import annotations
@@ -33,6 +34,7 @@ from pymavlink.dialects.v20 import ardupilotmega as mavlink
 from bridge.backends.base import OffboardLost, VehicleBackend
 from bridge.clock import every
 from bridge.guidance.gates import setpoint_problem
+from bridge.guidance.latency import gps_time_s
 from bridge.guidance.setpoint import SetPoint
 from bridge.guidance.track import TARGETS_WIRE_BYTES
 from bridge.links.events import ALARM_KINDS, LinkEvent
@@ -50,9 +52,10 @@ from bridge.mission import (
     SurveyIn,
     TargetsIn,
 )
+from bridge.mission.alarms import AlarmSet
 from bridge.mission.commands import Command, Land, ReturnHome
 from bridge.mission.config import FailsafeAction
-from bridge.mission.events import OperatorKind
+from bridge.mission.events import GpsTime, OperatorKind
 from bridge.mission.vehicle_events import mission_events
 from bridge.pilot.backend_driver import BackendDriver
 from bridge.pilot.config import PilotConfig
@@ -60,6 +63,7 @@ from bridge.pilot.link_alarms import LinkAlarms
 from bridge.pilot.mavlink_side import MavlinkSide
 from bridge.pilot.snapshot import PilotSnapshot, mission_snapshot
 from bridge.pilot.supervisor import Supervisor
+from bridge.pilot.vehicle_words import VehicleWords
 from bridge.station.addressing import for_us
 from bridge.station.station import PlatformMessage, Station, VehicleMessage
 from protocol import Status, Survey, Targets
@@ -95,19 +99,21 @@ class Pilot:
         self.setpoints_refused = 0
         self.driver = (
             None if backend is None
-            else BackendDriver(backend, self._apply, station.now, self._offboard_lost,
+            else BackendDriver(backend, self._apply_vehicle, station.now, self._offboard_lost,
                                on_fault=self.supervisor.fault)
         )  # fmt: skip
         self._offboard_was_lost = False
         self.survey = survey
         self.setpoint: SetPoint | None = None
-        self.alarms: deque[str] = deque(maxlen=ALARM_LINES)
+        self.alarms: deque[str] = deque(maxlen=ALARM_LINES)  # the latest raised, as lines
+        self.held = AlarmSet()  # the pilot's own held alarms: safe state, offboard lost
         self.records: list[Record] = []
         self._listeners: list[Listener] = []
         self._status: Status | None = None
         self._tasks: list[asyncio.Task[None]] = []
         self._vehicle_system: int | None = None
         self._link_alarms = LinkAlarms()
+        self._words = VehicleWords()
         #: The safe state the helicopter was handed to (``safe_state``), or None.
         self.handed_over: FailsafeAction | None = None
         self._sub = station.subscribe(
@@ -180,6 +186,7 @@ class Pilot:
         if self._offboard_was_lost and self.driver is not None:
             self._offboard_was_lost = False  # back into OFFBOARD before the legs go on
             self._send(SetMode("guided"), self.station.now())
+            self._emit(self.held.clear(self.station.now(), "offboard lost", "resumed"))
         self._operator("resume")
 
     def skip(self) -> None:
@@ -221,6 +228,7 @@ class Pilot:
         now = self.station.now()
         self.handed_over = action
         self._emit(Record(now, "alarm", "safe state", f"{action}: {reason}"))
+        self.held.hold(now, "safe state", f"{action}: {reason}")
         command: Command = (
             SetMode("hold") if action == "hold" else ReturnHome() if action == "return" else Land()
         )
@@ -247,14 +255,15 @@ class Pilot:
         """The backend lost offboard control: alarm, and hold until the operator resumes."""
         now = self.station.now()
         self._offboard_was_lost = True
-        self._emit(Record(now, "alarm", "offboard lost", f"{event.reason}: paused, resume to "
-                          "re-enter OFFBOARD"))  # fmt: skip
+        self._emit(self.held.hold(now, "offboard lost", f"{event.reason}: paused, resume to "
+                                  "re-enter OFFBOARD"))  # fmt: skip
         self._operator("pause")
 
     # --- what the console shows -----------------------------------------------------------
 
     def snapshot(self) -> PilotSnapshot:
-        return mission_snapshot(self.mission, self.station.now(), self.setpoint, self.alarms)
+        active = self.mission.alarms.lines() + self.held.lines()  # oldest first in each
+        return mission_snapshot(self.mission, self.station.now(), self.setpoint, active)
 
     # --- events in ------------------------------------------------------------------------
 
@@ -276,7 +285,7 @@ class Pilot:
             if not event.trusted or not for_us(event.msg, ours):
                 return  # not the pinned vehicle's, bad values, or for another ground station
             self._note_vehicle(event.msg)
-            self._apply(mission_events(event.update, self.flavor), now)
+            self._apply_vehicle(mission_events(event.update, self.flavor), now)
         elif isinstance(event, LinkEvent) and event.kind in ALARM_KINDS:
             record = self._link_alarms.alarm(event)
             if record is not None:
@@ -290,7 +299,10 @@ class Pilot:
             return [TargetsIn(msg, event.t, TARGETS_WIRE_BYTES)]
         if isinstance(msg, Status):
             self._status = msg
-            return [StatusIn(msg)]
+            if not self.mission.cfg.guidance.timing.station_clock_synced:
+                return [StatusIn(msg, event.t)]
+            gps = GpsTime(gps_time_s(self.station.wall_time(event.t)), event.t)
+            return [gps, StatusIn(msg, event.t)]
         return []
 
     def _note_vehicle(self, msg: Any) -> None:
@@ -307,6 +319,16 @@ class Pilot:
 
     def _apply(self, events: list[Event], now: float) -> None:
         self.supervisor.call("mission", self._step, events, now)
+
+    def _apply_vehicle(self, events: list[Event], now: float) -> None:
+        """The vehicle's events: its own words recorded (``vehicle_words``), then the mission."""
+        if events:
+            self.supervisor.call("vehicle words", self._record_words, events, now)
+        self._apply(events, now)
+
+    def _record_words(self, events: list[Event], now: float) -> None:
+        for record in self._words.records(events, now):
+            self._emit(record)
 
     def _step(self, events: list[Event], now: float) -> None:
         out: list[Command] = []
@@ -333,7 +355,9 @@ class Pilot:
         """A record from beside the pilot (the survey service's uploads), to the listeners."""
         self._emit(record)
 
-    def _emit(self, record: Record) -> None:
+    def _emit(self, record: Record | None) -> None:
+        if record is None:
+            return  # an alarm already active, or one not active to clear
         self.records.append(record)
         if record.kind == "alarm":
             self.alarms.append(f"{record.name}: {record.detail}" if record.detail else record.name)

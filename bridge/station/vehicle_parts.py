@@ -156,6 +156,15 @@ class ParamValue:
     t: float
 
 
+@dataclass(frozen=True, slots=True)
+class SystemTime:
+    """SYSTEM_TIME: the autopilot's UTC clock, GPS-disciplined on ArduPilot and PX4 (see
+    ``bridge.guidance.latency``); ``unix_s`` None while the autopilot has no time (0)."""
+
+    unix_s: float | None
+    t: float
+
+
 #: What one vehicle message means, as ``interpret`` and ``VehicleState.update`` give it.
 VehicleUpdate = (
     Heartbeat
@@ -167,4 +176,5 @@ VehicleUpdate = (
     | StatusText
     | VehicleAck
     | ParamValue
+    | SystemTime
 )

@@ -15,8 +15,8 @@ configurations take their defaults from it).
 This is the one place a MAVLink message from the vehicle becomes meaning: ``interpret(msg, t)``
 turns a message into its typed part (``VehicleUpdate``: Heartbeat with armed and mode name,
 Position, Attitude, Gps, Battery with the pre-arm health, Estimator with its readiness,
-StatusText, VehicleAck, ParamValue; the values are defined in ``bridge.station.vehicle_parts``
-and re-exported here) or None,
+StatusText, VehicleAck, ParamValue, SystemTime; the values are defined in
+``bridge.station.vehicle_parts`` and re-exported here) or None,
 and ``update(msg, t)`` returns the part it took. Wire units become SI and degrees here, once.
 The station publishes the part with the message (``VehicleMessage.update``); the mission's
 events are a mapping of these parts (``bridge.mission.vehicle_events``), and the console reads the
@@ -52,6 +52,7 @@ from bridge.station.vehicle_parts import (
     ParamValue,
     Position,
     StatusText,
+    SystemTime,
     VehicleAck,
     VehicleUpdate,
 )
@@ -76,6 +77,7 @@ __all__ = [
     "ParamValue",
     "Position",
     "StatusText",
+    "SystemTime",
     "VehicleAck",
     "VehicleSnapshot",
     "VehicleState",
@@ -215,6 +217,11 @@ def _param_value(msg: Any, now: float) -> ParamValue:
     return ParamValue(name.rstrip("\x00"), float(msg.param_value), now)
 
 
+def _system_time(msg: Any, now: float) -> SystemTime:
+    usec = msg.time_unix_usec
+    return SystemTime(usec / 1e6 if usec > 0 else None, now)
+
+
 def _ack(msg: Any, now: float) -> VehicleAck:
     return VehicleAck(
         int(msg.command), int(msg.result), int(msg.target_system), int(msg.target_component), now
@@ -232,6 +239,7 @@ _INTERPRETERS: Final[dict[str, Callable[[Any, float], VehicleUpdate | None]]] = 
     "STATUSTEXT": _statustext,
     "COMMAND_ACK": _ack,
     "PARAM_VALUE": _param_value,
+    "SYSTEM_TIME": _system_time,
 }
 
 

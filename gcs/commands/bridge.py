@@ -119,7 +119,11 @@ async def _fly(args: argparse.Namespace, rt: Runtime) -> int:
         await hand_over_if_flying(rt, "bridge", pilot.config.fault_action)
     snap = pilot.snapshot()
     await rt.aclose()
-    log.info("stopped phase=%s delivered=%d attempts=%d", snap.phase, snap.delivered, snap.attempts)
+    source = "estimated" if snap.latency_estimated else "configured"
+    log.info(
+        "stopped phase=%s delivered=%d attempts=%d latency=%.3fs (%s)",
+        snap.phase, snap.delivered, snap.attempts, snap.latency_s, source,
+    )  # fmt: skip
     lost = rt.recording.loss_line() if rt.recording is not None else None
     if lost:
         from gcs.commands.common import error
@@ -144,7 +148,7 @@ def run(args: argparse.Namespace) -> int:
     from bridge.config import ConfigError, config_from_args
     from bridge.pilot.options import ChoiceError, pilot_choice
     from gcs.cli import UsageError
-    from gcs.commands.common import run_on_database
+    from gcs.commands.common import database_of, run_on_database
     from gcs.logsetup import setup_logging
     from gcs.runtime.core import RuntimeConfigError
     from gcs.runtime.options import flavor_of
@@ -162,7 +166,7 @@ def run(args: argparse.Namespace) -> int:
     if problem:
         raise UsageError(problem)
     setup_logging(config.log_level, args.log_format)
-    db = args.db or (config.database.url if args.config else None)
+    db = database_of(args, config)
     return run_on_database("bridge", db, lambda engine: _run(args, rc, engine), args.speedup)
 
 

@@ -33,6 +33,10 @@ ConsoleFn = Callable[[DemoContext], Coroutine[Any, Any, None]]
 ScriptFn = Callable[[DemoContext], Coroutine[Any, Any, None]]
 
 
+class ConsoleFailed(Exception):
+    """The console ended on an error (Textual has shown it), not by the operator's quit."""
+
+
 @dataclass(slots=True)
 class DemoRun:
     """How long, where to record, and what else runs beside the mission."""
@@ -60,6 +64,7 @@ async def _wait_for_end(ctx: DemoContext, run: DemoRun, console: asyncio.Task[No
         if run.until is not None and run.until(ctx):
             return "until"
         if console is not None and console.done():
+            console.result()  # a console that failed (ConsoleFailed) fails the run
             return "console"
         failure = ctx.system.failed_task()
         if failure is not None:
@@ -107,8 +112,11 @@ def demo_report(system: DemoSystem, db_url: str, ended: str) -> dict[str, Any]:
     return {
         "buckets_delivered": len(rep.delivered),
         "grab_attempts": rep.grab_attempts,
+        "place_attempts": rep.place_attempts,
+        "realigns": rep.realigns,
         "mission_time_s": round(mission_time, 1),
         "tracking_error_m": system.tracker.figures(),
+        "latency_estimate_s": round(snap.latency_s, 4) if snap.latency_estimated else None,
         "platform_link": {
             "sent": system.platform_frames_sent,
             "received": stats.messages,
@@ -122,12 +130,16 @@ def demo_report(system: DemoSystem, db_url: str, ended: str) -> dict[str, Any]:
         "flavor": system.options.flavor,
         "case": demo_case(system.options),
         "phase": snap.phase,
+        "waiting_for": snap.waiting_for,
         "ended": ended,
         "complete": len(rep.delivered) == 4,
         "buckets": dict(zip(("1", "2", "3", "4"), snap.buckets, strict=True)),
         "skipped": list(rep.skipped),
         "dropped": list(rep.dropped),
         "alarms": rep.alarms,
+        "alarm_episodes": pilot.mission.alarms.total,
+        "alarm_episodes_by_name": dict(pilot.mission.alarms.episodes),
+        "alarms_active": list(snap.alarms),
         "simulator_cargo": system.vehicle.cargo.log.as_dict() if system.vehicle.cargo else {},
     }
 

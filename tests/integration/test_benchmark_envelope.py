@@ -39,7 +39,8 @@ def test_one_short_case_through_the_pool_makes_a_row_and_a_table(
     (row,) = json.loads(out.read_text())
     assert row["course"] == "loop" and row["speed_m_s"] == 2.5 and row["flavor"] == "px4"
     assert row["envelope"] is True and row["turn_deg_s"] == pytest.approx(9.5, abs=0.1)
-    assert row["latency_truth_s"] == pytest.approx(0.05 + 57 * 10 / 57600 + 0.1, abs=1e-4)
+    # the GPS's 50 ms and the radio's 100 ms: the frame's time on the line is the baud's
+    assert row["latency_truth_s"] == pytest.approx(0.05 + 0.1, abs=1e-4)
     assert row["delivered"] == 0 and row["dropped"] == [] and row["ended"] == "duration"
     assert 25 <= row["mission_s"] <= 31
     assert "-4 buckets" in row["misses"][0]

@@ -44,7 +44,8 @@ def test_a_grab_reported_after_the_timeout_is_carried(world_factory: Factory) ->
 
 def test_a_grab_reported_in_a_hold_resumes_by_carrying(world_factory: Factory) -> None:
     w = _late_world(world_factory)
-    w.run(lambda w: w.mission.phase is Phase.GRAB)
+    # the grab command goes once the hook has settled for the dwell: pause after it went
+    w.run(lambda w: w.mission.phase is Phase.GRAB and w.mission.ctx.gripper_sent is not None)
     w.operator("pause")
     w.run(lambda w: "late grab" in w.names())
     assert w.mission.phase is Phase.HOLD
