@@ -24,10 +24,11 @@ from sim_vehicle.sitl.truth import Case
 from sim_vehicle.sitl.watch import ONLY_TRUTH, Watch
 
 CLI = (sys.executable, "-m", "gcs.cli")
-#: The demo's set-up for the line course (gcs/demo/system.py: a 1 m/s descent, a 0.5 s dwell):
-#: with the bridge's defaults (0.5 m/s, 1 s) a descent takes 7.4 s of the 7.2 s that the turn
-#: gate leaves after realigning from a U-turn, and on the SITL the mission cut every descent of
-#: one leg at the same phase of the course, 36.4 s apart, for good (the gate's fix: s3-gate).
+#: The demo's set-up for the line course (gcs/demo/system.py: a 1 m/s descent, a 0.5 s dwell),
+#: so the SITL flies as the demo does. Measured before the descent gate on the hook's predicted
+#: error (s3-gate) was on main: with the bridge's defaults (0.5 m/s, 1 s) a descent took 7.4 s
+#: of the 7.2 s the fixed 5 deg/s turn gate left after realigning from a U-turn, and the
+#: mission cut every descent of one leg at the same phase of the course, 36.4 s apart, for good.
 DEMO_SETUP = ("--descend-speed", "1.0", "--align-dwell", "0.5")
 
 
@@ -62,57 +63,29 @@ class Flight:
         return f"sqlite:///{self.db}"
 
     def start(self) -> None:
+        """Save the survey, then start the bridge and the platform."""
         self.workdir.mkdir(parents=True, exist_ok=True)
+        self._save_survey()
+        speed = ["--speedup", f"{self.speedup:g}"]
+        platform = f"udp:127.0.0.1:{self.platform_port}"
+        bridge = ["bridge", "--platform", platform, "--vehicle", self.vehicle_url]
+        bridge += ["--mode", "guided", "--db", self.db_url, "--start", *speed]
+        self.bridge = self._run("bridge", [*bridge, *self.bridge_args])
+        c = self.case
+        links = ["--gs", f"udpout:127.0.0.1:{self.platform_port}"]
+        links += ["--out", f"udpout:127.0.0.1:{self.deck_port}"]
+        case = ["--course", c.course, "--speed", f"{c.speed_m_s:g}", "--gps", c.gps]
+        case += ["--seed", str(c.seed)]
+        self.platform = self._run("platform", ["sim", "platform", *links, *case, *speed])
+
+    def _save_survey(self) -> None:
+        """The platform's true offsets, saved as ``deckhand survey --import`` saves a file."""
         survey = self.workdir / "survey.csv"
         rows = PlatformSim().geometry.survey_offsets()
-        survey.write_text(
-            "point,forward_m,right_m\n"
-            + "".join(f"{i},{f!r},{r!r}\n" for i, (f, r) in enumerate(rows, start=1))
-        )
-        subprocess.run(
-            [*CLI, "survey", "--import", str(survey), "--db", self.db_url],
-            check=True,
-            capture_output=True,
-        )
-        speed = ("--speedup", f"{self.speedup:g}")
-        self.bridge = self._run(
-            "bridge",
-            [
-                "bridge",
-                "--platform",
-                f"udp:127.0.0.1:{self.platform_port}",
-                "--vehicle",
-                self.vehicle_url,
-                "--mode",
-                "guided",
-                "--db",
-                self.db_url,
-                "--start",
-                *speed,
-                *self.bridge_args,
-            ],
-        )
-        c = self.case
-        self.platform = self._run(
-            "platform",
-            [
-                "sim",
-                "platform",
-                "--gs",
-                f"udpout:127.0.0.1:{self.platform_port}",
-                "--out",
-                f"udpout:127.0.0.1:{self.deck_port}",
-                "--course",
-                c.course,
-                "--speed",
-                f"{c.speed_m_s:g}",
-                "--gps",
-                c.gps,
-                "--seed",
-                str(c.seed),
-                *speed,
-            ],
-        )
+        lines = "".join(f"{i},{f!r},{r!r}\n" for i, (f, r) in enumerate(rows, start=1))
+        survey.write_text("point,forward_m,right_m\n" + lines)
+        cmd = [*CLI, "survey", "--import", str(survey), "--db", self.db_url]
+        subprocess.run(cmd, check=True, capture_output=True)
 
     def _run(self, name: str, args: list[str]) -> subprocess.Popen[bytes]:
         log = open(self.workdir / f"{name}.err", "wb")  # noqa: SIM115

@@ -18,7 +18,8 @@ bridge's own recording (its SQLite file) ties them together without a wall clock
 
 The true points are the replayed car's pose, interpolated between its 200 Hz steps, put in
 the vehicle's home frame as the cargo model does (``flat_earth_offset``). The low phases
-(descend, grab, release) and the DO_GRIPPER instants are the bridge's own state records.
+(descend, grab, release) are the bridge's own state records, the DO_GRIPPER instants its
+recorded outgoing bytes.
 """
 
 from __future__ import annotations
@@ -34,6 +35,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
 from protocol.decoder import Decoder
 from protocol.geodesy import flat_earth_offset
@@ -46,6 +48,8 @@ from sim_vehicle.radio import Radio
 LOW_PHASES = ("descend", "grab", "release")
 HANDLE_M, HANDLE_TOL_M = 0.3, 0.2  # the cargo model's defaults (sim_vehicle/heli/cargo.py)
 ENVELOPE_WINDOW_S = 20.0
+GRIPPER = mavlink.MAV_CMD_DO_GRIPPER
+RETRY_S = 3.0  # the mission re-sends an unanswered command every command_retry_s (2 s)
 
 
 class TruthError(RuntimeError):
@@ -279,17 +283,7 @@ def judge(
     hook_m: float,
 ) -> Flown:
     """The flight recorded in the bridge's ``db`` and ``heard`` on the vehicle's second port."""
-    with sqlite3.connect(db) as conn:
-        targets = conn.execute(
-            "select t_s, v_north_m_s, v_east_m_s, heading_deg from targets order by id"
-        ).fetchall()
-        positions = conn.execute(
-            "select time_boot_ms / 1000.0, t_s from vehicle_positions"
-        ).fetchall()
-        rows = conn.execute(
-            "select t_s, kind, detail from events "
-            "where kind in ('mission.state', 'mission.info') order by id"
-        ).fetchall()
+    targets, positions, rows, raw = _recorded(db)
     hook = Hook.from_heard(heard)
     t0 = min(r[0] for r in targets)
     truth = PlatformTruth(case, max(r[0] for r in targets) - t0 + 60.0)
@@ -306,14 +300,53 @@ def judge(
         b1 = clocks.boot_of(nxt[0]) if nxt else float(hook.boot_s[-1])
         for b in hook.boot_s[(hook.boot_s >= b0) & (hook.boot_s < b1)]:
             _sample(flown, hook, truth.point(clocks.platform_of(b), point, home), float(b), home)
-        if name in ("grab", "release"):
-            pt = truth.point(clocks.platform_of(b0), point, home)
-            at = (name, int(leg[1]), point, t - states[0][0])
-            flown.checks.append(_check(at, hook.at(b0, home), pt, truth, home, hook_m))
+    for t, grab in gripper_commands(raw):
+        leg = next((_LEG.search(d) for st, _, d in reversed(states) if st <= t), None)
+        if leg is None:
+            continue
+        b = clocks.boot_of(t)
+        pt = truth.point(clocks.platform_of(b), int(leg[2]), home)
+        at = ("grab" if grab else "release", int(leg[1]), int(leg[2]), t - states[0][0])
+        flown.checks.append(_check(at, hook.at(b, home), pt, truth, home, hook_m))
     flown.delivered = sum(
         1 for _, k, d in rows if k == "mission.info" and json_detail(d)[0] == "release ok"
     )
     return flown
+
+
+def _recorded(db: Path) -> tuple[list[Any], ...]:
+    """The bridge's TARGETS, vehicle positions, mission records and outgoing vehicle bytes."""
+    with sqlite3.connect(db) as conn:
+        return tuple(
+            conn.execute(q).fetchall()
+            for q in (
+                "select t_s, v_north_m_s, v_east_m_s, heading_deg from targets order by id",
+                "select time_boot_ms / 1000.0, t_s from vehicle_positions",
+                "select t_s, kind, detail from events"
+                " where kind in ('mission.state', 'mission.info') order by id",
+                "select t_s, data from raw_chunks where link = 'vehicle' and outgoing order by id",
+            )
+        )
+
+
+def gripper_commands(raw: Sequence[tuple[float, bytes]]) -> list[tuple[float, bool]]:
+    """(bridge time, grab?) of each DO_GRIPPER the bridge sent, from its recorded outgoing
+    bytes: the instant the gripper is judged at (the mission may wait in GRAB or RELEASE before
+    it sends one, or send none). A repeat of the same action within ``RETRY_S`` of the last is
+    a retry, not a new command."""
+    parser = mavlink.MAVLink(None)
+    parser.robust_parsing = True
+    out: list[tuple[float, bool]] = []
+    last: dict[bool, float] = {}
+    for t, data in raw:
+        for m in parser.parse_buffer(bytes(data)) or []:
+            if m.get_type() not in ("COMMAND_LONG", "COMMAND_INT") or m.command != GRIPPER:
+                continue
+            grab = int(m.param2) == mavlink.GRIPPER_ACTION_GRAB
+            if t - last.get(grab, -math.inf) > RETRY_S:
+                out.append((t, grab))
+            last[grab] = t
+    return out
 
 
 def _sample(

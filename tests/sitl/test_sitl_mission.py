@@ -29,9 +29,11 @@ from sim_vehicle.sitl.truth import Case, judge
 from sim_vehicle.sitl.watch import Watch
 
 pytestmark = [pytest.mark.sitl, pytest.mark.slow, pytest.mark.timeout(900)]
-#: The SITL's, the bridge's and the platform's --speedup (DECKHAND_SITL_SPEEDUP to measure).
-SPEEDUP = float(os.environ.get("DECKHAND_SITL_SPEEDUP", "5"))
-#: Simulated seconds the whole mission may take: ~55 s to take off, ~110 s a bucket.
+#: The SITL's, the bridge's and the platform's --speedup (DECKHAND_SITL_SPEEDUP to change):
+#: 5 behaves as 1 on an idle machine (docs/simulation.md), but a whole mission at 5 stalled the
+#: bridge on this busy one (the jump gate then holds, as for a real stall): 3 leaves room.
+SPEEDUP = float(os.environ.get("DECKHAND_SITL_SPEEDUP", "3"))
+#: Simulated seconds the whole mission may take: ~55 s to take off, ~90 s a bucket.
 MISSION_S = 900.0
 GUIDED = 4  # ArduCopter's custom mode
 GEO = PlatformSim().geometry
