@@ -12,7 +12,7 @@ on the same truth. The ratio printed is SITL over sim heli.
 Target (issue 14): on the real autopilot at 2 m/s, RTK, rms < 5 cm and p95 < 10 cm.
 
     python benchmarks/sitl.py [--speedup 5] [--duration 900] [--course line] [--speed 2.0]
-        [--seed 0] [--only sitl|heli]
+        [--seed 0] [--only sitl|heli] [--set KEY=VALUE ...]
     python benchmarks/sitl.py --speedups 1,5,10 --duration 200   # which speed-up is real time
 
 ``--speedups`` flies the SITL only, once per speed-up, for ``--duration`` simulated seconds
@@ -30,7 +30,7 @@ from pathlib import Path
 from typing import Any
 
 from gcs.demo.tracking import tracking_figures
-from sim_vehicle.sitl.flight import Flight, start_sim_heli
+from sim_vehicle.sitl.flight import DEMO_SETUP, Flight, start_sim_heli
 from sim_vehicle.sitl.launch import BINARY, platform_home, start
 from sim_vehicle.sitl.truth import Case, Flown, judge
 from sim_vehicle.sitl.watch import Watch
@@ -38,12 +38,15 @@ from sim_vehicle.sitl.watch import Watch
 HOOK_M = 1.0  # the rig's default (bridge/rig.py), SIM_HOOK_M
 
 
-def fly(vehicle: str, case: Case, speedup: float, duration_s: float, work: Path) -> dict[str, Any]:
+def fly(
+    vehicle: str, case: Case, speedup: float, duration_s: float, work: Path, sets: list[str]
+) -> dict[str, Any]:
     """One flight on ``vehicle`` (sitl or heli): its figures, checks and wall time."""
     work.mkdir(parents=True)
     home = platform_home(case.course)
     t0 = time.monotonic()
-    flight = Flight(work, case, speedup, vehicle_url="")
+    extra = [a for kv in sets for a in ("--set", kv)]
+    flight = Flight(work, case, speedup, "", bridge_args=(*DEMO_SETUP, *extra))
     if vehicle == "sitl":
         s = start(work / "sitl", speedup, home)
         flight.vehicle_url, stop_vehicle = s.url, s.stop
@@ -126,6 +129,13 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--speed", type=float, default=2.0)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--only", choices=("sitl", "heli"))
+    p.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="a [mission] key for the bridge (deckhand bridge --set), e.g. lead_s=-0.02",
+    )
     a = p.parse_args(argv)
     if not BINARY.is_file() and a.only != "heli":
         print(f"benchmarks/sitl.py: no ArduPilot SITL at {BINARY}", file=sys.stderr)
@@ -136,13 +146,13 @@ def main(argv: list[str] | None = None) -> int:
     rows = []
     if a.speedups:
         for i, n in enumerate(float(x) for x in a.speedups.split(",")):
-            rows.append(fly("sitl", case, n, a.duration, work / f"sitl-{i}"))
+            rows.append(fly("sitl", case, n, a.duration, work / f"sitl-{i}", a.set))
             print(table(rows[-1:]).splitlines()[-1], flush=True)
         print(table(rows))
         return 0
     for vehicle in ("sitl", "heli"):
         if a.only in (None, vehicle):
-            rows.append(fly(vehicle, case, a.speedup, a.duration, work / vehicle))
+            rows.append(fly(vehicle, case, a.speedup, a.duration, work / vehicle, a.set))
             print(table(rows[-1:]).splitlines()[-1], flush=True)
     print(table(rows))
     if len(rows) == 2 and rows[0]["rms"] and rows[1]["rms"]:
