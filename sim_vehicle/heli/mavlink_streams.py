@@ -18,6 +18,7 @@ STREAMABLE = frozenset(
         M.MAVLINK_MSG_ID_EXTENDED_SYS_STATE, M.MAVLINK_MSG_ID_HOME_POSITION,
         M.MAVLINK_MSG_ID_VFR_HUD, M.MAVLINK_MSG_ID_BATTERY_STATUS,
         M.MAVLINK_MSG_ID_EKF_STATUS_REPORT, M.MAVLINK_MSG_ID_HEARTBEAT,
+        M.MAVLINK_MSG_ID_SIMSTATE,
         M.MAVLINK_MSG_ID_SYSTEM_TIME,
     }
 )  # fmt: skip
@@ -31,7 +32,8 @@ GROUPS: dict[int, tuple[int, ...]] = {
     M.MAV_DATA_STREAM_POSITION: (
         M.MAVLINK_MSG_ID_GLOBAL_POSITION_INT, M.MAVLINK_MSG_ID_LOCAL_POSITION_NED,
     ),
-    M.MAV_DATA_STREAM_EXTRA1: (M.MAVLINK_MSG_ID_ATTITUDE,),
+    # ArduCopter's EXTRA1 carries SIMSTATE (the simulator's truth) in SITL, just after ATTITUDE.
+    M.MAV_DATA_STREAM_EXTRA1: (M.MAVLINK_MSG_ID_ATTITUDE, M.MAVLINK_MSG_ID_SIMSTATE),
     M.MAV_DATA_STREAM_EXTRA2: (M.MAVLINK_MSG_ID_VFR_HUD,),
     M.MAV_DATA_STREAM_EXTRA3: (
         M.MAVLINK_MSG_ID_BATTERY_STATUS, M.MAVLINK_MSG_ID_EKF_STATUS_REPORT,
@@ -106,7 +108,9 @@ class Streams:
         return -1 if s is None else round(s * 1e6)
 
     def due(self, now: float) -> list[int]:
-        """Messages due now; each is rescheduled one interval on (not bunched after a gap)."""
+        """Messages due now, in message id order (a fixed order, as ArduPilot sends a stream:
+        ATTITUDE just before SIMSTATE, so a listener can time SIMSTATE by it); each is
+        rescheduled one interval on (not bunched after a gap)."""
         out = []
         for msg_id, interval in self.interval_s.items():
             t = self._next.get(msg_id)
@@ -114,4 +118,4 @@ class Streams:
                 out.append(msg_id)
                 base = now if t is None or now - t > interval else t
                 self._next[msg_id] = base + interval
-        return out
+        return sorted(out)
