@@ -13,7 +13,6 @@ import socket
 import sqlite3
 import subprocess
 import time
-from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
@@ -59,16 +58,6 @@ def states(db: Path) -> list[str]:
             "select detail from events where kind = 'mission.state' order by id"
         ).fetchall()
     return [json.loads(d)["name"] for (d,) in rows]
-
-
-@pytest.fixture
-def procs() -> Iterator[list[subprocess.Popen[str]]]:
-    started: list[subprocess.Popen[str]] = []
-    yield started
-    for p in started:
-        if p.poll() is None:
-            p.kill()
-        p.wait(timeout=10)
 
 
 def test_bridge_flies_the_mission_between_the_simulators(

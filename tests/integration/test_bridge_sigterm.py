@@ -16,7 +16,6 @@ import socket
 import sqlite3
 import subprocess
 import time
-from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
@@ -28,16 +27,6 @@ from sim_vehicle.platform.world import PlatformSim
 
 pytestmark = pytest.mark.timeout(120)
 OURS = (255, 190)  # the bridge's MAVLink identity (PilotConfig)
-
-
-@pytest.fixture
-def procs() -> Iterator[list[subprocess.Popen[str]]]:
-    started: list[subprocess.Popen[str]] = []
-    yield started
-    for p in started:
-        if p.poll() is None:
-            p.kill()
-        p.wait(timeout=10)
 
 
 def _drain(sock: socket.socket) -> None:

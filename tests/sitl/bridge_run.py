@@ -11,7 +11,6 @@ from __future__ import annotations
 import contextlib
 import json
 import signal
-import socket
 import sqlite3
 import subprocess
 import sys
@@ -21,14 +20,9 @@ from pathlib import Path
 from gcs.storage.db import open_database
 from gcs.storage.models_vehicle import SurveyPointRow, SurveyRow
 from sim_vehicle.platform.world import PlatformSim
+from sim_vehicle.sitl.flight import free_udp_port
 
 SURVEY_ID = 3
-
-
-def free_udp_port() -> int:
-    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
 
 
 def seed_survey(url: str) -> None:

@@ -12,55 +12,25 @@ from __future__ import annotations
 import json
 import os
 import signal
-import socket
 import sqlite3
 import subprocess
 import sys
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from pathlib import Path
 
 import pytest
+from bridge_run import free_udp_port, seed_survey
 from pymavlink import mavutil
 
-from gcs.storage.db import open_database
-from gcs.storage.models_vehicle import SurveyPointRow, SurveyRow
 from sim_vehicle.platform.world import PlatformSim
 
 pytestmark = [pytest.mark.sitl, pytest.mark.slow, pytest.mark.timeout(300)]
-SURVEY_ID = 3
 #: The SITL's, the bridge's and the platform's --speedup (DECKHAND_SITL_SPEEDUP to measure).
 SPEEDUP = float(os.environ.get("DECKHAND_SITL_SPEEDUP", "5"))
 #: Sim seconds the SITL may take from its first connection to the take-off altitude: the EKF
 #: uses GPS after about 42 s, then GUIDED, arming, 10 s of run-up (+2 s margin), the climb.
 TAKEOFF_WITHIN_S = 150.0
-
-
-def free_udp_port() -> int:
-    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
-
-
-def seed_survey(url: str) -> None:
-    """A saved survey with the simulated platform's true offsets (a perfect survey's)."""
-    from sqlalchemy import insert
-
-    offsets = PlatformSim().geometry.survey_offsets()
-    engine = open_database(url)
-    with engine.begin() as conn:
-        row = conn.execute(insert(SurveyRow).values(
-            version=1, survey_id=SURVEY_ID, created_at_s=time.time(), heading0_deg=0.0,
-            ref_lat_deg=0.0, ref_lon_deg=0.0, ref_alt_m=0.0, ref_spread_m=0.0, ref_n_fixes=1,
-        ))  # fmt: skip
-        key = row.inserted_primary_key
-        assert key is not None
-        conn.execute(insert(SurveyPointRow), [
-            {"survey_row_id": key[0], "point": i, "lat_deg": 0.0, "lon_deg": 0.0, "alt_m": 0.0,
-             "spread_m": 0.0, "n_fixes": 1, "forward_m": f, "right_m": r}
-            for i, (f, r) in enumerate(offsets, start=1)
-        ])  # fmt: skip
-    engine.dispose()
 
 
 def mission_records(db: Path, kind: str) -> list[dict[str, str]]:
@@ -69,16 +39,6 @@ def mission_records(db: Path, kind: str) -> list[dict[str, str]]:
             "select detail from events where kind = ? order by id", (f"mission.{kind}",)
         ).fetchall()
     return [json.loads(d) for (d,) in rows]
-
-
-@pytest.fixture
-def procs() -> Iterator[list[subprocess.Popen[str]]]:
-    started: list[subprocess.Popen[str]] = []
-    yield started
-    for p in started:
-        if p.poll() is None:
-            p.kill()
-        p.wait(timeout=10)
 
 
 def watch(url: str) -> mavutil.mavfile:
