@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pytest
 from bridge_run import BridgeRun
-from px4_sitl import Px4Sitl, platform_takeoff_point
+from px4_sitl import GroundTruth, Px4Sitl, Truth, platform_takeoff_point
 
 from protocol.geodesy import flat_earth_offset
 
@@ -26,6 +26,12 @@ BACKENDS = {
     "pymavlink": ("--backend", "pymavlink", "--mode", "offboard"),
     "mavsdk": ("--backend", "mavsdk", "--mode", "offboard"),
 }
+
+
+#: A hover: PX4's true position within HOVER_M of one spot for HOVER_S seconds.
+HOVER_M, HOVER_S = 0.3, 2.0
+#: How far from where the HOLD began PX4 may hover: braking from a leg's 2-3 m/s.
+HOLD_REACH_M = 3.0
 
 
 def await_state(run: BridgeRun, state: str, timeout_s: float) -> None:
@@ -81,18 +87,44 @@ def test_px4s_refusal_to_arm_is_alarmed_in_px4s_words(
     assert max(s.alt_m for s in px4.truth.samples) < home_alt + 0.5
 
 
+def hover_after(truth: GroundTruth, since: float, timeout_s: float) -> tuple[Truth, float] | None:
+    """The first moment after ``since`` that PX4 has stayed within ``HOVER_M`` of one spot for
+    ``HOVER_S`` (its truth), and how far it moved in that window; None if not within the time."""
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        window = [s for s in truth.samples if s.t >= since]
+        if window and window[-1].t - window[0].t >= HOVER_S:
+            last = window[-1]
+            recent = [s for s in window if s.t >= last.t - HOVER_S]
+            moved = max(_apart(s, last) for s in recent)
+            if moved < HOVER_M:
+                return last, moved
+        time.sleep(0.2)
+    return None
+
+
+def _apart(a: Truth, b: Truth) -> float:
+    north, east = flat_earth_offset(a.lat_deg, a.lon_deg, b.lat_deg, b.lon_deg)
+    return math.hypot(north, east)
+
+
 def test_the_platform_link_cut_in_flight_ends_in_a_hold_on_px4(
     px4: Px4Sitl, tmp_path: Path
 ) -> None:
     """The platform simulator stopped on the first leg: targets stale (climb), then missing for
     5 s (``--missing-action hold``, the default): HOLD, PX4 hovering in OFFBOARD on the held
-    set-point, with no failsafe of its own."""
+    set-point (the place the HOLD began: PX4 brakes from the leg's speed and comes back to it),
+    with no failsafe of its own."""
     run = BridgeRun(tmp_path, px4.vehicle_url, *BACKENDS["pymavlink"])
+    assert px4.truth is not None
     try:
         await_state(run, "transit", 120)
         run.stop_platform()
         await_state(run, "hold", 30)
-        time.sleep(4.0)  # a few seconds of the hold, to see PX4 hover (real time: PX4's clock)
+        at_hold = px4.truth.latest
+        assert at_hold is not None
+        # real time: PX4's clock; the hover is awaited, however long the braking takes here
+        hover = hover_after(px4.truth, at_hold.t, timeout_s=30.0)
     finally:
         code = run.stop()
     err, alarms = run.err(), run.events("mission.alarm")
@@ -100,9 +132,8 @@ def test_the_platform_link_cut_in_flight_ends_in_a_hold_on_px4(
     assert code == 0, err[-3000:]
     assert any(a.startswith("targets missing") for a in alarms), alarms
     assert not any("Failsafe" in a for a in alarms), alarms
-    assert px4.truth is not None
-    last = px4.truth.samples[-1]
-    before = next(s for s in reversed(px4.truth.samples) if s.t <= last.t - 2.0)
-    north, east = flat_earth_offset(before.lat_deg, before.lon_deg, last.lat_deg, last.lon_deg)
-    assert math.hypot(north, east) < 0.5, (before, last)  # hovering, not drifting off
-    assert last.alt_m > platform_takeoff_point()[2] + 3.0, last
+    assert hover is not None, "PX4 did not settle in the hold within 30 s"
+    spot, moved = hover
+    # the hold's spot is where the HOLD began, give or take the braking from the leg's speed
+    assert _apart(spot, at_hold) < HOLD_REACH_M, (at_hold, spot, moved)
+    assert spot.alt_m > platform_takeoff_point()[2] + 3.0, spot
