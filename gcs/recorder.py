@@ -22,7 +22,7 @@ from collections import defaultdict, deque
 from collections.abc import AsyncIterator, Callable, Mapping, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from enum import Enum
-from typing import Any
+from typing import Any, TypeVar
 
 from sqlalchemy import Connection, Engine, Table, exc, insert
 
@@ -36,6 +36,7 @@ from gcs.storage.models import Base
 from gcs.storage.sessions import create_session, end_session
 from protocol import Ack, Status, Survey, Targets
 
+_T = TypeVar("_T")
 log = logging.getLogger("deckhand.recorder")
 COMMIT_INTERVAL_S = 0.2
 Batch = Tables
@@ -306,7 +307,7 @@ class Recorder:
             timer.cancel()
             await self.flush()
 
-    async def _in_worker(self, fn: Callable[..., Any], *args: Any) -> Any:
+    async def _in_worker(self, fn: Callable[..., _T], *args: Any) -> _T:
         return await asyncio.get_running_loop().run_in_executor(self._pool, fn, *args)
 
 
