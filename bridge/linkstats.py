@@ -64,6 +64,8 @@ class LinkStatsSnapshot:
     sent_rate_hz: float = 0.0
     #: An endpoint's: messages it sent that the router dropped (read-only) or refused (safety).
     refused: int = 0
+    #: Frames a signed link's parser dropped: unsigned, MAVLink 1, wrong key or replayed.
+    signature_refused: int = 0
 
     def line(self) -> str:
         """A short one-line summary: ``name: 20.0 msg/s 1140 B/s loss 0.0% crc 0 age 0.05 s``."""
@@ -74,6 +76,8 @@ class LinkStatsSnapshot:
             if self.role == "endpoint"
             else ""
         )
+        if self.signature_refused:
+            out += f" badsig {self.signature_refused}"
         return (
             f"{self.link}{state}: {self.msg_rate_hz:.1f} msg/s {self.bytes_per_s:.0f} B/s "
             f"loss {self.loss_pct:.1f}% crc {self.crc_errors} bad {self.bad_headers} "
@@ -115,6 +119,7 @@ class LinkStats:
         self.foreign = 0
         self.sent = 0
         self.refused = 0
+        self.signature_refused = 0
         self._sent_times: deque[float] = deque()
         self._msg_times: deque[tuple[float, str]] = deque()
         self._byte_times: deque[tuple[float, int]] = deque()
@@ -238,4 +243,5 @@ class LinkStats:
             sent=self.sent,
             sent_rate_hz=len(self._sent_times) / span,
             refused=self.refused,
+            signature_refused=self.signature_refused,
         )

@@ -9,7 +9,12 @@ link's (``peer=`` and ``repin=`` on a listener, ``bridge.links.url``):
 - ``readonly=1``: what the endpoint sends is dropped and counted (it only watches);
 - ``control=1``: while the mission flies, its commands that move or disarm the helicopter pass
   (the safety pilot's ground station); without it they are refused;
-- ``name=NAME``: the link's name (default ``out1``, ``out2``...).
+- ``name=NAME``: the link's name (default ``out1``, ``out2``...);
+- ``key=FILE``: the endpoint's own MAVLink 2 signing key (a key file as ``--signing-key``
+  reads it, ``bridge.signing``): what it sends must verify against that key (unsigned or
+  badly signed frames are dropped and counted by its parser), and what goes to it is signed
+  with it (``bridge.router.signer``); without it the endpoint is unsigned. The vehicle link
+  keeps its own signing whatever the endpoints have.
 
 A bad endpoint raises ``EndpointError`` (a ``ValueError``), one line. ``OutConfig`` is a
 ``[[out]]`` table of the configuration file, ``endpoints_of(outs)`` their specs, and
@@ -18,13 +23,13 @@ A bad endpoint raises ``EndpointError`` (a ``ValueError``), one line. ``OutConfi
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, Final
 
 from bridge.links.url import LinkUrlError, parse_link_url
 
 PLATFORM_SYSID: Final = 17  # ArduPilot's ship-landing documentation's beacon
-ROUTER_OPTIONS: Final = ("types", "readonly", "control", "name")
+ROUTER_OPTIONS: Final = ("types", "readonly", "control", "name", "key")
 FLAGS: Final = {"1": True, "true": True, "yes": True, "0": False, "false": False, "no": False}
 
 
@@ -41,6 +46,7 @@ class EndpointSpec:
     types: frozenset[str] | None = None  # None: every message
     readonly: bool = False
     control: bool = False
+    signing_key: bytes | None = field(default=None, repr=False)  # None: unsigned
 
 
 def _flag(text: str, key: str, value: str) -> bool:
@@ -79,9 +85,20 @@ def _split(text: str) -> tuple[str, dict[str, str]]:
     return (base + "?" + "&".join(theirs) if theirs else base), ours
 
 
-def parse_endpoint(text: str, name: str) -> EndpointSpec:
+def _key(text: str, path: str) -> bytes:
+    from bridge.signing import KeyError_, load_key
+
+    if not path:
+        raise EndpointError(f"endpoint {text!r}: key= names no key file")
+    try:
+        return load_key(path)
+    except KeyError_ as exc:
+        raise EndpointError(f"endpoint {text!r}: {exc}") from None
+
+
+def parse_endpoint(text: str, name: str, key_file: str | None = None) -> EndpointSpec:
     """The endpoint ``text`` (a link URL with the router's options), named ``name`` unless
-    it says ``name=``."""
+    it says ``name=``, signed with ``key_file`` unless it says ``key=``."""
     url, options = _split(text.strip())
     try:
         parse_link_url(url)
@@ -95,7 +112,9 @@ def parse_endpoint(text: str, name: str) -> EndpointSpec:
     own = options.get("name", name)
     if not own:
         raise EndpointError(f"endpoint {text!r}: name= is empty")
-    return EndpointSpec(own, url, types, readonly, control)
+    path = options.get("key", key_file)
+    key = _key(text, path) if path is not None else None
+    return EndpointSpec(own, url, types, readonly, control, key)
 
 
 @dataclass(frozen=True, slots=True)
@@ -105,13 +124,15 @@ class OutConfig:
 
     url: str  # the endpoint's link URL, with the router's options after ``?``
     name: str | None = None  # its name in statistics and the recording (else out1, out2...)
+    #: its own MAVLink 2 key file: it must sign with it, and is signed to (else unsigned; as key=)
+    signing_key: str | None = None
 
 
 def endpoints_of(outs: tuple[OutConfig, ...]) -> tuple[EndpointSpec, ...]:
     """The endpoints of the ``[[out]]`` tables (or ``--out`` options); ``EndpointError``."""
     specs: list[EndpointSpec] = []
     for i, out in enumerate(outs):
-        spec = parse_endpoint(out.url, out.name or f"out{i + 1}")
+        spec = parse_endpoint(out.url, out.name or f"out{i + 1}", out.signing_key)
         if any(s.name == spec.name for s in specs):
             raise EndpointError(f"endpoint {out.url!r}: the name {spec.name!r} is used twice")
         specs.append(spec)
@@ -123,7 +144,8 @@ def add_out_arguments(parser: Any) -> None:
     parser.add_argument(
         "--out", metavar="URL", action="append",
         help="another ground station on the vehicle's traffic (repeat for more): a link URL "
-        "with ?types=A,B&readonly=1&control=1&name=N; replaces the file's [[out]] tables",
+        "with ?types=A,B&readonly=1&control=1&name=N&key=FILE (its own signing key); "
+        "replaces the file's [[out]] tables",
     )  # fmt: skip
     parser.add_argument(
         "--platform-sysid", type=int, metavar="N", default=PLATFORM_SYSID,

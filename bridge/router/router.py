@@ -15,6 +15,14 @@ counted; its commands told) or the safety rule refuses it: while the mission fli
 mode change leaves the mission's mode the guard is told (``taken_over``: the mission holds and
 says who did it). Refusals are counted per endpoint (``LinkStatsSnapshot.refused``) and told to
 the guard at most once a second per endpoint.
+
+Signing is per link (``bridge.router.signer``): an endpoint with a key (``key=FILE``) has its
+parser verify everything it sends (unsigned, MAVLink 1, wrong key or replayed: dropped there
+and counted, ``LinkStatsSnapshot.signature_refused``) and gets every frame signed again with
+its key; the vehicle link, when the pilot signs it (``vehicle_key``), gets the endpoints' and
+the beacon's frames signed with the vehicle's key, on a link id of their own
+(``VEHICLE_LINK_ID``: the pilot's stream keeps its timestamps). An unsigned link gets frames as
+they came, so an unsigned ground station weakens neither the vehicle link nor a signed one.
 """
 
 from __future__ import annotations
@@ -28,11 +36,15 @@ from typing import Any, Protocol
 from bridge.router.endpoint import EndpointSpec
 from bridge.router.routing import Routes, target_of
 from bridge.router.safety import moves_vehicle, requested_mode
+from bridge.router.signer import FrameSigner
 from bridge.station.events import VehicleMessage
+from bridge.station.mavlink_parser import MavlinkParser
 from bridge.station.station import Station
 
 #: A refusal is told to the guard at most this often per endpoint (all are counted).
 REFUSAL_TOLD_S = 1.0
+#: The signing link id of the router's frames to the vehicle (the pilot signs on link 0).
+VEHICLE_LINK_ID = 1
 
 
 class MissionGuard(Protocol):
@@ -61,6 +73,7 @@ class Router:
         *,
         own: tuple[int, int] = (255, 190),
         guard: MissionGuard | None = None,
+        vehicle_key: bytes | None = None,
     ) -> None:
         self.station = station
         self.vehicle_link = vehicle_link
@@ -76,6 +89,17 @@ class Router:
             links=[vehicle_link, *self.endpoints],
         )  # fmt: skip
         self._task: asyncio.Task[None] | None = None
+        self._signers: dict[str, FrameSigner] = {}
+        if vehicle_key is not None:
+            self._signers[vehicle_link] = FrameSigner(vehicle_key, VEHICLE_LINK_ID)
+        for e in self.endpoints.values():
+            if e.signing_key is not None:
+                self._signers[e.name] = FrameSigner(e.signing_key)
+                parser = station.decoder(e.name)
+                assert isinstance(parser, MavlinkParser)
+                parser.require_signing(e.signing_key)
+        #: The links whose frames the router signs (the vehicle's when ``vehicle_key``).
+        self.signed_links = frozenset(self._signers)
 
     async def run(self) -> None:
         """Route every vehicle message of the subscription until it ends."""
@@ -146,7 +170,10 @@ class Router:
             if spec.types is not None and kind not in spec.types:
                 self.counts[name, "filtered"] += 1
                 continue
-            if self.station.forward(name, data, t):
+            frame = self._framed(name, data)
+            if frame is None:
+                continue
+            if self.station.forward(name, frame, t):
                 self.counts[name, "to"] += 1
                 sent = True
             else:
@@ -154,8 +181,19 @@ class Router:
         if not sent and target[0] > 0 and origin == self.vehicle_link:
             self.counts[origin, "no_route"] += 1
 
+    def _framed(self, link: str, data: bytes) -> bytes | None:
+        """The frame as ``link`` takes it: signed with its key, or as it came."""
+        signer = self._signers.get(link)
+        if signer is None:
+            return bytes(data)
+        frame = signer.sign(bytes(data))
+        if frame is None:
+            self.counts[link, "unsignable"] += 1
+        return frame
+
     def _to_vehicle(self, origin: str, msg: Any) -> None:
-        if self.station.send(self.vehicle_link, bytes(msg.get_msgbuf())):
+        frame = self._framed(self.vehicle_link, msg.get_msgbuf())
+        if frame is not None and self.station.send(self.vehicle_link, frame):
             self.counts[origin, "to_vehicle"] += 1
         else:
             self.counts[origin, "unsent_vehicle"] += 1

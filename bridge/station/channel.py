@@ -104,6 +104,9 @@ class Channel:
                 bytes_discarded=m.bytes_discarded,
                 invalid_values=self.invalid_values,
             )
+            self.stats.signature_refused = (
+                m.unsigned_rejected + m.badsig_rejected + m.mavlink1_rejected
+            )
 
     def stream_ended(self, t: float) -> None:
         """A dropped connection ends the byte stream: a message cut off by it is truncated.

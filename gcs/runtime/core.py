@@ -299,8 +299,9 @@ def _router(config: RuntimeConfig, station: Station, pilot: Pilot | None) -> Rou
         return Router(station, vehicle, config.endpoints)
     own = (pilot.config.system_id, pilot.config.component_id)
     return Router(
-        station, pilot.config.vehicle_link, config.endpoints, own=own, guard=PilotGuard(pilot)
-    )
+        station, pilot.config.vehicle_link, config.endpoints, own=own, guard=PilotGuard(pilot),
+        vehicle_key=pilot.config.signing_key,
+    )  # fmt: skip
 
 
 def _pilot_links(

@@ -6,13 +6,12 @@ that must arrive is sent along the same path, and the client checks what came be
 
 from __future__ import annotations
 
-import asyncio
-import socket
-from collections.abc import AsyncIterator, Callable
+from collections.abc import AsyncIterator
 from typing import Any
 
 import pytest
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
+from router_peers import Peer, counted, kind, types_from
 
 from bridge.router.endpoint import parse_endpoint
 from bridge.router.router import Router
@@ -20,62 +19,6 @@ from bridge.station.link_spec import LinkSpec
 from bridge.station.station import Station
 
 M = mavlink
-
-
-class Peer:
-    """A MAVLink sender and receiver on its own loopback UDP socket."""
-
-    def __init__(self, system: int, component: int, to: tuple[str, int] | None = None) -> None:
-        self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-        self.sock.bind(("127.0.0.1", 0))
-        self.sock.setblocking(False)
-        self.port = self.sock.getsockname()[1]
-        self.to = to
-        self.mav = M.MAVLink(None, system, component)
-        self.reader = M.MAVLink(None)
-        self.reader.robust_parsing = True
-        self.got: list[Any] = []
-        self.cursor = 0  # what ``until`` has returned so far
-
-    def send(self, msg: Any) -> None:
-        assert self.to is not None
-        self.sock.sendto(msg.pack(self.mav), self.to)
-        self.mav.seq = (self.mav.seq + 1) % 256
-
-    def heartbeat(self, mav_type: int = M.MAV_TYPE_GCS) -> None:
-        autopilot = M.MAV_AUTOPILOT_INVALID if mav_type == M.MAV_TYPE_GCS else 3
-        self.send(self.mav.heartbeat_encode(mav_type, autopilot, 1, 4, M.MAV_STATE_ACTIVE))
-
-    async def until(self, match: Callable[[Any], bool]) -> list[Any]:
-        """Receive until a message matches; everything received before it (with it last)."""
-        loop = asyncio.get_running_loop()
-        start = self.cursor
-        while True:
-            for i, m in enumerate(self.got[start:], start):
-                if match(m):
-                    self.cursor = i + 1
-                    return self.got[start : i + 1]
-            data, addr = await asyncio.wait_for(loop.sock_recvfrom(self.sock, 4096), 20)
-            if self.to is None:
-                self.to = addr  # a listener's peer: reply to where the bytes came from
-            self.got += [
-                m for m in self.reader.parse_buffer(data) or [] if m.get_type() != "BAD_DATA"
-            ]
-
-
-async def counted(router: Router, link: str, what: str, n: int) -> None:
-    """Await the router's count of ``what`` on ``link`` reaching ``n``."""
-    while router.counts[link, what] < n:
-        await asyncio.sleep(0.005)
-
-
-def types_from(got: list[Any], system: int) -> list[str]:
-    """The types of the messages in ``got`` that ``system`` sent."""
-    return [m.get_type() for m in got if m.get_srcSystem() == system]
-
-
-def kind(name: str, **fields: int) -> Callable[[Any], bool]:
-    return lambda m: m.get_type() == name and all(getattr(m, k) == v for k, v in fields.items())
 
 
 @pytest.fixture
