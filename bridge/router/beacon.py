@@ -9,6 +9,12 @@ the last STATUS fix carried forward by the frame's velocity to the frame's arriv
 velocity and heading. ``to_vehicle=True`` sends them to the vehicle as well (the beacon
 FOLLOW uses). Everything goes out through the router (``Router.originate``), to every
 endpoint by its filter.
+
+The bucket points and the two areas (``bridge.router.platform_plan``): once a second of the
+platform's frames, NAMED_VALUE_FLOAT offsets of each point and area centre from the antenna,
+to every endpoint (not to the vehicle); and a fence (the areas) and a rally set (the points)
+for whoever downloads them: the router gives the beacon what endpoints address to its system
+(``Router.serve``), and the answers go back to the asker only (addressed to it).
 """
 
 from __future__ import annotations
@@ -22,6 +28,7 @@ from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
 from bridge.pilot.mavlink_side import pack_next
 from bridge.router.endpoint import PLATFORM_SYSID
+from bridge.router.platform_plan import PlanServer, named_values
 from bridge.router.router import Router
 from bridge.station.events import PlatformMessage
 from bridge.station.station import Station
@@ -30,6 +37,7 @@ from protocol.geodesy import flat_earth_point
 
 M = mavlink
 HEARTBEAT_S = 1.0
+NAMED_VALUE_S = 1.0  # of the platform's frames' time
 
 
 class PlatformBeacon:
@@ -53,6 +61,10 @@ class PlatformBeacon:
             "beacon", maxsize=256, kinds=[PlatformMessage], links=[platform_link]
         )
         self._t0: float | None = None
+        self._targets: Targets | None = None  # the last TARGETS
+        self._named_t = float("-inf")
+        self.plans = PlanServer(self.mav)
+        router.serve(system_id, self.request)
 
     async def run(self) -> None:
         """Heartbeats on the loop's clock and a position per TARGETS, until the station stops."""
@@ -83,7 +95,26 @@ class PlatformBeacon:
         if isinstance(msg, Status):
             self._fix = (msg, t)
         elif isinstance(msg, Targets) and self._fix is not None:
-            self._send(self.position(msg, t), t)
+            self._targets = msg
+            position = self.position(msg, t)
+            self._send(position, t)
+            if t - self._named_t >= NAMED_VALUE_S:
+                self._named_t = t
+                self._named(msg, position, t)
+
+    def request(self, msg: Any, t: float) -> None:
+        """A message an endpoint addressed to the platform: the plans' download answered."""
+        alt_m = self._fix[0].antenna_alt_m if self._fix is not None else 0.0
+        for reply in self.plans.answer(msg, self._targets, alt_m):
+            pack_next(reply, self.mav)
+            self.router.originate(reply, t)
+
+    def _named(self, targets: Targets, position: Any, t: float) -> None:
+        antenna = (position.lat / 1e7, position.lon / 1e7)
+        for name, value in named_values(targets, antenna):
+            msg = self.mav.named_value_float_encode(position.time_boot_ms, name.encode(), value)
+            pack_next(msg, self.mav)
+            self.router.originate(msg, t)
 
     def position(self, targets: Targets, t: float) -> Any:
         """GLOBAL_POSITION_INT of the antenna at ``t``: the fix carried by the velocity."""

@@ -14,7 +14,9 @@ counted; its commands told) or the safety rule refuses it: while the mission fli
 (``bridge.router.safety``) passes only from a ``control`` endpoint, and when such an endpoint's
 mode change leaves the mission's mode the guard is told (``taken_over``: the mission holds and
 says who did it). Refusals are counted per endpoint (``LinkStatsSnapshot.refused``) and told to
-the guard at most once a second per endpoint.
+the guard at most once a second per endpoint. What an endpoint addresses to a system that
+deckhand serves itself (``serve``: the platform's, ``bridge.router.beacon``) goes to that
+system's handler and nowhere else.
 
 Signing is per link (``bridge.router.signer``): an endpoint with a key (``key=FILE``) has its
 parser verify everything it sends (unsigned, MAVLink 1, wrong key or replayed: dropped there
@@ -30,7 +32,7 @@ from __future__ import annotations
 import asyncio
 import contextlib
 from collections import Counter
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from typing import Any, Protocol
 
 from bridge.router.endpoint import EndpointSpec
@@ -89,6 +91,7 @@ class Router:
             links=[vehicle_link, *self.endpoints],
         )  # fmt: skip
         self._task: asyncio.Task[None] | None = None
+        self._served: dict[int, Callable[[Any, float], None]] = {}
         self._signers: dict[str, FrameSigner] = {}
         if vehicle_key is not None:
             self._signers[vehicle_link] = FrameSigner(vehicle_key, VEHICLE_LINK_ID)
@@ -140,6 +143,11 @@ class Router:
         if spec.readonly:
             self._refuse(spec, "readonly", what)
             return
+        served = self._served.get(target_of(msg)[0])
+        if served is not None:  # for a system of deckhand's own (the platform): only there
+            self.counts[link, "to_served"] += 1
+            served(msg, event.t)
+            return
         flying = self.guard is not None and self.guard.flying()
         if what is not None and flying and not spec.control:
             self._refuse(spec, "refused", what)
@@ -149,6 +157,14 @@ class Router:
         self._out(link, msg, source, event.t)
         if what is not None and flying and self.guard is not None:
             self._watch_mode(spec, msg, what, self.guard)
+
+    def serve(self, system_id: int, handler: Callable[[Any, float], None]) -> None:
+        """Give ``handler`` what endpoints address to ``system_id`` (a system of deckhand's
+        own, the platform's: ``bridge.router.beacon``), instead of routing it; read-only
+        endpoints stay refused."""
+        if not 0 < system_id < 256:
+            raise ValueError(f"system id must be 1..255, not {system_id}")
+        self._served[system_id] = handler
 
     def originate(self, msg: Any, t: float, *, to_vehicle: bool = False) -> None:
         """A message of deckhand's own (packed: the platform beacon's) to every endpoint that
