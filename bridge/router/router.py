@@ -14,7 +14,17 @@ counted; its commands told) or the safety rule refuses it: while the mission fli
 (``bridge.router.safety``) passes only from a ``control`` endpoint, and when such an endpoint's
 mode change leaves the mission's mode the guard is told (``taken_over``: the mission holds and
 says who did it). Refusals are counted per endpoint (``LinkStatsSnapshot.refused``) and told to
-the guard at most once a second per endpoint.
+the guard at most once a second per endpoint. What an endpoint addresses to a system that
+deckhand serves itself (``serve``: the platform's, ``bridge.router.beacon``) goes to that
+system's handler and nowhere else.
+
+Signing is per link (``bridge.router.signer``): an endpoint with a key (``key=FILE``) has its
+parser verify everything it sends (unsigned, MAVLink 1, wrong key or replayed: dropped there
+and counted, ``LinkStatsSnapshot.signature_refused``) and gets every frame signed again with
+its key; the vehicle link, when the pilot signs it (``vehicle_key``), gets the endpoints' and
+the beacon's frames signed with the vehicle's key, on a link id of their own
+(``VEHICLE_LINK_ID``: the pilot's stream keeps its timestamps). An unsigned link gets frames as
+they came, so an unsigned ground station weakens neither the vehicle link nor a signed one.
 """
 
 from __future__ import annotations
@@ -22,17 +32,21 @@ from __future__ import annotations
 import asyncio
 import contextlib
 from collections import Counter
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from typing import Any, Protocol
 
 from bridge.router.endpoint import EndpointSpec
 from bridge.router.routing import Routes, target_of
 from bridge.router.safety import moves_vehicle, requested_mode
+from bridge.router.signer import FrameSigner
 from bridge.station.events import VehicleMessage
+from bridge.station.mavlink_parser import MavlinkParser
 from bridge.station.station import Station
 
 #: A refusal is told to the guard at most this often per endpoint (all are counted).
 REFUSAL_TOLD_S = 1.0
+#: The signing link id of the router's frames to the vehicle (the pilot signs on link 0).
+VEHICLE_LINK_ID = 1
 
 
 class MissionGuard(Protocol):
@@ -61,6 +75,7 @@ class Router:
         *,
         own: tuple[int, int] = (255, 190),
         guard: MissionGuard | None = None,
+        vehicle_key: bytes | None = None,
     ) -> None:
         self.station = station
         self.vehicle_link = vehicle_link
@@ -76,6 +91,18 @@ class Router:
             links=[vehicle_link, *self.endpoints],
         )  # fmt: skip
         self._task: asyncio.Task[None] | None = None
+        self._served: dict[int, Callable[[Any, float], None]] = {}
+        self._signers: dict[str, FrameSigner] = {}
+        if vehicle_key is not None:
+            self._signers[vehicle_link] = FrameSigner(vehicle_key, VEHICLE_LINK_ID)
+        for e in self.endpoints.values():
+            if e.signing_key is not None:
+                self._signers[e.name] = FrameSigner(e.signing_key)
+                parser = station.decoder(e.name)
+                assert isinstance(parser, MavlinkParser)
+                parser.require_signing(e.signing_key)
+        #: The links whose frames the router signs (the vehicle's when ``vehicle_key``).
+        self.signed_links = frozenset(self._signers)
 
     async def run(self) -> None:
         """Route every vehicle message of the subscription until it ends."""
@@ -116,6 +143,11 @@ class Router:
         if spec.readonly:
             self._refuse(spec, "readonly", what)
             return
+        served = self._served.get(target_of(msg)[0])
+        if served is not None:  # for a system of deckhand's own (the platform): only there
+            self.counts[link, "to_served"] += 1
+            served(msg, event.t)
+            return
         flying = self.guard is not None and self.guard.flying()
         if what is not None and flying and not spec.control:
             self._refuse(spec, "refused", what)
@@ -125,6 +157,14 @@ class Router:
         self._out(link, msg, source, event.t)
         if what is not None and flying and self.guard is not None:
             self._watch_mode(spec, msg, what, self.guard)
+
+    def serve(self, system_id: int, handler: Callable[[Any, float], None]) -> None:
+        """Give ``handler`` what endpoints address to ``system_id`` (a system of deckhand's
+        own, the platform's: ``bridge.router.beacon``), instead of routing it; read-only
+        endpoints stay refused."""
+        if not 0 < system_id < 256:
+            raise ValueError(f"system id must be 1..255, not {system_id}")
+        self._served[system_id] = handler
 
     def originate(self, msg: Any, t: float, *, to_vehicle: bool = False) -> None:
         """A message of deckhand's own (packed: the platform beacon's) to every endpoint that
@@ -146,7 +186,10 @@ class Router:
             if spec.types is not None and kind not in spec.types:
                 self.counts[name, "filtered"] += 1
                 continue
-            if self.station.forward(name, data, t):
+            frame = self._framed(name, data)
+            if frame is None:
+                continue
+            if self.station.forward(name, frame, t):
                 self.counts[name, "to"] += 1
                 sent = True
             else:
@@ -154,8 +197,19 @@ class Router:
         if not sent and target[0] > 0 and origin == self.vehicle_link:
             self.counts[origin, "no_route"] += 1
 
+    def _framed(self, link: str, data: bytes) -> bytes | None:
+        """The frame as ``link`` takes it: signed with its key, or as it came."""
+        signer = self._signers.get(link)
+        if signer is None:
+            return bytes(data)
+        frame = signer.sign(bytes(data))
+        if frame is None:
+            self.counts[link, "unsignable"] += 1
+        return frame
+
     def _to_vehicle(self, origin: str, msg: Any) -> None:
-        if self.station.send(self.vehicle_link, bytes(msg.get_msgbuf())):
+        frame = self._framed(self.vehicle_link, msg.get_msgbuf())
+        if frame is not None and self.station.send(self.vehicle_link, frame):
             self.counts[origin, "to_vehicle"] += 1
         else:
             self.counts[origin, "unsent_vehicle"] += 1
