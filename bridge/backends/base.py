@@ -79,6 +79,15 @@ class TextEvent:
 
 
 @dataclass(frozen=True, slots=True)
+class ParamEvent:
+    """A parameter's value as the vehicle reported it (read back after a ``WriteParam``)."""
+
+    time_s: float
+    name: str
+    value: float
+
+
+@dataclass(frozen=True, slots=True)
 class OffboardLost:
     """Offboard control ended without our asking: the mode left OFFBOARD, or set-points stopped."""
 
@@ -108,6 +117,7 @@ BackendEvent = (
     | HealthEvent
     | HomeEvent
     | TextEvent
+    | ParamEvent
     | OffboardLost
     | CommandFailed
     | CommandDone

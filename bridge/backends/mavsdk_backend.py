@@ -2,7 +2,9 @@
 
 ``MavsdkBackend`` connects to one autopilot, reports its telemetry as ``bridge.backends``
 events, and carries out the mission's commands: arm, disarm, take-off, land and return
-through the action plugin; ``SetMode("guided")`` starts offboard (PX4's OFFBOARD) and
+through the action plugin; ``WriteParam`` through the param plugin (MAVSDK waits for PX4's
+PARAM_VALUE), then the value read back (``get_param_*``) as a ``ParamEvent``;
+``SetMode("guided")`` starts offboard (PX4's OFFBOARD) and
 ``SendSetPoint`` streams position plus velocity feed-forward and yaw through
 ``set_position_velocity_ned``, in the NED frame of home (the origin of PX4's local position).
 
@@ -27,6 +29,7 @@ from mavsdk.asyncio import ComponentType, Configuration, Mavsdk
 from mavsdk.asyncio.plugins.action import ActionAsync
 from mavsdk.asyncio.plugins.gripper import GripperAsync
 from mavsdk.asyncio.plugins.offboard import OffboardAsync, PositionNedYaw, VelocityNedYaw
+from mavsdk.asyncio.plugins.param import ParamAsync
 from mavsdk.asyncio.plugins.telemetry import TelemetryAsync
 
 from bridge.backends.base import (
@@ -38,6 +41,7 @@ from bridge.backends.base import (
     HomeEvent,
     ModeEvent,
     OffboardLost,
+    ParamEvent,
 )
 from bridge.backends.mavsdk_telemetry import TelemetryPump
 from bridge.guidance.setpoint import SetPoint
@@ -54,6 +58,7 @@ from bridge.mission.commands import (
     SendSetPoint,
     SetMode,
     Takeoff,
+    WriteParam,
 )
 from protocol.geodesy import flat_earth_offset
 
@@ -91,6 +96,7 @@ class MavsdkBackend:
         self._action: Any = None
         self._offboard: Any = None
         self._gripper: Any = None
+        self._param: Any = None
         self._tasks: list[asyncio.Task[None]] = []
         self._offboard_wanted = False
         self._last_setpoint_s: float | None = None
@@ -110,7 +116,7 @@ class MavsdkBackend:
             await self.close()
             raise BackendError(f"no autopilot on {url} within {timeout_s:g} s")
         self._action, self._offboard = ActionAsync(system), OffboardAsync(system)
-        self._gripper = GripperAsync(system)
+        self._gripper, self._param = GripperAsync(system), ParamAsync(system)
         loop = asyncio.get_running_loop()
         self._tasks = [loop.create_task(c) for c in self.pump.streams(TelemetryAsync(system))]
         self._tasks.append(loop.create_task(self._watch_offboard()))
@@ -150,6 +156,9 @@ class MavsdkBackend:
             return  # records are not sent; MAVSDK sets its own message rates
         if isinstance(command, MotorInterlock):
             self._failed(command, "no motor interlock through MAVSDK (a PX4 vehicle has none)")
+            return
+        if isinstance(command, WriteParam):
+            await self._write_param(command)
             return
         if isinstance(command, SetMode) and command.mode == "follow":
             self._failed(command, "follow mode is flown through the pymavlink backend")
@@ -202,6 +211,21 @@ class MavsdkBackend:
 
     def _failed(self, command: Command, reason: str) -> None:
         self._emit(CommandFailed(self._now(), type(command).__name__, reason))
+
+    async def _write_param(self, command: WriteParam) -> None:
+        """Set, then read back: the value PX4 holds is the mission's ``VehicleParam``."""
+        p, name = self._param, command.name
+        try:
+            if command.integer:
+                await p.set_param_int(name, round(command.value))
+                value = float(await p.get_param_int(name))
+            else:
+                await p.set_param_float(name, command.value)
+                value = float(await p.get_param_float(name))
+        except Exception as exc:  # MAVSDK's ParamError
+            self._emit(CommandFailed(self._now(), f"WriteParam {name}", _one_line(exc)))
+            return
+        self._emit(ParamEvent(self._now(), name, value))
 
     async def _takeoff(self, alt_m: float) -> None:
         await self._action.set_takeoff_altitude(alt_m)

@@ -4,9 +4,10 @@
 state's reading of the MAVLink messages behind the event: a position is ``VehiclePosition``;
 armed and mode changes are a ``VehicleHeartbeat`` (with MAVSDK's mode names spelled as the
 pymavlink path spells PX4's: HOLD is AUTO.LOITER, RETURN_TO_LAUNCH is AUTO.RTL, ...); health
-is the GPS fix and estimator readiness; a command's outcome is a ``CommandAck`` under the
-mission's name for it; a STATUSTEXT and a loss of offboard are ``VehicleText`` (the mode
-change that comes with the loss arrives as its own heartbeat).
+is the GPS fix and estimator readiness; a parameter read back is a ``VehicleParam``; a
+command's outcome is a ``CommandAck`` under the mission's name for it; a STATUSTEXT and a loss
+of offboard are ``VehicleText`` (the mode change that comes with the loss arrives as its own
+heartbeat).
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ from bridge.backends.base import (
     HealthEvent,
     ModeEvent,
     OffboardLost,
+    ParamEvent,
     PositionEvent,
     TextEvent,
 )
@@ -31,6 +33,7 @@ from bridge.mission.events import (
     VehicleEkf,
     VehicleGps,
     VehicleHeartbeat,
+    VehicleParam,
     VehiclePosition,
     VehicleText,
 )
@@ -72,6 +75,8 @@ class MissionEvents:
             return self._ack(event)
         if isinstance(event, TextEvent):
             return [VehicleText(event.text, event.severity)]
+        if isinstance(event, ParamEvent):
+            return [VehicleParam(event.name, event.value)]
         if isinstance(event, OffboardLost):
             return [VehicleText(f"Offboard lost: {event.reason}", WARNING)]
         return []

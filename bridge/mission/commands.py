@@ -69,6 +69,16 @@ class ReadParam:
 
 
 @dataclass(frozen=True, slots=True)
+class WriteParam:
+    """Set one of the vehicle's parameters (PARAM_SET, answered by its PARAM_VALUE): an INT32
+    one when ``integer`` (PX4's enums), else REAL32."""
+
+    name: str
+    value: float
+    integer: bool = False
+
+
+@dataclass(frozen=True, slots=True)
 class Takeoff:
     """Climb to ``alt_m`` above the take-off point (``alt_amsl_m`` above mean sea level).
 
@@ -121,6 +131,7 @@ Command = (
     | Disarm
     | MotorInterlock
     | ReadParam
+    | WriteParam
     | Takeoff
     | SendSetPoint
     | Gripper

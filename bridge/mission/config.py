@@ -102,6 +102,16 @@ class MissionConfig:
     runup_margin_s: float = 2.0  # waited on top of the H_RSC_RUNUP_TIME read
     #: ARMING waits this long at most for the autopilot's pre-arm checks after a refusal.
     arming_timeout_s: float = 120.0
+    # --- PX4's own failsafes, written in PREFLIGHT and read back before arming (PX4 flavour)
+    #: PX4: the preflight sets COM_OF_LOSS_T and COM_OBL_RC_ACT and arms only once PX4 reads
+    #: them back so (false: PX4's own values are left as they are, unchecked).
+    px4_set_failsafes: bool = True
+    #: PX4's COM_OF_LOSS_T: OFFBOARD this long without our set-points is lost (PX4's range
+    #: 0-60 s, its default 1 s; deckhand streams at 10-20 Hz).
+    px4_offboard_loss_s: float = 1.0
+    #: PX4's COM_OBL_RC_ACT: what PX4 does when OFFBOARD is lost: hold (5, Hold mode), return
+    #: (3) or land (4); PX4's default 0 (Position mode) needs a manual controller.
+    px4_offboard_loss_action: FailsafeAction = "hold"
     home_capture_m: float = 1.0  # the return ends this close to the take-off point
 
     def __post_init__(self) -> None:
@@ -126,6 +136,7 @@ _POSITIVE = (
     "target_stale_s", "target_missing_s", "heartbeat_timeout_s", "fence_radius_m",
     "fence_height_m", "setpoint_period_s", "setpoint_min_interval_s", "command_retry_s",
     "home_capture_m", "arming_timeout_s", "float_max_error_m", "stall_s",
+    "px4_offboard_loss_s",
 )  # fmt: skip
 
 
@@ -138,6 +149,11 @@ def config_problems(cfg: MissionConfig) -> list[str]:
         problems.append(f"control must be setpoints or follow, got {cfg.control!r}")
     if cfg.missing_action not in ("hold", "return", "land"):
         problems.append(f"missing_action must be hold, return or land, got {cfg.missing_action!r}")
+    if cfg.px4_offboard_loss_s > 60.0:
+        problems.append("px4_offboard_loss_s must be at most 60 (COM_OF_LOSS_T's range)")
+    if cfg.px4_offboard_loss_action not in ("hold", "return", "land"):
+        problems.append("px4_offboard_loss_action must be hold, return or land, "
+                        f"got {cfg.px4_offboard_loss_action!r}")  # fmt: skip
     if not cfg.buckets or any(b not in (1, 2, 3, 4) for b in cfg.buckets):
         problems.append(f"buckets must be some of 1..4, got {cfg.buckets}")
     problems += [f"{name} must be positive" for name in _POSITIVE if not getattr(cfg, name) > 0]

@@ -95,6 +95,7 @@ class MissionContext:
     # --- ground phases
     runup_done: bool = False
     params_at: float | None = None
+    params_confirmed: bool = False  # PX4's failsafe parameters read back (``px4_params``)
     autopilot_return: bool = False  # RETURNING flown by the autopilot's RTL, not set-points
     preflight_seen: tuple[str, ...] = ()
     streams_at: float | None = None

@@ -44,6 +44,7 @@ from bridge.mission.events import (
     VehicleText,
 )
 from bridge.modes import flavor_mode_name
+from bridge.param_wire import from_wire
 from bridge.station.vehicle_state import (
     EKF_READY,
     Battery,
@@ -102,7 +103,7 @@ def mission_events(
         case Battery() if part.prearm_ok is not None:
             return [VehiclePrearm(part.prearm_ok)]
         case ParamValue():
-            return [VehicleParam(part.name, part.value)]
+            return [VehicleParam(part.name, from_wire(part.value, part.param_type, flavor))]
     return []
 
 

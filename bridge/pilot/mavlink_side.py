@@ -5,8 +5,9 @@
 asked), DO_SET_MODE with each autopilot's custom mode (``bridge.modes.MISSION_MODES``),
 COMPONENT_ARM_DISARM, DO_AUX_FUNCTION 32 for the heli's motor interlock (param2 0 low, 2 high),
 NAV_TAKEOFF (ArduPilot: height above home; PX4: above mean sea level), DO_GRIPPER, NAV_LAND and
-NAV_RETURN_TO_LAUNCH; PARAM_REQUEST_READ by name; set-points as SET_POSITION_TARGET_GLOBAL_INT
-(``encode_setpoint``). ``pack_next`` packs a message with the link's next sequence number.
+NAV_RETURN_TO_LAUNCH; PARAM_REQUEST_READ by name and PARAM_SET (``bridge.param_wire``);
+set-points as SET_POSITION_TARGET_GLOBAL_INT (``encode_setpoint``). ``pack_next`` packs a
+message with the link's next sequence number.
 ``MavlinkSide(station, link, mav, ...)`` encodes each command and sends it on the link. In follow
 mode (``control="follow"``) the set-points go out as FOLLOW_TARGET (and the beacon, and PX4's
 height) through ``bridge.follow.FollowEncoder``, and the follow parameters are written before
@@ -42,8 +43,10 @@ from bridge.mission.commands import (
     SendSetPoint,
     SetMode,
     Takeoff,
+    WriteParam,
 )
 from bridge.modes import MISSION_MODE_NUMBERS, px4_split
+from bridge.param_wire import to_wire
 from bridge.signing import SigningWatch, advance_timestamp, sign_outgoing
 from bridge.station.mavlink_parser import MavlinkParser
 from bridge.station.station import Station
@@ -186,27 +189,14 @@ class CommandEncoder:
         match cmd:
             case SendSetPoint():
                 ms = int(max(now - self.boot_time_s, 0.0) * 1000.0)
-                return [
-                    encode_setpoint(
-                        self.mav,
-                        cmd.setpoint,
-                        self.flavor,
-                        self.target_system,
-                        self.target_component,
-                        ms,
-                    )
-                ]
+                ts, tc = self.target_system, self.target_component
+                return [encode_setpoint(self.mav, cmd.setpoint, self.flavor, ts, tc, ms)]
             case RequestStreams():
                 return [self._interval(name, hz) for name, hz in cmd.streams]
             case SetMode():
                 return [self._long(mavlink.MAV_CMD_DO_SET_MODE, self._mode_params(cmd.mode))]
-            case ReadParam():
-                name = cmd.name.encode("ascii")
-                return [
-                    self.mav.param_request_read_encode(
-                        self.target_system, self.target_component, name, -1
-                    )
-                ]
+            case ReadParam() | WriteParam():
+                return [self._param(cmd)]
             case Record():
                 return []
         return [self._simple(cmd)]
@@ -243,6 +233,14 @@ class CommandEncoder:
             case ReturnHome():
                 return self._long(mavlink.MAV_CMD_NAV_RETURN_TO_LAUNCH, (0, 0, 0, 0, 0, 0, 0))
         raise TypeError(f"not a mission command: {cmd!r}")
+
+    def _param(self, cmd: ReadParam | WriteParam) -> mavlink.MAVLink_message:
+        name, ts, tc = cmd.name.encode("ascii"), self.target_system, self.target_component
+        if isinstance(cmd, ReadParam):
+            return self.mav.param_request_read_encode(ts, tc, name, -1)
+        return self.mav.param_set_encode(
+            ts, tc, name, *to_wire(cmd.value, cmd.integer, self.flavor)
+        )
 
     def _mode_params(self, mode: FlightMode) -> Params:
         flag = float(mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED)

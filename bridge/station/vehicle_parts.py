@@ -149,11 +149,13 @@ class VehicleAck:
 
 @dataclass(frozen=True, slots=True)
 class ParamValue:
-    """PARAM_VALUE: one parameter's name and value (as the float the message carries)."""
+    """PARAM_VALUE: one parameter's name and value (as the float the message carries: see
+    ``bridge.param_wire`` for what an integer's float means) and its MAV_PARAM_TYPE."""
 
     name: str
     value: float
     t: float
+    param_type: int = 9  # MAV_PARAM_TYPE_REAL32
 
 
 @dataclass(frozen=True, slots=True)

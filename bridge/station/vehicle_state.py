@@ -214,7 +214,7 @@ def _param_value(msg: Any, now: float) -> ParamValue:
     name = msg.param_id
     if isinstance(name, bytes):
         name = name.decode("ascii", "replace")
-    return ParamValue(name.rstrip("\x00"), float(msg.param_value), now)
+    return ParamValue(name.rstrip("\x00"), float(msg.param_value), now, int(msg.param_type))
 
 
 def _system_time(msg: Any, now: float) -> SystemTime:

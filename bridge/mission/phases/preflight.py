@@ -10,12 +10,13 @@ not run until it is lowered (then "Accels inconsistent" for 10 s): the interlock
 here (MAV_CMD_DO_AUX_FUNCTION 32, low) as soon as the vehicle is heard disarmed, so those
 seconds pass while its EKF waits for GPS, and again when the vehicle says it is engaged (at
 boot its RC8 sets the switch a second or so after it answers: ``on_text``); and
-H_RSC_RUNUP_TIME is asked for, for RUNUP.
+H_RSC_RUNUP_TIME is asked for, for RUNUP. PX4: its offboard-loss failsafe is set and read back
+(``bridge.mission.px4_params``) before the mission may arm.
 """
 
 from __future__ import annotations
 
-from bridge.mission import refusals
+from bridge.mission import px4_params, refusals
 from bridge.mission import state as st
 from bridge.mission.commands import MotorInterlock, ReadParam, RequestStreams
 from bridge.mission.context import MissionContext
@@ -36,7 +37,10 @@ def tick(ctx: MissionContext) -> Fire | None:
         _ask_runup_time(ctx)
         if not (ctx.world.interlock_low or ctx.world.armed or ctx.retry(MotorInterlock(False))):
             return Trigger.REFUSED, refusals.why(ctx, "motor interlock not lowered", "interlock")
-    problems = tuple(st.preflight_problems(ctx.cfg, ctx.world, ctx.guidance, ctx.now))
+    if not ctx.ardupilot and st.heartbeat_ok(ctx.cfg, ctx.world, ctx.now):
+        px4_params.write(ctx)
+    found = st.preflight_problems(ctx.cfg, ctx.world, ctx.guidance, ctx.now)
+    problems = tuple(found + px4_params.problems(ctx))
     if problems != ctx.preflight_seen:
         ctx.preflight_seen = problems
         if problems:

@@ -2,8 +2,9 @@
 
 Everything steps on plain ``now`` floats (no clock, no I/O), so a whole cargo run is a test of
 a second or two. The helicopter obeys the mission's commands as the autopilots do in outline
-(mode, arm, interlock, take-off, set-points with feed-forward, gripper, land) and the gripper
-succeeds only within 0.25 m of the true point at hook height, as the simulator's does.
+(mode, arm, interlock, take-off, set-points with feed-forward, gripper, land, parameters) and
+the gripper succeeds only within 0.25 m of the true point at hook height, as the simulator's
+does.
 """
 
 from __future__ import annotations
@@ -44,7 +45,7 @@ from bridge.mission import (
     VehiclePrearm,
     VehicleText,
 )
-from bridge.mission.commands import Command
+from bridge.mission.commands import Command, WriteParam
 from protocol.geodesy import body_to_ned, local_offset, local_point
 from protocol.messages import FLAG_INS_ALIGNED, FLAG_SURVEY_LOADED, Status, Survey, Targets
 from protocol.survey import points_from_offsets
@@ -260,6 +261,8 @@ class World:
                     h.target = (h.north_m, h.east_m, GROUND_ALT + cmd.alt_m, 0.0, 0.0, 0.0)
             case ReadParam(name="H_RSC_RUNUP_TIME") if h.runup_param_s is not None:
                 self.pending.append(VehicleParam(cmd.name, h.runup_param_s))
+            case WriteParam():  # PX4's failsafes (bridge.mission.px4_params): echoed back
+                self.pending.append(VehicleParam(cmd.name, cmd.value))
             case SendSetPoint():
                 sp = cmd.setpoint
                 n, e = local_offset(LAT0, LON0, sp.lat_deg, sp.lon_deg)

@@ -30,6 +30,7 @@ from bridge.mission.events import (
 )
 from bridge.mission.vehicle_events import ACKED, events_from_mavlink, mission_events
 from bridge.modes import AUTOPILOTS, MISSION_MODES, mode_number
+from bridge.param_wire import from_wire
 from bridge.station.station import LinkSpec, Station, VehicleMessage
 from bridge.station.vehicle_state import VehicleState, VehicleUpdate
 
@@ -101,7 +102,9 @@ def agrees(event: Event, state: VehicleState, flavor: str) -> None:
         case VehiclePrearm():
             assert state.battery is not None and event.ok == state.battery.prearm_ok
         case VehicleParam():
-            assert event.value == state.params[event.name].value
+            # PX4 sends an integer's bytes as the float (bridge.param_wire): decoded once, here
+            raw = state.params[event.name]
+            assert event.value == from_wire(raw.value, raw.param_type, flavor)
         case CommandAck():
             ack = state.acks[-1]
             assert event.command == ACKED[ack.command] and event.accepted == ack.accepted
@@ -126,8 +129,8 @@ def test_mission_events_are_the_vehicle_state_s_reading(flavor: str) -> None:
     assert replayed == run.heard  # exactly what the mission heard in the run
     kinds = {type(e) for e in replayed}
     heard = {VehicleHeartbeat, VehiclePosition, VehicleGps, VehicleText, CommandAck, VehiclePrearm}
-    heard |= {GpsTime}
-    assert kinds == heard | ({VehicleEkf, VehicleParam} if flavor == "ardupilot" else set())
+    heard |= {GpsTime, VehicleParam}  # ArduPilot's H_RSC_RUNUP_TIME, PX4's failsafes
+    assert kinds == heard | ({VehicleEkf} if flavor == "ardupilot" else set())
     modes = {e.mode for e in replayed if isinstance(e, VehicleHeartbeat) and e.armed}
     assert MISSION_MODES[flavor]["guided"] in modes
     assert state.heartbeat is not None and state.heartbeat.armed
