@@ -2,27 +2,44 @@
 
 ``deckhand bridge --flavor px4`` and ``deckhand sim platform`` as subprocesses (``BridgeRun``),
 PX4 on its offboard link. What PX4 holds is read from PX4 itself (``px4-param show`` in its own
-shell).
+shell), what it does from its HEARTBEAT and STATUSTEXT on the offboard port once the bridge has
+gone (``Px4Listener``) and from SIH's ground truth.
 
 - The preflight sets COM_OF_LOSS_T and COM_OBL_RC_ACT (``px4_offboard_loss_s``,
   ``px4_offboard_loss_action``) through either backend, and PX4 holds them before arming.
+- OFFBOARD lost in flight: the bridge killed (SIGKILL: no hand-over, the set-points simply
+  stop) on the first leg; PX4 leaves OFFBOARD for the action the preflight set, hold (the
+  default: AUTO.LOITER, hovering near where it left OFFBOARD) or land (AUTO.LAND, down there
+  and disarmed).
 """
 
 from __future__ import annotations
 
+import math
 import re
+import socket
+import threading
 import time
+from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import pytest
 from bridge_run import BridgeRun
-from px4_sitl import Px4Sitl
+from px4_sitl import Px4Sitl, Truth, platform_takeoff_point
+from pymavlink.dialects.v20 import development as dialect
+
+from bridge.modes import flavor_mode_name
+from protocol.geodesy import flat_earth_offset
 
 pytestmark = [pytest.mark.sitl, pytest.mark.slow, pytest.mark.timeout(240)]
 
 PYMAVLINK = ("--backend", "pymavlink", "--mode", "offboard")
 BACKENDS = {"pymavlink": PYMAVLINK, "mavsdk": ("--backend", "mavsdk", "--mode", "offboard")}
 LOSS_LAND = ("--set", "px4_offboard_loss_s=0.8", "--set", "px4_offboard_loss_action=land")
+HOME_ALT_M = platform_takeoff_point()[2]
+ARMED = 128  # MAV_MODE_FLAG_SAFETY_ARMED
 
 
 def await_state(run: BridgeRun, state: str, timeout_s: float) -> None:
@@ -58,3 +75,163 @@ def test_preflight_sets_px4s_offboard_loss_failsafe_before_arming(
     assert "PX4 failsafes: COM_OF_LOSS_T 0.8 s, COM_OBL_RC_ACT 4 (land)" in said, said
     states = run.states()
     assert states.index("arming") == states.index("preflight") + 1, states
+
+
+@dataclass(frozen=True, slots=True)
+class Beat:
+    """One HEARTBEAT from PX4: when it arrived (monotonic), its mode by PX4's name, armed."""
+
+    t: float
+    mode: str
+    armed: bool
+
+
+class Px4Listener:
+    """PX4's HEARTBEATs and STATUSTEXTs on its offboard port (where the bridge listened), read
+    on a thread: PX4 goes on sending there whoever listens."""
+
+    def __init__(self, px4: Px4Sitl) -> None:
+        self.sysid = px4.sysid
+        self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        self.sock.bind(("127.0.0.1", px4.offboard_port))
+        self.sock.settimeout(0.2)
+        self.beats: list[Beat] = []
+        self.texts: list[tuple[float, str]] = []
+        self._mav = dialect.MAVLink(None)
+        self._mav.robust_parsing = True
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._read, name="px4-listen", daemon=True)
+        self._thread.start()
+
+    def _read(self) -> None:
+        while not self._stop.is_set():
+            try:
+                data = self.sock.recv(65536)
+            except TimeoutError:
+                continue
+            for msg in self._mav.parse_buffer(data) or []:
+                self._take(msg, time.monotonic())
+
+    def _take(self, msg: Any, t: float) -> None:
+        if msg.get_srcSystem() != self.sysid:
+            return
+        if msg.get_type() == "HEARTBEAT":
+            mode = flavor_mode_name("px4", msg.custom_mode)
+            self.beats.append(Beat(t, mode, bool(msg.base_mode & ARMED)))
+        elif msg.get_type() == "STATUSTEXT":
+            self.texts.append((t, str(msg.text)))
+
+    def await_beat(self, ok: Callable[[Beat], bool], timeout_s: float) -> Beat:
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline:
+            found = next((b for b in list(self.beats) if ok(b)), None)
+            if found is not None:
+                return found
+            time.sleep(0.1)
+        raise AssertionError(f"no such HEARTBEAT within {timeout_s:g} s: {self.modes()}")
+
+    def modes(self) -> list[str]:
+        """The modes PX4 reported, each change once."""
+        out: list[str] = []
+        for b in self.beats:
+            if not out or out[-1] != b.mode:
+                out.append(b.mode)
+        return out
+
+    def close(self) -> None:
+        self._stop.set()
+        self._thread.join(timeout=2)
+        self.sock.close()
+
+
+def truth_at(px4: Px4Sitl, t: float) -> Truth:
+    """The last truth sample at or before ``t`` (monotonic)."""
+    assert px4.truth is not None
+    return next(s for s in reversed(px4.truth.samples) if s.t <= t)
+
+
+def await_truth(
+    px4: Px4Sitl, ok: Callable[[Truth, Truth], bool], timeout_s: float, window_s: float = 1.0
+) -> Truth:
+    """Until ``ok(window_s ago, now)`` holds on SIH's truth; the sample that made it hold."""
+    assert px4.truth is not None
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        last = px4.truth.latest
+        grown = last is not None and last.t - px4.truth.samples[0].t > window_s
+        if last is not None and grown and ok(truth_at(px4, last.t - window_s), last):
+            return last
+        time.sleep(0.2)
+    raise AssertionError(f"the truth never did it within {timeout_s:g} s: {px4.truth.latest}")
+
+
+def drift_m(a: Truth, b: Truth) -> float:
+    north, east = flat_earth_offset(a.lat_deg, a.lon_deg, b.lat_deg, b.lon_deg)
+    return math.hypot(north, east)
+
+
+def trace(px4: Px4Sitl, listener: Px4Listener, at: Truth) -> str:
+    """Every second from ``at``: how far from it, how high above home, PX4's mode."""
+    assert px4.truth is not None
+    out, t = [], at.t - 2.0
+    while t <= px4.truth.samples[-1].t:
+        s = truth_at(px4, t)
+        mode = next((b.mode for b in reversed(listener.beats) if b.t <= t), "?")
+        out.append(f"{t - at.t:+.0f}s {drift_m(at, s):.1f}m {s.alt_m - HOME_ALT_M:.1f}m {mode}")
+        t += 1.0
+    return "; ".join(out)
+
+
+def hovering(a: Truth, b: Truth) -> bool:
+    """Within 0.3 m sideways and up or down from ``a`` to ``b``."""
+    return drift_m(a, b) < 0.3 and abs(b.alt_m - a.alt_m) < 0.3
+
+
+@pytest.mark.parametrize(("action", "mode"), [("hold", "AUTO.LOITER"), ("land", "AUTO.LAND")])
+def test_offboard_lost_in_flight_ends_in_px4s_configured_action(
+    px4: Px4Sitl, tmp_path: Path, action: str, mode: str
+) -> None:
+    """The bridge killed on the first leg (no hand-over: the set-points stop). PX4 says
+    "Failsafe activated" and goes from OFFBOARD to the action set: hold hovers, armed, where
+    it could brake to; land comes down and disarms. PX4 was accelerating along the leg when
+    the stream stopped and flew on for COM_OF_LOSS_T, so "where" is within 15 m of where it
+    left OFFBOARD (measured: from 5-6 m/s it overshoots 12-17 m and comes back to 4-9 m from
+    that point, hold, or lands 5-8 m from it)."""
+    extra = () if action == "hold" else ("--set", "px4_offboard_loss_action=land")
+    run = BridgeRun(tmp_path, px4.vehicle_url, *PYMAVLINK, *extra)
+    listener = None
+    try:
+        await_state(run, "transit", 120)
+        run.bridge.kill()  # no goodbye: the set-points stop, the port is free
+        run.bridge.wait(timeout=10)
+        cut = time.monotonic()
+        listener = Px4Listener(px4)
+        left = listener.await_beat(lambda b: b.mode != "OFFBOARD", 20.0)
+        if action == "hold":  # three seconds hovering within 0.3 m, on SIH's truth
+            end = await_truth(px4, hovering, 60.0, window_s=3.0)
+        else:
+            end = truth_at(px4, listener.await_beat(lambda b: not b.armed, 90.0).t)  # disarmed
+        at_cut, at_left = truth_at(px4, cut), truth_at(px4, left.t)
+        story = (listener.modes(), listener.texts, trace(px4, listener, at_cut))
+    finally:
+        if listener is not None:
+            listener.close()
+        run.stop()
+    assert run.states()[-1] == "transit", run.states()  # the bridge was killed in OFFBOARD
+    assert left.mode == mode, story  # straight from OFFBOARD to the action set
+    assert "Failsafe activated" in " ".join(t for _, t in listener.texts), story
+    assert "AUTO.RTL" not in listener.modes(), story  # not PX4's default (Position -> return)
+    assert drift_m(at_left, end) < 15.0, story
+    speed = drift_m(truth_at(px4, left.t - 1.0), at_left)
+    if action == "hold":
+        last = next(b for b in reversed(listener.beats) if b.t <= end.t)
+        assert last.mode == mode and last.armed, story
+        assert end.alt_m > HOME_ALT_M + 2.0, story  # hovering in the air, not landed
+    else:
+        assert abs(end.alt_m - HOME_ALT_M) < 0.5, story  # on the ground, then disarmed
+    said = next(t for t, text in listener.texts if "Failsafe activated" in text)
+    print(f"{action}: PX4 modes {listener.modes()}, {[t for _, t in listener.texts]} "
+          f"{said - cut:.1f} s after the cut; "
+          f"{mode} {left.t - cut:.1f} s after the cut at {speed:.1f} m/s, "
+          f"{drift_m(at_left, end):.1f} m on to where it stopped "
+          f"({end.t - cut:.1f} s after the cut); trace {story[2]}")  # fmt: skip
