@@ -91,7 +91,9 @@ class Mission:
         ctx.out = []
         ctx.now = now
         refusals.settle(ctx)
-        if ctx.phase not in FINAL_PHASES and ctx.phase is not Phase.IDLE:
+        if ctx.phase is Phase.IDLE:
+            preflight.ask_streams(ctx, heard_only=True)  # telemetry before any start
+        elif ctx.phase not in FINAL_PHASES:
             failsafes.watch_vehicle(ctx, now)
             told = ctx.guidance.latency_note(now, ctx.report.started_s)
             if told:

@@ -1,7 +1,9 @@
 """The top-down map: platform, areas, bucket points, helicopter, its target and track.
 
 Pure: draws a ``ConsoleView`` onto a ``BrailleCanvas`` around a centre at a scale. Each area
-is drawn as a rectangle round the centroid of its four points, turned with the heading.
+is drawn as a rectangle round the centroid of its four points, turned with the heading. A
+helicopter off the map (on the ground at its take-off point while the platform drives away)
+is an arrow and its distance at the map's edge, in its direction.
 """
 
 from __future__ import annotations
@@ -98,6 +100,9 @@ def draw_map(
             canvas.line(x, y, x + dx, y + dy, TARGET_STYLE)
     if heli.position is not None:
         x, y = pr.ll(heli.position)
+        if not (0 <= x < canvas.width and 0 <= y < canvas.height):
+            _off_map(canvas, pr, heli.position)
+            return
         hdg = math.radians(heli.heading_deg or 0.0)
         canvas.polygon([(x - 2, y - 2), (x + 2, y - 2), (x + 2, y + 2), (x - 2, y + 2)], HELI_STYLE)
         canvas.line(x, y, x + 4 * math.sin(hdg), y - 4 * math.cos(hdg), HELI_STYLE)
@@ -133,3 +138,25 @@ def _draw_platform(pr: _Projector, view: ConsoleView, g: Geometry) -> None:
         canvas.dot(px, py, style)
     if plat.antenna is not None:
         canvas.dot(*pr.ll(plat.antenna), "magenta")
+
+
+#: Arrows by the direction's octant, counted from east anticlockwise.
+_ARROWS = "→↗↑↖←↙↓↘"
+
+
+def _off_map(canvas: BrailleCanvas, pr: _Projector, where: LatLon) -> None:
+    """An arrow towards ``where`` and its distance, on the map's edge in its direction."""
+    north, east = flat_earth_offset(pr.centre[0], pr.centre[1], where[0], where[1])
+    octant = round(math.atan2(north, east) / (math.pi / 4)) % 8
+    label = f"{_ARROWS[octant]}H {math.hypot(north, east):.0f} m"
+    # where the line from the centre to ``where`` leaves the map, in cells
+    x, y = pr.ne(north, east)
+    cx, cy = canvas.width / 2, canvas.height / 2
+    f = min(
+        (cx - 1) / abs(x - cx) if x != cx else math.inf,
+        (cy - 1) / abs(y - cy) if y != cy else math.inf,
+    )
+    col = int(cx + (x - cx) * f) >> 1
+    row = int(cy + (y - cy) * f) >> 2
+    col = min(max(col - (len(label) if east > 0 else 0), 0), max(canvas.cols - len(label), 0))
+    canvas.text(col * 2, min(max(row, 0), canvas.rows - 1) * 4, label, HELI_STYLE)

@@ -1,5 +1,8 @@
 """PREFLIGHT: ask for streams until the helicopter is heard, then wait for every check.
 
+``ask_streams`` also runs in IDLE (``Mission.tick``): the streams are asked for as soon as the
+helicopter's heartbeat is heard, so its telemetry is shown and recorded before any start.
+
 The checks (``bridge.mission.state.preflight_problems``): fresh platform link, platform GPS,
 the matching survey, the deck altitude, the vehicle's heartbeat, position, GPS and EKF, and
 the autopilot's own pre-arm checks where it reports them (SYS_STATUS). Each new set of
@@ -26,12 +29,20 @@ from bridge.mission.triggers import Fire, Trigger
 STREAMS_EVERY_S = 5.0
 
 
-def tick(ctx: MissionContext) -> Fire | None:
-    if ctx.world.position is None and (
-        ctx.streams_at is None or ctx.now - ctx.streams_at >= STREAMS_EVERY_S
-    ):
+def ask_streams(ctx: MissionContext, heard_only: bool = False) -> None:
+    """Ask for the streams every ``STREAMS_EVERY_S`` while no fresh position is heard (none
+    yet, or the vehicle rebooted and forgot); ``heard_only``: only once a heartbeat came."""
+    w = ctx.world
+    if heard_only and w.heartbeat_s is None:
+        return
+    fresh = w.position is not None and ctx.now - w.position_s < STREAMS_EVERY_S
+    if not fresh and (ctx.streams_at is None or ctx.now - ctx.streams_at >= STREAMS_EVERY_S):
         ctx.streams_at = ctx.now
         ctx.out.append(RequestStreams())
+
+
+def tick(ctx: MissionContext) -> Fire | None:
+    ask_streams(ctx)
     if ctx.ardupilot and st.heartbeat_ok(ctx.cfg, ctx.world, ctx.now):
         _ask_runup_time(ctx)
         if not (ctx.world.interlock_low or ctx.world.armed or ctx.retry(MotorInterlock(False))):

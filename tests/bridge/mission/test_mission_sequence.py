@@ -22,6 +22,8 @@ from bridge.mission import (
     SetMode,
     SurveyIn,
     Takeoff,
+    VehicleHeartbeat,
+    VehiclePosition,
     VehicleText,
 )
 from protocol.messages import Survey
@@ -184,6 +186,26 @@ def test_pure_mission_without_world() -> None:
     out = m.step(0.0, [OperatorAction("start")])
     assert m.phase is Phase.PREFLIGHT
     assert any(isinstance(c, RequestStreams) for c in out)
+
+
+def test_idle_asks_for_streams_once_the_helicopter_is_heard() -> None:
+    """Telemetry before any start: nothing is sent to a vehicle not heard; its heartbeat brings
+    the stream request (again every 5 s while no position comes, none while positions flow),
+    and the mission stays idle."""
+
+    def streams(out: list[Any]) -> int:
+        return sum(isinstance(c, RequestStreams) for c in out)
+
+    m = Mission(MissionConfig())
+    assert [c for t in range(50) for c in m.tick(t * 0.1)] == []
+    out = m.step(5.0, [VehicleHeartbeat(armed=False, mode="STABILIZE")])
+    assert streams(out) == 1 and len(out) == 1
+    assert streams([c for t in range(51, 100) for c in m.tick(t * 0.1)]) == 0
+    assert streams(m.tick(10.0)) == 1  # no position yet: asked again
+    quiet: list[Any] = []
+    for k in range(1, 200):
+        quiet += m.step(10.0 + k * 0.1, [VehiclePosition(52.0, 4.0, 10.0)])
+    assert streams(quiet) == 0 and m.phase is Phase.IDLE
 
 
 @pytest.mark.parametrize(
