@@ -7,9 +7,11 @@ return or landing).
 
 - heartbeat lost / back (every phase after PREFLIGHT): while lost the mission waits;
 - platform GPS below RTK fixed (every phase from PREFLIGHT): one ``platform GPS degraded``
-  alarm that says what the fix allows (``checks.gps_refusal``), cleared when RTK fixed is back;
+  alarm that says what the fix allows (``checks.gps_refusal``), cleared when RTK fixed is back
+  (in any phase);
 - targets stale, targets missing (over a leg; cleared in any phase once targets are fresh
-  again); the descent gate (the hook's predicted error) near the deck, until the gripper acts;
+  again, ``clear_ended``, also after the mission ended); the descent gate (the hook's
+  predicted error) near the deck, until the gripper acts;
 - target jump: guidance's track gate rejected a frame (the first of an episode; cleared when
   the gate's episode ends, ``clear_target_jump``).
 """
@@ -48,11 +50,22 @@ def watch_vehicle(ctx: MissionContext, now: float) -> None:
         fire(ctx, Trigger.HEARTBEAT_BACK, "realign after heartbeat loss")
 
 
+def clear_ended(ctx: MissionContext, now: float) -> None:
+    """Fresh targets end the stale and missing alarms, RTK fixed the platform GPS alarm, in
+    any phase once started and the vehicle heard or not: a link back after the landing it
+    caused leaves no alarm active on a done mission."""
+    age = ctx.guidance.age_s(now)
+    if age <= ctx.cfg.target_stale_s:
+        _targets_fresh(ctx, age)
+    status = ctx.world.status
+    if status is not None and status.fix_type >= RTK_FIXED and GPS_ALARM in ctx.alarms.active:
+        ctx.note("platform GPS recovered", fix_name(status.fix_type))
+        ctx.clear_alarm(GPS_ALARM, f"{fix_name(status.fix_type)} again")
+
+
 def watch_platform(ctx: MissionContext, now: float) -> None:
     watch_gps(ctx)
     cfg, age = ctx.cfg, ctx.guidance.age_s(now)
-    if age <= cfg.target_stale_s:
-        _targets_fresh(ctx, age)
     if ctx.phase not in LEG_PHASES:
         return
     watch_descent(ctx)
@@ -103,10 +116,7 @@ def watch_gps(ctx: MissionContext) -> None:
     fix = status.fix_type
     held = ctx.alarms.active.get(GPS_ALARM)
     if fix >= RTK_FIXED:
-        if held is not None:
-            ctx.note("platform GPS recovered", fix_name(fix))
-            ctx.clear_alarm(GPS_ALARM, f"{fix_name(fix)} again")
-        return
+        return  # cleared by ``clear_ended``
     detail = gps_alarm_detail(ctx, fix)
     if held is not None and held.detail != detail:
         ctx.note(GPS_ALARM, detail)  # the same alarm, a new cause

@@ -93,7 +93,9 @@ class Mission:
         refusals.settle(ctx)
         if ctx.phase is Phase.IDLE:
             preflight.ask_streams(ctx, heard_only=True)  # telemetry before any start
-        elif ctx.phase not in FINAL_PHASES:
+            return self._flush()
+        failsafes.clear_ended(ctx, now)  # alarms whose condition ended, in any phase
+        if ctx.phase not in FINAL_PHASES:
             failsafes.watch_vehicle(ctx, now)
             told = ctx.guidance.latency_note(now, ctx.report.started_s)
             if told:

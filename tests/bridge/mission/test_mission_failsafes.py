@@ -65,6 +65,28 @@ def test_targets_missing_trigger_the_configured_action(
         assert any(isinstance(c, Land) for c in w.commands)
 
 
+@pytest.mark.parametrize("action", ["return", "land"])
+def test_the_targets_alarms_clear_once_fresh_even_after_the_mission_ended(
+    world_factory: Factory, action: str
+) -> None:
+    """A link back after the landing it caused (the mission DONE): the targets alarms end,
+    so no alarm stays active on a finished mission."""
+    w = world_factory(missing_action=action)
+    _start_and_reach(w, Phase.TRANSIT, leg=1)
+    cut = w.now
+    back = {"at": math.inf}
+    w.targets_off = lambda t: cut <= t < back["at"]
+    w.run(lambda w: w.mission.phase is Phase.DONE, max_s=120)
+    assert "targets missing" in w.mission.alarms.active
+    back["at"] = w.now
+    w.run(lambda w: w.now >= back["at"] + 2.0, max_s=3)
+    assert w.mission.alarms.active == {}
+    cleared = [r for r in w.records if r.kind == "cleared" and r.time_s >= back["at"]]
+    assert {r.name for r in cleared} == {"targets stale", "targets missing"}
+    assert "targets fresh again" in [r.name for r in w.records if r.time_s >= back["at"]]
+    assert w.mission.phase is Phase.DONE
+
+
 def test_missing_hold_waits_for_the_operator(world_factory: Factory) -> None:
     w = world_factory(missing_action="hold")
     _start_and_reach(w, Phase.TRANSIT, leg=1)
