@@ -16,15 +16,19 @@ ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "tests" / "gcs" / "console"))
 
-from frozen_state import FrozenBackend, FrozenSurvey, main_views, surveyed  # noqa: E402
+from frozen_state import FrozenBackend, FrozenSurvey, finished, main_views, surveyed  # noqa: E402
 
 from gcs.console.app import make_app  # noqa: E402
 
 OUT = Path(__file__).resolve().parent
 
 
-async def shot(name: str, size: tuple[int, int], keys: Iterable[str], survey: FrozenSurvey) -> None:
+async def shot(
+    name: str, size: tuple[int, int], keys: Iterable[str], survey: FrozenSurvey, ended: bool = False
+) -> None:
     backend = FrozenBackend(main_views(), survey)
+    if ended:
+        finished(backend)
     app = make_app(backend, refresh_hz=1.0)
     async with app.run_test(size=size) as pilot:
         await pilot.pause()
@@ -46,6 +50,7 @@ async def main() -> None:
     await shot("console-survey-review", (120, 36), ("s",), surveyed())
     await shot("console-help", (120, 36), ("question_mark",), surveyed())
     await shot("console-confirm", (120, 36), ("m",), surveyed())
+    await shot("console-summary", (120, 36), (), surveyed(), ended=True)
 
 
 if __name__ == "__main__":

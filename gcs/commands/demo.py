@@ -15,13 +15,16 @@ recorder writes the session (source ``demo``) into the database every command us
 else ``$DECKHAND_DB``, else ``./deckhand.db``), and the console shows it all unless
 ``--headless`` (or when there is no terminal).
 ``--speedup N`` runs N times faster than real time; ``--speedup 0`` runs on the virtual clock,
-as fast as the machine allows. The JSON report goes to stdout (and ``--report FILE``); the
-exit status is 0 only when all four buckets were delivered. ``--mode follow`` flies the legs
-in the simulated autopilot's own follow mode fed FOLLOW_TARGET; ``--backend mavsdk`` (px4)
-flies through MAVSDK, which keeps real time, so it needs ``--speedup`` (1-4) rather than the
-virtual clock. The ``--radio-*`` options shape the platform link's radio: frames lost, bits
-flipped, a constant latency, a further random jitter and batched delivery, none of which the
-bridge's configuration is told of (it knows the baud only), as in the field.
+as fast as the machine allows. The JSON report goes to the session in the database (a
+``mission.report`` event), to ``--report FILE``, and headless to stdout; with the console,
+which stays open on the mission's summary when the mission ends until the operator quits,
+stdout gets no JSON, only one line on stderr. The exit status is 0 only when all four buckets
+were delivered (or the operator quit the console before the mission ended). ``--mode follow``
+flies the legs in the simulated autopilot's own follow mode fed FOLLOW_TARGET; ``--backend
+mavsdk`` (px4) flies through MAVSDK, which keeps real time, so it needs ``--speedup`` (1-4)
+rather than the virtual clock. The ``--radio-*`` options shape the platform link's radio:
+frames lost, bits flipped, a constant latency, a further random jitter and batched delivery,
+none of which the bridge's configuration is told of (it knows the baud only), as in the field.
 """
 
 from __future__ import annotations
@@ -148,9 +151,17 @@ def _headless(args: argparse.Namespace) -> bool:
     return bool(args.headless) or not (sys.stdin.isatty() and sys.stdout.isatty())
 
 
-def _write_report(report: dict[str, Any], path: str | None) -> str | None:
+def _write_report(report: dict[str, Any], path: str | None, console: bool) -> str | None:
+    """The report to stdout (headless) or in one line to stderr (the console showed its
+    summary), and to ``path``; what went wrong writing it, or None."""
     text = json.dumps(report, indent=2)
-    print(text)
+    if console:
+        where = f"; the report is in {path}" if path else ""
+        print(f"deckhand demo: {report['buckets_delivered']}/4 buckets delivered in "
+              f"{report['mission_time_s']:.1f} s, ended: {report['ended']}{where}",
+              file=sys.stderr, flush=True)  # fmt: skip
+    else:
+        print(text)
     if path is None:
         return None
     try:
@@ -208,7 +219,7 @@ def run(args: argparse.Namespace) -> int:
         return report
     if stop.received is not None:
         report["ended"] = stop.received.name
-    problem = _write_report(report, args.report)
+    problem = _write_report(report, args.report, console is not None)
     if problem is not None:
         return error("demo", problem)
     return _status(report, stop)

@@ -5,11 +5,15 @@ Quitting (``q``, ``ctrl+q``, the palette's Quit) with the helicopter flying asks
 before the app exits; keep running headless exits with ``headless`` set, and the caller runs
 the bridge on. ``farewell`` is the one line the caller prints after the app has gone.
 ``signalled(action)`` (the CLI's SIGTERM) hands a flying helicopter to ``action`` unasked.
+When the mission ends the console stays: it shows the summary (``SummaryScreen``: the report's
+figures and the whole event log) until the operator quits; Esc goes back to the main screen
+and ``e`` to the summary again.
 """
 
 from __future__ import annotations
 
 from collections.abc import Iterable
+from typing import Any
 
 from textual.app import App, SystemCommand
 from textual.binding import Binding
@@ -20,6 +24,7 @@ from gcs.console.screens.confirm import ConfirmScreen
 from gcs.console.screens.help import HelpScreen
 from gcs.console.screens.main import MainScreen
 from gcs.console.screens.quit import QuitScreen
+from gcs.console.screens.summary import SummaryScreen
 from gcs.console.widgets.platform_map import PlatformMap
 
 
@@ -43,6 +48,7 @@ class DeckhandConsole(App[int]):
         Binding("minus", "zoom(1)", "Zoom out", show=False),
         Binding("c", "centre", "Centre", show=False),
         Binding("g", "plots", "Plots", show=False),
+        Binding("e", "summary", "Summary", show=False),
         Binding("q", "quit", "Quit"),
     ]
 
@@ -58,19 +64,40 @@ class DeckhandConsole(App[int]):
         #: nothing needed saying).
         self.farewell = ""
         self._leaving = False
+        #: The mission's report, once it has ended and its summary was shown.
+        self.summary: dict[str, Any] | None = None
 
     def on_mount(self) -> None:
         self.push_screen(MainScreen())
         self.set_interval(1.0 / self.refresh_hz, self.tick)
 
     def tick(self) -> None:
-        """Draw the latest view on whatever screen shows one."""
+        """Draw the latest view on whatever screen shows one; at the mission's end, once, the
+        summary."""
         view = self.backend.view()
         for screen in self.screen_stack:
             show = getattr(screen, "show", None)
             if show is not None:
                 show(view)
         self.frames += 1
+        if self.summary is None:
+            self._summarise()
+
+    def _summarise(self) -> None:
+        summary = getattr(self.backend, "summary", None)
+        report = summary() if summary is not None else None
+        if report is None:
+            return
+        self.summary = report
+        self.push_screen(SummaryScreen(report, list(getattr(self.backend, "log_lines", ()))))
+
+    def action_summary(self) -> None:
+        """The summary again (after Esc), once the mission has ended."""
+        if self.summary is None:
+            self.notify("No summary yet: the mission has not ended", timeout=3)
+        elif not isinstance(self.screen, SummaryScreen):
+            events = list(getattr(self.backend, "log_lines", ()))
+            self.push_screen(SummaryScreen(self.summary, events))
 
     @property
     def main(self) -> MainScreen:
@@ -183,6 +210,7 @@ class DeckhandConsole(App[int]):
         yield SystemCommand("Zoom out", "Map: zoom out (-)", lambda: self.action_zoom(1))
         yield SystemCommand("Centre", "Map: platform or helicopter (c)", self.action_centre)
         yield SystemCommand("Plots", "Show or hide the time-history plots (g)", self.action_plots)
+        yield SystemCommand("Summary", "The mission summary, once ended (e)", self.action_summary)
 
 
 def make_app(backend: ConsoleBackend, refresh_hz: float = 10.0) -> DeckhandConsole:

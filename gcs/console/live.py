@@ -25,6 +25,8 @@ from protocol import Ack, Status, Targets
 TRACK_POINTS = 300
 TRACK_PERIOD_S = 0.2
 EVENT_LINES = 200
+#: The whole event log, for the summary at the mission's end (a long run's first lines go).
+LOG_LINES = 20_000
 
 
 def heli_view(snap: VehicleSnapshot, track: tuple[tuple[float, float], ...]) -> HeliView:
@@ -82,6 +84,10 @@ class StationBackend:
         self.acks: deque[Ack] = deque(maxlen=20)
         self.events: deque[str] = deque(maxlen=EVENT_LINES)
         self.events_total = 0
+        #: Every line of the event log (up to ``LOG_LINES``), for the mission summary.
+        self.log_lines: deque[str] = deque(maxlen=LOG_LINES)
+        #: The mission's report once it has ended (None before): the console's summary.
+        self.summary: Callable[[], dict[str, Any] | None] = lambda: None
         self.track: deque[tuple[float, float]] = deque(maxlen=TRACK_POINTS)
         self._track_t = float("-inf")
         self._listeners: list[Callable[[object, float], None]] = []
@@ -139,7 +145,9 @@ class StationBackend:
 
     def log(self, t: float, text: str) -> None:
         """Add a line to the event log."""
-        self.events.append(f"{t - self._t0:8.1f}  {text}")
+        line = f"{t - self._t0:8.1f}  {text}"
+        self.events.append(line)
+        self.log_lines.append(line)
         self.events_total += 1
 
     # --- the ConsoleBackend protocol ------------------------------------------------------

@@ -1,7 +1,8 @@
 """The console's backend over a station and its pilot: the mission controls, the set-point,
-the recording toggle, the survey screen and the flight's safety questions (``flight``: is the
-helicopter airborne, hand it over when the operator quits; shared by ``deckhand console`` and
-the demo).
+the recording toggle, the survey screen, the flight's safety questions (``flight``: is the
+helicopter airborne, hand it over when the operator quits) and the summary at the mission's
+end (``summary``: the mission's own figures; the demo gives its fuller report); shared by
+``deckhand console`` and the demo.
 
 No Textual here.
 """
@@ -16,6 +17,7 @@ from bridge.pilot.pilot import Pilot
 from bridge.pilot.snapshot import PilotSnapshot
 from bridge.station.station import Station
 from gcs.console.live import StationBackend
+from gcs.console.summary import pilot_report
 from gcs.console.survey_backend import StationSurvey
 from gcs.console.views import MissionView
 from gcs.handover import Flight
@@ -88,6 +90,7 @@ def pilot_backend(
         backend.log(rec.time_s, f"mission {rec.kind} {rec.name}{detail}")
 
     pilot.add_listener(log_record)
+    backend.summary = lambda: pilot_report(pilot) if pilot.snapshot().finished else None
     if surveys.flight is None:
         surveys.flight = Flight(station, pilot)
     backend.flight = surveys.flight

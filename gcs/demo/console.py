@@ -2,11 +2,12 @@
 
 ``demo_backend(ctx)`` builds the console's backend for a running demo (mission view from the
 pilot's snapshot, operator actions to the pilot, the set-point being sent, the pilot's records
-in the event log, and the survey screen's backend with the simulated platform's antenna moved
-to each point as the operator goes). ``run_console(ctx)`` runs the Textual app on the demo's
-loop until the operator quits; when the operator chose to keep running headless it then waits
-(the demo goes on until the mission ends, ``--duration`` or ctrl+c). Textual is imported only
-inside ``run_console``.
+in the event log, the survey screen's backend with the simulated platform's antenna moved
+to each point as the operator goes, and the run's report as the summary once the mission has
+ended). ``run_console(ctx)`` runs the Textual app on the demo's loop until the operator quits
+(the mission's end does not close it); when the operator chose to keep running headless it
+then waits (the demo goes on until the mission ends, ``--duration`` or ctrl+c). Textual is
+imported only inside ``run_console``.
 """
 
 from __future__ import annotations
@@ -26,7 +27,7 @@ def demo_backend(ctx: DemoContext) -> StationBackend:
     system = ctx.system
     surveys = system.runtime.survey
     assert surveys is not None  # the demo's runtime has a pilot, so a survey service
-    return pilot_backend(
+    backend = pilot_backend(
         system.station,
         system.pilot,
         surveys,
@@ -35,6 +36,8 @@ def demo_backend(ctx: DemoContext) -> StationBackend:
         place_antenna=system.platform.sim.set_antenna_on,
         set_motion=system.platform.sim.set_motion,
     )
+    backend.summary = lambda: ctx.report  # the run's report, made when the mission ended
+    return backend
 
 
 async def run_console(ctx: DemoContext) -> None:
@@ -53,4 +56,5 @@ async def run_console(ctx: DemoContext) -> None:
     if app.farewell:
         print(f"deckhand demo: {app.farewell}", file=sys.stderr, flush=True)
     if app.headless:
+        ctx.headless = True
         await asyncio.Event().wait()  # the run ends without us now

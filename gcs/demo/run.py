@@ -1,10 +1,13 @@
 """One demo run: the system up, recorded, the mission started, run until done, the report.
 
 ``run_demo(options, run)`` is a coroutine for the run's loop (``bridge.clock.run`` chooses the
-clock); it returns the report dict the issue specifies. ``DemoRun.console`` is an optional
-coroutine factory: given the live ``DemoContext`` it runs the console and returns when the
-operator quits (the run then ends too). ``script`` lets a test act on the running system
-(cut the link, spoof a frame) while the mission flies.
+clock); it returns the report dict the issue specifies, and stores it in the session as a
+``mission.report`` event. ``DemoRun.console`` is an optional coroutine factory: given the live
+``DemoContext`` it runs the console and returns when the operator quits (the run then ends
+too). When the mission ends with the console up, the report is made then
+(``DemoContext.report``, which the console shows as its summary) and the run goes on until the
+operator quits (or a stop signal): ``ended`` stays ``finished``. ``script`` lets a test act on
+the running system (cut the link, spoof a frame) while the mission flies.
 """
 
 from __future__ import annotations
@@ -27,6 +30,10 @@ class DemoContext:
     system: DemoSystem
     recording: MissionRecording | None
     db_url: str
+    #: The report, made when the mission ended (None before).
+    report: dict[str, Any] | None = None
+    #: The console has closed, the run going on headless (until the mission ends).
+    headless: bool = False
 
 
 ConsoleFn = Callable[[DemoContext], Coroutine[Any, Any, None]]
@@ -57,10 +64,12 @@ async def _wait_for_end(ctx: DemoContext, run: DemoRun, console: asyncio.Task[No
     pilot = ctx.system.pilot
 
     def why() -> str | None:
-        if pilot.snapshot().finished:
+        if pilot.snapshot().finished and ctx.report is None:
+            ctx.report = demo_report(ctx.system, run.db_url, "finished")  # the end's figures
+        if ctx.report is not None and (console is None or console.done() or ctx.headless):
             return "finished"
-        if end is not None and loop.time() >= end:
-            return "duration"
+        if end is not None and loop.time() >= end and ctx.report is None:
+            return "duration"  # once ended, the console's summary stays until the operator quits
         if run.until is not None and run.until(ctx):
             return "until"
         if console is not None and console.done():
@@ -93,13 +102,22 @@ async def run_demo(options: DemoOptions, run: DemoRun) -> dict[str, Any]:
         if run.autostart:
             system.pilot.start()
         ended = await _wait_for_end(ctx, run, console)
-        report = demo_report(system, run.db_url, ended)  # before the teardown takes time
+        report = ctx.report or demo_report(system, run.db_url, ended)  # before the teardown
+        _store_report(system, report)
     finally:
         for task in tasks:
             task.cancel()
         await asyncio.gather(*tasks, return_exceptions=True)
         await system.stop()
     return report
+
+
+def _store_report(system: DemoSystem, report: dict[str, Any]) -> None:
+    """The report into the session, as its ``mission.report`` event (recording on or not)."""
+    recording = system.recording
+    if recording is not None and recording.started:
+        station = system.station
+        recording.recorder.event(station.wall_time(station.now()), "mission.report", "demo", report)
 
 
 def demo_report(system: DemoSystem, db_url: str, ended: str) -> dict[str, Any]:

@@ -22,6 +22,7 @@ KEYS = (
     ("+ / -", "zoom the map in / out"),
     ("c", "centre the map on the platform / the helicopter"),
     ("g", "show / hide the time-history plots"),
+    ("e", "the mission summary (once the mission has ended)"),
     ("wheel / click", "on the map: zoom / switch its centre"),
     ("q", "quit (asks first while the helicopter flies)"),
     ("", ""),

@@ -2,12 +2,14 @@
 
 ``deckhand demo`` runs in a real pseudo-terminal (its console needs one); the test waits for
 the console's screen, presses ctrl+q, answers the quit question with hold if the helicopter
-is already flying, and reads the report the demo prints after the console has gone.
+is already flying, and reads the one line the demo prints after the console has gone (the
+JSON report goes to ``--report`` and the session, not over the screen).
 """
 
 from __future__ import annotations
 
 import fcntl
+import json
 import os
 import pty
 import select
@@ -49,19 +51,22 @@ class Terminal:
 def test_ctrl_q_quits_the_demo_console_with_status_0(tmp_path: Path) -> None:
     term = Terminal()
     env = {**environ(), "TERM": "xterm-256color"}
-    demo = subprocess.Popen([DECKHAND, "demo"], cwd=tmp_path, env=env, stdin=term.slave,
-                            stdout=term.slave, stderr=term.slave)  # fmt: skip
+    report = tmp_path / "report.json"
+    demo = subprocess.Popen([DECKHAND, "demo", "--report", str(report)], cwd=tmp_path, env=env,
+                            stdin=term.slave, stdout=term.slave, stderr=term.slave)  # fmt: skip
     os.close(term.slave)
     try:
         assert term.read_until((b"REC",), demo) == b"REC", term.seen[-2000:]
         os.write(term.master, b"\x11")  # ctrl+q
-        if term.read_until((b"Quit?", b'"ended"'), demo) == b"Quit?":
+        if term.read_until((b"Quit?", b"ended: "), demo) == b"Quit?":
             os.write(term.master, b"h")  # hold: the autopilot keeps it, the console quits
-        term.read_until((b'"simulator_cargo"',), demo)
+        term.read_until((b"ended: console",), demo)
         assert demo.wait(60) == 0, term.seen[-3000:]
     finally:
         if demo.poll() is None:
             demo.kill()
             demo.wait()
         os.close(term.master)
-    assert b'"ended": "console"' in term.seen
+    assert b"ended: console; the report is in " in term.seen
+    assert b'"ended"' not in term.seen  # no JSON over the screen
+    assert json.loads(report.read_text())["ended"] == "console"

@@ -38,8 +38,13 @@ def apart_m(a: tuple[float, float], b: tuple[float, float]) -> float:
     return math.hypot(north, (a[1] - b[1]) * 111_320.0 * math.cos(math.radians(a[0])))
 
 
-def run_console(script: Callable[[DemoContext, DeckhandConsole, Pilot[int]], Any]) -> None:
-    """Run ``script(ctx, app, keys)`` in the console over the demo (mission not started)."""
+def run_console(
+    script: Callable[[DemoContext, DeckhandConsole, Pilot[int]], Any],
+    run: DemoRun | None = None,
+    ended: str = "console",
+) -> dict[str, Any]:
+    """Run ``script(ctx, app, keys)`` in the console over the demo (by default the mission not
+    started, for at most 900 s); the report, which says the run ``ended`` so."""
 
     async def console(ctx: DemoContext) -> None:
         backend = demo_backend(ctx)
@@ -53,7 +58,10 @@ def run_console(script: Callable[[DemoContext, DeckhandConsole, Pilot[int]], Any
         await backend.stop()
 
     failures: list[BaseException] = []
-    report = run_virtual(DemoOptions(), DemoRun(console=console, autostart=False, duration_s=900))
+    run = run or DemoRun(autostart=False, duration_s=900)
+    run.console = console
+    report = run_virtual(DemoOptions(), run)
     if failures:
         raise failures[0]
-    assert report["ended"] == "console"
+    assert report["ended"] == ended
+    return report

@@ -4,6 +4,7 @@ as a pure object (seed 0, no sockets, no wall clock) and the views the console s
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 from gcs.console.views import ConsoleView, HeliView, LinkView, MissionView, PlatformView
 from gcs.survey.workflow import SurveyWorkflow
@@ -162,3 +163,29 @@ class FrozenBackend:
 
     def act(self, action: str) -> str:
         return f"{action}: not in a snapshot"
+
+
+#: A finished mission's report (the demo's keys; made-up figures of a plausible run).
+REPORT: dict[str, Any] = {
+    "buckets_delivered": 4, "grab_attempts": 5, "place_attempts": 4, "realigns": 2,
+    "mission_time_s": 318.4,
+    "tracking_error_m": {"rms": 0.0412, "p95": 0.0851, "max": 0.1633},
+    "latency_estimate_s": 0.0412,
+    "platform_link": {"sent": 3184, "received": 3180, "crc_errors": 0, "seq_gaps": 4,
+                      "invalid_values": 0},
+    "db": "sqlite:///deckhand.db", "tracking_error_low_m": {"rms": 0.021, "p95": 0.04, "max": 0.07},
+    "phase": "done", "ended": "finished", "complete": True,
+    "buckets": {"1": "delivered", "2": "delivered", "3": "delivered", "4": "delivered"},
+    "skipped": [], "dropped": [], "alarms": 1, "alarm_episodes_by_name": {"targets stale": 1},
+    "alarms_active": [],
+}  # fmt: skip
+
+
+def finished(backend: FrozenBackend) -> FrozenBackend:
+    """The backend with the mission ended: ``REPORT`` as its summary, a short event log."""
+    backend.summary = lambda: REPORT  # type: ignore[attr-defined]
+    backend.log_lines = [  # type: ignore[attr-defined]
+        f"{t:8.1f}  mission state {p}"
+        for t, p in enumerate(("preflight", "takeoff", "transit", "align", "descend", "grab"))
+    ]
+    return backend

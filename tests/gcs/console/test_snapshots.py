@@ -1,5 +1,5 @@
-"""Snapshot tests (pytest-textual-snapshot) of the main and survey screens at a fixed simulator
-state (frozen_state.py: seed 0, fixed clock), at 80x24 and 160x48.
+"""Snapshot tests (pytest-textual-snapshot) of the main, survey and summary screens at a fixed
+simulator state (frozen_state.py: seed 0, fixed clock), at 80x24 and 160x48.
 
 Update after a deliberate change with ``pytest tests/gcs/console/test_snapshots.py
 --snapshot-update`` and look at the SVGs in __snapshots__/ before committing them.
@@ -11,7 +11,7 @@ from collections.abc import Callable
 from typing import Any
 
 import pytest
-from frozen_state import FrozenBackend, main_views, surveyed
+from frozen_state import FrozenBackend, finished, main_views, surveyed
 from textual import events
 from textual.pilot import Pilot
 
@@ -71,6 +71,17 @@ def test_survey_screen_marking_a_point(snap_compare: Any) -> None:
         await settled(app, pilot)
 
     assert snap_compare(app, terminal_size=(80, 24), run_before=run_before)
+
+
+@pytest.mark.parametrize("size", SIZES, ids=lambda s: f"{s[0]}x{s[1]}")
+def test_summary_screen(snap_compare: Any, size: tuple[int, int]) -> None:
+    app = make_app(finished(FrozenBackend(main_views())), refresh_hz=1.0)
+
+    async def run_before(pilot: Pilot[Any]) -> None:
+        await played(app)(pilot)
+        await settled(app, pilot)
+
+    assert snap_compare(app, terminal_size=size, run_before=run_before)
 
 
 async def test_the_command_palette_lists_the_mission_actions_and_the_map() -> None:
