@@ -10,6 +10,7 @@ and the recorder plug in through small callables, so the console works on the st
 from __future__ import annotations
 
 import asyncio
+import bisect
 import contextlib
 from collections import deque
 from collections.abc import Callable
@@ -51,6 +52,21 @@ def heli_view(snap: VehicleSnapshot, track: tuple[tuple[float, float], ...]) -> 
     )
 
 
+def _insert(lines: deque[str], times: deque[float], t: float, line: str) -> bool:
+    """Put ``line`` at ``t``'s place in time order; True when it went before the newest."""
+    if not times or t >= times[-1]:
+        lines.append(line)
+        times.append(t)
+        return False
+    if len(times) == times.maxlen:  # full: the oldest goes first, as an append would drop it
+        lines.popleft()
+        times.popleft()
+    i = bisect.bisect_right(times, t)
+    lines.insert(i, line)
+    times.insert(i, t)
+    return True
+
+
 class StationBackend:
     """A ``ConsoleBackend`` over a running station."""
 
@@ -72,7 +88,9 @@ class StationBackend:
         self.survey: Any = None
         #: The flight's safety questions (``gcs.handover.Flight``), when a pilot flies here.
         self.flight: Any = None
-        self._t0 = self.now()  # the event log counts seconds from here
+        self._t0 = self.now()  # the event log counts seconds from here until the mission starts
+        #: When the mission started, on the station's clock (None before): the log's zero.
+        self.mission_start: Callable[[], float | None] = lambda: None
         self.db_url = db_url
         self._recording = recording or (lambda: False)
         self._mission = mission
@@ -83,9 +101,13 @@ class StationBackend:
         self.status: Status | None = None
         self.acks: deque[Ack] = deque(maxlen=20)
         self.events: deque[str] = deque(maxlen=EVENT_LINES)
+        self._event_times: deque[float] = deque(maxlen=EVENT_LINES)
         self.events_total = 0
+        #: Times a line went in before the newest (a late event): the event log redraws.
+        self.events_reordered = 0
         #: Every line of the event log (up to ``LOG_LINES``), for the mission summary.
         self.log_lines: deque[str] = deque(maxlen=LOG_LINES)
+        self._log_times: deque[float] = deque(maxlen=LOG_LINES)
         #: The mission's report once it has ended (None before): the console's summary.
         self.summary: Callable[[], dict[str, Any] | None] = lambda: None
         self.track: deque[tuple[float, float]] = deque(maxlen=TRACK_POINTS)
@@ -144,11 +166,21 @@ class StationBackend:
             self.log(event.t, f"{event.link} {event.kind}{detail}")
 
     def log(self, t: float, text: str) -> None:
-        """Add a line to the event log."""
-        line = f"{t - self._t0:8.1f}  {text}"
-        self.events.append(line)
-        self.log_lines.append(line)
+        """Add a line to the event log, in the order of ``t`` (a late event, such as a link's
+        through the station's queue, goes in before the newer lines)."""
+        line = f"{self.stamp(t)}  {text}"
+        if _insert(self.events, self._event_times, t, line):
+            self.events_reordered += 1
+        _insert(self.log_lines, self._log_times, t, line)
         self.events_total += 1
+
+    def stamp(self, t: float) -> str:
+        """The log's time of ``t``: ``T+`` seconds of mission time from the start on, before it
+        seconds since the console opened (never negative)."""
+        start = self.mission_start()
+        if start is not None and t >= start:
+            return f"T+{t - start:6.1f}"
+        return f"  {max(t - self._t0, 0.0):6.1f}"
 
     # --- the ConsoleBackend protocol ------------------------------------------------------
 
@@ -184,8 +216,9 @@ class StationBackend:
             mission=self._mission() if self._mission is not None else MissionView(),
             recording=self._recording(),
             db_url=self.db_url,
-            events=tuple(list(self.events)[-20:]),
+            events=tuple(self.events),
             events_total=self.events_total,
+            events_reordered=self.events_reordered,
         )
 
     def _platform_view(self, now: float) -> PlatformView:

@@ -90,6 +90,7 @@ def pilot_backend(
         backend.log(rec.time_s, f"mission {rec.kind} {rec.name}{detail}")
 
     pilot.add_listener(log_record)
+    backend.mission_start = lambda: pilot.mission.report.started_s
     backend.summary = lambda: pilot_report(pilot) if pilot.snapshot().finished else None
     if surveys.flight is None:
         surveys.flight = Flight(station, pilot)

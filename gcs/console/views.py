@@ -108,5 +108,8 @@ class ConsoleView:
     mission: MissionView = field(default_factory=MissionView)
     recording: bool = False
     db_url: str = ""
+    #: The event log's latest lines (up to 200), in time order.
     events: tuple[str, ...] = ()
     events_total: int = 0
+    #: Changes when a late line went in before lines already shown: the log is drawn again.
+    events_reordered: int = 0
