@@ -22,6 +22,9 @@ value of the wrong type is a ``ConfigError`` whose one-line message names the ke
     [pilot]                    # deckhand bridge and console
     fault_action = "hold"      # after an internal fault or a signal: hold | return | land
 
+    [router]                   # the endpoints' router and the platform's beacon
+    beacon_to_vehicle = false  # the platform's beacon to the vehicle too (ArduPilot FOLLOW)
+
     [mission]                  # every guidance and mission parameter: bridge.config_mission
     antenna_above_deck_m = 0.6 # measured on the platform (docs/guidance.md)
     hook_length_m = 1.0
@@ -51,7 +54,8 @@ database, ``--log-level`` the log level; ``--max-backlog-rows`` and ``--max-back
 ``--vehicle-sysid N`` (the bridge's and the console's, ``bridge.pilot.options``) the station's
 ``vehicle_sysid``; ``--silence S`` (``deckhand log``'s) the station's ``silence_s``, the one
 silence detector's; ``--fault-action`` (the bridge's and the console's option) the pilot's
-``fault_action``; the ``[mission]`` options (``bridge.config_mission.add_mission_options``:
+``fault_action``; ``--beacon-to-vehicle`` the router's ``beacon_to_vehicle``; the
+``[mission]`` options (``bridge.config_mission.add_mission_options``:
 ``--hook-length``, ``--antenna-above-deck``, ``--fix-latency``, ``--set KEY=VALUE``...) its
 keys. ``to_toml(config)`` writes the effective configuration back (``deckhand
 config show``). This module imports neither Textual nor SQLAlchemy.
@@ -94,6 +98,7 @@ OPTION_KEYS: Final = (
     ("station", "silence_s", "silence"),
     ("station", "status_interval_s", "status_interval"),
     ("pilot", "fault_action", "fault_action"),
+    ("router", "beacon_to_vehicle", "beacon_to_vehicle"),
 )
 
 
@@ -154,12 +159,24 @@ class PilotSettings:
 
 
 @dataclass(frozen=True, slots=True)
+class RouterSettings:
+    """The router's (``bridge/router/``): where the platform's MAVLink beacon goes besides the
+    ``[[out]]`` endpoints."""
+
+    #: Send the platform's beacon (HEARTBEAT and GLOBAL_POSITION_INT under its own system id,
+    #: ``--platform-sysid``) to the vehicle link as well: what ArduPilot FOLLOW follows with
+    #: FOLL_SYSID set to that id. Needs a platform link; works without endpoints.
+    beacon_to_vehicle: bool = False
+
+
+@dataclass(frozen=True, slots=True)
 class Config:
     links: tuple[LinkSpec, ...] = ()  # the [[links]] tables, as the station opens them
     database: DatabaseConfig = field(default_factory=DatabaseConfig)
     recorder: RecorderConfig = field(default_factory=RecorderConfig)
     station: StationConfig = field(default_factory=StationConfig)
     pilot: PilotSettings = field(default_factory=PilotSettings)
+    router: RouterSettings = field(default_factory=RouterSettings)
     #: Every guidance and mission parameter given (``bridge.config_mission``).
     mission: MissionSettings = field(default_factory=MissionSettings)
     log_level: str = "info"
@@ -359,7 +376,7 @@ def _toml_table(obj: Any) -> list[str]:
 def to_toml(config: Config) -> str:
     """The configuration as a TOML document that ``load_config`` reads back equal."""
     lines = [f"log_level = {toml_value(config.log_level)}"]
-    for name in ("database", "recorder", "station", "pilot"):
+    for name in ("database", "recorder", "station", "pilot", "router"):
         lines += ["", f"[{name}]", *_toml_table(getattr(config, name))]
     lines += ["", *mission_toml(config.mission)]
     for link in config.links:
@@ -380,6 +397,7 @@ __all__ = [
     "LinkSpec",
     "PilotSettings",
     "RecorderConfig",
+    "RouterSettings",
     "StationConfig",
     "add_config_arguments",
     "add_recorder_arguments",

@@ -152,6 +152,11 @@ def add_out_arguments(parser: Any) -> None:
         help="the platform's own MAVLink system id, its beacon to the --out endpoints "
         f"(default {PLATFORM_SYSID}; 0: none)",
     )  # fmt: skip
+    parser.add_argument(
+        "--beacon-to-vehicle", action="store_true", default=None,
+        help="send the platform's beacon to the vehicle link too, for ArduPilot FOLLOW "
+        "(FOLL_SYSID = --platform-sysid); with or without --out",
+    )  # fmt: skip
 
 
 def platform_sysid_of(args: Any) -> int | None:

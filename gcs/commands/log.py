@@ -79,6 +79,7 @@ def runtime_config(args: argparse.Namespace, config: Config) -> RuntimeConfig:
     return RuntimeConfig(
         links=config.links, station=config.station, recording=recording,
         endpoints=config.endpoints(), platform_sysid=sysid,
+        beacon_to_vehicle=config.router.beacon_to_vehicle,
     )  # fmt: skip
 
 
@@ -134,8 +135,11 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(str(e)) from None
     if not config.links:
         raise UsageError("nothing to record: give --platform URL and/or --vehicle URL")
-    if config.out and not any(lk.role == "vehicle" for lk in config.links):
-        raise UsageError("--out needs the vehicle link: give --vehicle URL")
+    if (config.out or config.router.beacon_to_vehicle) and not any(
+        lk.role == "vehicle" for lk in config.links
+    ):
+        what = "--out" if config.out else "--beacon-to-vehicle"
+        raise UsageError(f"{what} needs the vehicle link: give --vehicle URL")
     setup_logging(config.log_level, args.log_format)
     db = database_of(args, config)
     rc = runtime_config(args, config)

@@ -86,6 +86,9 @@ class RuntimeConfig:
     #: With endpoints and a platform link: the platform's own MAVLink system id (its beacon,
     #: ``bridge.router.beacon``); None: no beacon.
     platform_sysid: int | None = 17
+    #: The beacon to the vehicle link as well (ArduPilot FOLLOW, FOLL_SYSID = the platform's
+    #: id): with a platform link, the router runs even without endpoints.
+    beacon_to_vehicle: bool = False
 
 
 @dataclass(slots=True, eq=False)
@@ -271,7 +274,10 @@ def _beacon(
     platform = [s.name for s in station.specs if s.role == "platform"]
     if router is None or not platform or config.platform_sysid is None:
         return None
-    return PlatformBeacon(station, platform[0], router, system_id=config.platform_sysid)
+    return PlatformBeacon(
+        station, platform[0], router, system_id=config.platform_sysid,
+        to_vehicle=config.beacon_to_vehicle,
+    )  # fmt: skip
 
 
 def _endpoint_links(config: RuntimeConfig, links: tuple[LinkSpec, ...]) -> tuple[LinkSpec, ...]:
@@ -289,8 +295,17 @@ def _endpoint_links(config: RuntimeConfig, links: tuple[LinkSpec, ...]) -> tuple
     return links + tuple(LinkSpec(e.name, e.url, "endpoint") for e in config.endpoints)
 
 
+def _beacons_to_vehicle(config: RuntimeConfig, station: Station) -> bool:
+    """The beacon goes to the vehicle link: asked, with a platform id and a platform link."""
+    if not config.beacon_to_vehicle or config.platform_sysid is None:
+        return False
+    if not any(s.role == "vehicle" for s in station.specs):
+        raise RuntimeConfigError("--beacon-to-vehicle needs the vehicle link on the station")
+    return any(s.role == "platform" for s in station.specs)
+
+
 def _router(config: RuntimeConfig, station: Station, pilot: Pilot | None) -> Router | None:
-    if not config.endpoints:
+    if not config.endpoints and not _beacons_to_vehicle(config, station):
         return None
     from bridge.router.pilot_guard import PilotGuard
 

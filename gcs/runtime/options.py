@@ -113,8 +113,11 @@ def runtime_config(
     backend: Literal["pymavlink", "mavsdk"] = (
         "mavsdk" if choice.backend == "mavsdk" else "pymavlink"
     )
-    if config.out and backend == "mavsdk":
-        raise RuntimeConfigError("--out needs the pymavlink backend: MAVSDK holds the vehicle link")
+    if (config.out or config.router.beacon_to_vehicle) and backend == "mavsdk":
+        what = "--out" if config.out else "--beacon-to-vehicle"
+        raise RuntimeConfigError(
+            f"{what} needs the pymavlink backend: MAVSDK holds the vehicle link"
+        )
     return RuntimeConfig(
         links=config.links,
         station=config.station,
@@ -126,6 +129,7 @@ def runtime_config(
         ),
         endpoints=config.endpoints(),
         platform_sysid=_platform_sysid(args),
+        beacon_to_vehicle=config.router.beacon_to_vehicle,
     )
 
 

@@ -20,7 +20,7 @@ DOC = Path(__file__).resolve().parents[2] / "docs" / "configuration.md"
 GIVEN: dict[str, Any] = {
     "db": "sqlite:///elsewhere.db", "log_level": "debug", "max_backlog_rows": 7,
     "max_backlog_s": 7.0, "vehicle_sysid": 7, "silence": 7.0, "status_interval": 7.0,
-    "fault_action": "land",
+    "fault_action": "land", "beacon_to_vehicle": True,
 }  # fmt: skip
 
 

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 
 from bridge.config import ConfigError, config_from_dict, load_config, to_toml
@@ -91,3 +93,26 @@ def test_the_bridges_out_options_reach_the_runtime() -> None:
         _bridge_runtime_config("--out", "udpout:127.0.0.1:14550", "--platform-sysid", "300")
     off = _bridge_runtime_config("--out", "udpout:127.0.0.1:14550", "--platform-sysid", "0")
     assert off.platform_sysid is None
+
+
+def test_the_beacon_to_the_vehicle_by_option_and_by_file(tmp_path: Path) -> None:
+    from gcs.runtime.core import RuntimeConfigError
+
+    assert not _bridge_runtime_config().beacon_to_vehicle  # off unless asked
+    assert _bridge_runtime_config("--beacon-to-vehicle").beacon_to_vehicle  # no --out needed
+    path = tmp_path / "deckhand.toml"
+    path.write_text("[router]\nbeacon_to_vehicle = true\n")
+    config = load_config(path)
+    assert config.router.beacon_to_vehicle
+    assert load_config(_written(tmp_path, to_toml(config))) == config
+    assert _bridge_runtime_config("--config", str(path)).beacon_to_vehicle
+    with pytest.raises(ConfigError, match=r"router\.beacon_to_vehicle"):
+        config_from_dict({"router": {"beacon_to_vehicle": 1}})
+    with pytest.raises(RuntimeConfigError, match="beacon-to-vehicle needs the pymavlink"):
+        _bridge_runtime_config("--beacon-to-vehicle", "--backend", "mavsdk", "--flavor", "px4")
+
+
+def _written(tmp_path: Path, text: str) -> Path:
+    path = tmp_path / "again.toml"
+    path.write_text(text)
+    return path
