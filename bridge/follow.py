@@ -6,9 +6,13 @@ reference point must be for the hook to sit over the task's point at the phase's
 the follow offset is zero and the platform's turning (which swings the bucket points round its
 antenna) never has to be expressed in the autopilot's offset frame:
 
-- ArduPilot: FOLL_OFS_X/Y/Z = 0 (NED), FOLL_OFS_TYPE = 0, FOLL_SYSID = our system id,
-  FOLL_ALT_TYPE = 0 (the altitude sent is above mean sea level); the target's altitude is the
-  set-point's, so the phase's height follows with it. ArduPilot uses
+- ArduPilot: FOLL_OFS_X/Y = 0 and FOLL_OFS_Z = -``ARDUPILOT_ABOVE_M`` (NED), FOLL_OFS_TYPE =
+  0, FOLL_SYSID = our system id, FOLL_ALT_TYPE = 0 (the altitude sent is above mean sea
+  level); the target is sent ``ARDUPILOT_ABOVE_M`` below the set-point, so the helicopter
+  flies at the set-point and the phase's height follows with it. Not all three offsets 0:
+  AP_Follow takes three zero offsets to mean "keep the separation you have" and sets them to
+  where the vehicle is from the target on entering FOLLOW, which would keep the entry's error
+  for the whole flight. ArduPilot uses
   each message's timestamp and velocity to extrapolate (AP_Follow), so the stamp is the moment
   the set-point refers to. ``beacon=True`` sends GLOBAL_POSITION_INT as well, which ArduPilot
   follows from FOLL_SYSID.
@@ -25,7 +29,7 @@ Pure: ``FollowEncoder.messages(setpoint)`` returns pymavlink messages to pack an
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any, Literal
 
 from bridge.guidance.setpoint import SetPoint
@@ -37,6 +41,9 @@ FOLLOW_CAPS = CAP_POS | CAP_VEL
 PX4_MOVING_M_S = 0.3  # below this PX4 keeps its own heading as the target's course
 HEIGHT_RESEND_M = 0.1
 REAL32 = 9  # MAV_PARAM_TYPE_REAL32
+#: ArduPilot: the target goes this far below the set-point, FOLL_OFS_Z puts the helicopter back
+#: up (an offset that is not all zero, which AP_Follow would replace by the separation).
+ARDUPILOT_ABOVE_M = 1.0
 IDENTITY_Q = (1.0, 0.0, 0.0, 0.0)
 
 
@@ -66,13 +73,14 @@ class FollowEncoder:
         self._height_sent_m: float | None = None
 
     def setup(self, target_system: int) -> list[Any]:
-        """The PARAM_SETs that make the follow offset zero (the target is the set-point)."""
+        """The PARAM_SETs of the follow offset (the target is the set-point, or for ArduPilot
+        ``ARDUPILOT_ABOVE_M`` under it)."""
         self.target_system = target_system
         c, mav, sysid = self.cfg, self.mav, self.mav.srcSystem
         comp = c.target_component
         if c.flavor == "ardupilot":
             values = {"FOLL_ENABLE": 1.0, "FOLL_SYSID": float(sysid), "FOLL_OFS_TYPE": 0.0,
-                      "FOLL_OFS_X": 0.0, "FOLL_OFS_Y": 0.0, "FOLL_OFS_Z": 0.0,
+                      "FOLL_OFS_X": 0.0, "FOLL_OFS_Y": 0.0, "FOLL_OFS_Z": -ARDUPILOT_ABOVE_M,
                       "FOLL_ALT_TYPE": 0.0}  # fmt: skip
         else:
             values = {"FLW_TGT_DST": c.px4_distance_m, "FLW_TGT_FA": 180.0}
@@ -84,6 +92,8 @@ class FollowEncoder:
         if self.cfg.flavor == "px4":
             out.extend(self._px4_height(sp))
             sp = self._px4_shifted(sp)
+        else:
+            sp = replace(sp, alt_m=sp.alt_m - ARDUPILOT_ABOVE_M)
         stamp_ms = self._stamp_ms(sp.time_s)
         out.append(self.follow_target(sp, stamp_ms))
         if self.cfg.beacon:

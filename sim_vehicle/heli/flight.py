@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from sim_vehicle.heli import modes
+from sim_vehicle.heli import follow, modes
 from sim_vehicle.heli.autopilot import (
     XY_ATT,
     XY_POS,
@@ -41,6 +41,7 @@ class Lead:
     v_north_m_s: float
     v_east_m_s: float
     v_up_m_s: float
+    heading_deg: float | None = None  # the lead's own heading, when it says (GLOBAL_POSITION_INT)
 
 
 class Flight:
@@ -64,12 +65,16 @@ class Flight:
         self.requests: list[str] = []  # behaviours the flight switches to by itself
         self.disarm_reason: str | None = None
         self._hold = (0.0, 0.0, 0.0, 0.0)
+        self._offsets_were_zero = False  # FOLLOW set FOLL_OFS_* from the separation
 
     # --- commands ----------------------------------------------------------------------------
 
     def enter(self, behaviour: str) -> None:
         """Start a behaviour from the current state."""
         d = self.dyn
+        if self._offsets_were_zero and behaviour != modes.FOLLOW:
+            follow.clear_offsets(self.params)  # as AP_Follow::clear_offsets_if_required
+            self._offsets_were_zero = False
         self.behaviour = behaviour
         self._hold = (d.n, d.e, d.u, d.yaw)
         if behaviour == modes.RTL:
@@ -252,11 +257,15 @@ class Flight:
 
     def _aim_follow(self, now: float, t: Target) -> None:
         lead = self.lead
-        if lead is None or now - lead.time_s > self.params_follow_timeout():
+        aim = None
+        if lead is not None and now - lead.time_s <= self.params_follow_timeout():
+            aim = self.follow_point(now, lead)
+        if aim is None:
             self._aim_hold(t)
             return
-        n, e, up, yaw = self.follow_point(now, lead)
+        n, e, up, yaw = aim
         self._pos(t, n, e, up)
+        assert lead is not None
         t.v_north_m_s, t.v_east_m_s = lead.v_north_m_s, lead.v_east_m_s
         t.yaw_mode, t.yaw_rad, t.yaw_rate_rad_s = YAW_ANGLE, yaw, 0.0
         self._hold = (self.dyn.n, self.dyn.e, self.dyn.u, yaw)
@@ -264,8 +273,9 @@ class Flight:
     def params_follow_timeout(self) -> float:
         return self.params["FOLL_TIMEOUT"] if self.flavor == "ardupilot" else 3.0
 
-    def follow_point(self, now: float, lead: Lead) -> tuple[float, float, float, float]:
-        """Where the follow mode puts the helicopter: (north, east, up, yaw) of the set-point."""
+    def follow_point(self, now: float, lead: Lead) -> tuple[float, float, float, float] | None:
+        """Where the follow mode puts the helicopter: (north, east, up, yaw) of the set-point;
+        None when ArduPilot has no target (too far, or relative offsets without a heading)."""
         p = self.params
         dt = now - lead.time_s
         n = lead.north_m + lead.v_north_m_s * dt
@@ -273,11 +283,23 @@ class Flight:
         moving = math.hypot(lead.v_north_m_s, lead.v_east_m_s) > 0.3
         course = math.atan2(lead.v_east_m_s, lead.v_north_m_s) if moving else self.dyn.yaw
         if self.flavor == "ardupilot":
-            on, oe, od = p["FOLL_OFS_X"], p["FOLL_OFS_Y"], p["FOLL_OFS_Z"]
-            if p["FOLL_OFS_TYPE"] >= 1:
-                c, s = math.cos(course), math.sin(course)
-                on, oe = on * c - oe * s, on * s + oe * c
-            return n + on, e + oe, lead.up_m + lead.v_up_m_s * dt - od, course
+            return self._ardupilot_point(n, e, lead.up_m + lead.v_up_m_s * dt, lead, course)
         ang = course + math.radians(p["FLW_TGT_FA"])
         dist = p["FLW_TGT_DST"]
         return n + dist * math.cos(ang), e + dist * math.sin(ang), p["FLW_TGT_HT"], course
+
+    def _ardupilot_point(
+        self, n: float, e: float, up: float, lead: Lead, course: float
+    ) -> tuple[float, float, float, float] | None:
+        """AP_Follow's target: the lead plus its offsets (``sim_vehicle.heli.follow``)."""
+        d, p = self.dyn, self.params
+        apart = (d.n - n, d.e - e, up - d.u)  # the helicopter from the lead, NED
+        if p["FOLL_DIST_MAX"] > 0 and math.dist(apart, (0.0, 0.0, 0.0)) > p["FOLL_DIST_MAX"]:
+            return None
+        if follow.init_offsets(p, apart, lead.heading_deg):
+            self._offsets_were_zero = True
+        offsets = follow.offsets_ned(p, lead.heading_deg)
+        if offsets is None:
+            return None
+        on, oe, od = offsets
+        return n + on, e + oe, up - od, course

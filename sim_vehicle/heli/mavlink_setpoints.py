@@ -2,7 +2,9 @@
 
 ArduPilot takes SET_POSITION_TARGET_* only in GUIDED; PX4 takes them in any mode (they are the
 offboard proof of life) and flies them in OFFBOARD. FOLLOW_TARGET (and, for ArduPilot,
-GLOBAL_POSITION_INT from FOLL_SYSID) feeds the follow modes: ArduPilot uses every message with
+GLOBAL_POSITION_INT) feeds the follow modes: ArduPilot takes its lead's only (FOLL_SYSID, or the
+first sender with 0; ``sim_vehicle.heli.follow``), the altitude by FOLL_ALT_TYPE, and uses every
+message with
 its position, velocity and timestamp (the sender's clock mapped onto ours by the smallest
 observed offset, as AP_Follow's jitter correction does); PX4's follow mode takes a new target
 position at most every 500 ms.
@@ -10,6 +12,7 @@ position at most every 500 ms.
 
 from __future__ import annotations
 
+import math
 from typing import TYPE_CHECKING, Any
 
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
@@ -24,7 +27,7 @@ if TYPE_CHECKING:
 
 M = mavlink
 PX4_FOLLOW_MIN_INTERVAL_S = 0.5
-FOLLOW_CAP_POS, FOLLOW_CAP_VEL = 1, 2
+FOLLOW_CAP_POS, FOLLOW_CAP_VEL, FOLLOW_CAP_ATT = 1, 2, 8
 
 
 def _for_us(v: SimVehicle, msg: Any) -> bool:
@@ -65,39 +68,52 @@ class StampClock:
         return stamp_ms / 1000.0 + self.offset_s
 
 
-def _lead(v: SimVehicle, lat: float, lon: float, alt_m: float, vel: tuple[float, float, float],
-          time_s: float) -> Lead:  # fmt: skip
+def _lead(v: SimVehicle, lat: float, lon: float, up_m: float, vel: tuple[float, float, float],
+          time_s: float, heading_deg: float | None = None) -> Lead:  # fmt: skip
+    """The lead in the local frame; ``up_m`` already above home."""
     n, e = flat_earth_offset(v.home[0], v.home[1], lat, lon)
-    return Lead(time_s, n, e, alt_m - v.home[2], vel[0], vel[1], vel[2])
+    return Lead(time_s, n, e, up_m, vel[0], vel[1], vel[2], heading_deg)
+
+
+def _is_lead(v: SimVehicle, msg: Any, now: float) -> bool:
+    """ArduPilot takes a position from its lead only (``sim_vehicle.heli.follow``)."""
+    if msg.lat == 0 and msg.lon == 0:
+        return False
+    return v.lead_filter.accepts(v.params, v.mav.srcSystem, msg.get_srcSystem(), now)
 
 
 def on_follow_target(v: SimVehicle, msg: Any, now: float) -> list[Any]:
     if not msg.est_capabilities & FOLLOW_CAP_POS:
         return []
-    sysid = int(v.params["FOLL_SYSID"]) if v.flavor == "ardupilot" else 0
-    if sysid and msg.get_srcSystem() != sysid:
+    if v.flavor == "ardupilot" and not _is_lead(v, msg, now):
         return []
     vel = tuple(msg.vel) if msg.est_capabilities & FOLLOW_CAP_VEL else (0.0, 0.0, 0.0)
-    lat, lon = msg.lat * 1e-7, msg.lon * 1e-7
+    lat, lon, up = msg.lat * 1e-7, msg.lon * 1e-7, msg.alt - v.home[2]  # alt: AMSL always
     f = v.flight
     if v.flavor == "px4":
         if f.lead is not None and now - f.lead.time_s < PX4_FOLLOW_MIN_INTERVAL_S:
             return []
-        f.lead = _lead(v, lat, lon, msg.alt, (vel[0], vel[1], -vel[2]), now)
+        f.lead = _lead(v, lat, lon, up, (vel[0], vel[1], -vel[2]), now)
         return []
+    heading = _q_heading_deg(msg.attitude_q) if msg.est_capabilities & FOLLOW_CAP_ATT else None
     t = v.follow_clock.local(msg.timestamp, now)
-    f.lead = _lead(v, lat, lon, msg.alt, (vel[0], vel[1], -vel[2]), t)
+    f.lead = _lead(v, lat, lon, up, (vel[0], vel[1], -vel[2]), t, heading)
     return []
 
 
 def on_beacon(v: SimVehicle, msg: Any, now: float) -> list[Any]:
-    """ArduPilot follows GLOBAL_POSITION_INT from FOLL_SYSID, when that is set."""
-    if v.flavor != "ardupilot":
-        return []
-    sysid = int(v.params["FOLL_SYSID"])
-    if not sysid or msg.get_srcSystem() != sysid:
+    """ArduPilot follows GLOBAL_POSITION_INT from its lead (FOLL_SYSID, or the first heard)."""
+    if v.flavor != "ardupilot" or not _is_lead(v, msg, now):
         return []
     vel = (msg.vx / 100.0, msg.vy / 100.0, -msg.vz / 100.0)
+    relative = v.params["FOLL_ALT_TYPE"] >= 1  # relative_alt above home, else alt AMSL
+    up = msg.relative_alt / 1000.0 if relative else msg.alt / 1000.0 - v.home[2]
+    heading = msg.hdg / 100.0 if msg.hdg <= 36000 else None  # UINT16_MAX: unknown
     t = v.beacon_clock.local(msg.time_boot_ms, now)
-    v.flight.lead = _lead(v, msg.lat * 1e-7, msg.lon * 1e-7, msg.alt / 1000.0, vel, t)
+    v.flight.lead = _lead(v, msg.lat * 1e-7, msg.lon * 1e-7, up, vel, t, heading)
     return []
+
+
+def _q_heading_deg(q: Any) -> float:
+    w, x, y, z = (float(c) for c in q)
+    return math.degrees(math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))) % 360.0

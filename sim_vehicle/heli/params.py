@@ -88,12 +88,13 @@ ARDUPILOT: Final[dict[str, float]] = {
     "FENCE_ACTION": 1.0,  # 1 RTL, 2 land
     "FENCE_RADIUS": 300.0,  # m
     "FENCE_ALT_MAX": 100.0,  # m
-    "FOLL_ENABLE": 1.0,
-    "FOLL_SYSID": 0.0,  # 0: follow the first sender of FOLLOW_TARGET
+    "FOLL_ENABLE": 0.0,  # ArduPilot's default: FOLLOW is refused until it is 1
+    "FOLL_SYSID": 0.0,  # 0: the first sender of GLOBAL_POSITION_INT or FOLLOW_TARGET
     "FOLL_OFS_X": 0.0,
     "FOLL_OFS_Y": 0.0,
     "FOLL_OFS_Z": 0.0,
     "FOLL_OFS_TYPE": 0.0,  # 0 NED, 1 relative to the target's heading
+    "FOLL_ALT_TYPE": 1.0,  # 1 relative_alt (above home), 0 alt (above mean sea level)
     "FOLL_YAW_BEHAVE": 1.0,
     "FOLL_POS_P": 0.1,
     "FOLL_DIST_MAX": 100.0,
@@ -138,6 +139,7 @@ INTEGER: Final[frozenset[str]] = frozenset(
         "FOLL_ENABLE",
         "FOLL_SYSID",
         "FOLL_OFS_TYPE",
+        "FOLL_ALT_TYPE",
         "FOLL_YAW_BEHAVE",
         "GRIP_ENABLE",
         "MAV_TYPE",

@@ -16,7 +16,7 @@ from pymavlink.dialects.v20 import ardupilotmega as mavlink
 from bridge.pilot.mavlink_side import pack_next
 from bridge.signing_check import VerifyingMAVLink
 from sim_vehicle.deck import Deck
-from sim_vehicle.heli import mavlink_commands, mavlink_services, mavlink_setpoints, modes
+from sim_vehicle.heli import follow, mavlink_commands, mavlink_services, mavlink_setpoints, modes
 from sim_vehicle.heli.airframe import Airframe
 from sim_vehicle.heli.cargo import Cargo, Hook
 from sim_vehicle.heli.cli_args import DEFAULT_HOME
@@ -80,6 +80,7 @@ class SimVehicle:
         self.armed_time_s = 0.0
         self.follow_clock = mavlink_setpoints.StampClock()
         self.beacon_clock = mavlink_setpoints.StampClock()
+        self.lead_filter = follow.LeadFilter()
         self._handlers: dict[str, Callable[[Any, float], list[Any]]] = self._handler_table()
 
     def _setup_signing(self, key: bytes, timestamp: int) -> None:
@@ -217,6 +218,9 @@ class SimVehicle:
         except KeyError:
             return f"Flight mode {name} not available"
         _, behaviour = self.modes.lookup(number) or ("", "")
+        enabled = self.flavor != "ardupilot" or self.params["FOLL_ENABLE"]
+        if behaviour == modes.FOLLOW and not enabled:
+            return follow.REFUSED
         if now is not None:
             refusal = self.failsafes.mode_refusal(behaviour, now)
             if refusal:

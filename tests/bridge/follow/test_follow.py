@@ -143,10 +143,11 @@ def test_follow_target_message_fields() -> None:
     ft, beacon = enc.messages(sp)
     assert ft.get_type() == "FOLLOW_TARGET" and beacon.get_type() == "GLOBAL_POSITION_INT"
     assert ft.timestamp == 1500 and ft.est_capabilities == FOLLOW_CAPS
-    assert ft.lat == round(sp.lat_deg * 1e7) and ft.alt == pytest.approx(sp.alt_m)
+    # 1 m under the set-point, where FOLL_OFS_Z -1 puts the helicopter back on it
+    assert ft.lat == round(sp.lat_deg * 1e7) and ft.alt == pytest.approx(sp.alt_m - 1.0)
     assert list(ft.vel) == pytest.approx([sp.v_north_m_s, sp.v_east_m_s, 0.0])
     assert sum(q * q for q in ft.attitude_q) == pytest.approx(1.0)
-    assert beacon.relative_alt == round(HEIGHT_M * 1000) and beacon.vx == round(
+    assert beacon.relative_alt == round((HEIGHT_M - 1.0) * 1000) and beacon.vx == round(
         sp.v_north_m_s * 100
     )
     px4 = FollowEncoder(mav, FollowConfig("px4", HOME[2]))

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
+import pytest
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
 from protocol.geodesy import flat_earth_point
@@ -308,3 +309,64 @@ def test_px4_refuses_an_early_arm_in_px4s_words_and_chunks() -> None:
         ("t", denied_id, 1),
     ]
     assert denied_id != 0
+
+
+# --- FOLLOW as ArduPilot's AP_Follow takes its lead ------------------------------------------
+
+
+def _lead(g: Gcs, sysid: int, north_m: float, rel_alt_m: float, hdg_cdeg: int = 0) -> None:
+    """A GLOBAL_POSITION_INT from system ``sysid``, ``north_m`` north of home."""
+    lat, lon = flat_earth_point(HOME[0], HOME[1], north_m, 0.0)
+    mav = M.MAVLink(None, sysid, 1)
+    msg = mav.global_position_int_encode(round(g.now * 1000), round(lat * 1e7),
+                                         round(lon * 1e7), round((HOME[2] + 50.0) * 1000),
+                                         round(rel_alt_m * 1000), 0, 0, 0, hdg_cdeg)  # fmt: skip
+    g.v.feed(msg.pack(mav), g.now)
+
+
+def _follow(g: Gcs, sysid: int, north_m: float, rel_alt_m: float, seconds: float) -> None:
+    for _ in range(round(seconds / 0.05)):
+        _lead(g, sysid, north_m, rel_alt_m)
+        g.run(0.05)
+
+
+def test_follow_is_refused_until_foll_enable() -> None:
+    g = flying()
+    assert g.v.params["FOLL_ENABLE"] == 0.0  # ArduPilot's default
+    assert g.command(M.MAV_CMD_DO_SET_MODE, 1, 23).result == M.MAV_RESULT_DENIED
+    assert "Set FOLL_ENABLE = 1" in g.texts()
+    g.send(g.mav.param_set_encode(1, 1, b"FOLL_ENABLE", 1.0, 6))
+    assert g.command(M.MAV_CMD_DO_SET_MODE, 1, 23).result == M.MAV_RESULT_ACCEPTED
+
+
+def test_follow_takes_the_first_lead_heard_and_its_relative_altitude() -> None:
+    """FOLL_SYSID 0: the first sender of GLOBAL_POSITION_INT becomes the lead (written into
+    FOLL_SYSID); another system's are ignored; FOLL_ALT_TYPE 1 flies relative_alt plus the
+    offset (alt, 50 m above home here, is not used)."""
+    g = flying()
+    for name, value in (("FOLL_ENABLE", 1.0), ("FOLL_OFS_X", -3.0), ("FOLL_OFS_Z", -8.0)):
+        g.send(g.mav.param_set_encode(1, 1, name.encode(), value, 9))
+    assert g.command(M.MAV_CMD_DO_SET_MODE, 1, 23).result == M.MAV_RESULT_ACCEPTED
+    _follow(g, 17, 20.0, 2.0, 1.0)
+    assert g.v.params["FOLL_SYSID"] == 17.0
+    _lead(g, 18, -40.0, 2.0)  # another system: not the lead
+    _follow(g, 17, 20.0, 2.0, 30.0)
+    d = g.v.flight.dyn
+    assert abs(d.n - 17.0) < 0.3 and abs(d.e) < 0.3 and abs(d.u - 10.0) < 0.3, (d.n, d.e, d.u)
+
+
+def test_zero_offsets_keep_the_separation_and_come_back_to_zero() -> None:
+    """All FOLL_OFS_* 0: on the first target they become the helicopter's place from the lead
+    (AP_Follow::init_offsets_if_required), and are 0 again when FOLLOW ends."""
+    g = flying()
+    g.send(g.mav.param_set_encode(1, 1, b"FOLL_ENABLE", 1.0, 6))
+    assert g.command(M.MAV_CMD_DO_SET_MODE, 1, 23).result == M.MAV_RESULT_ACCEPTED
+    _follow(g, 17, 12.0, 0.0, 20.0)
+    p = g.v.params
+    assert (p["FOLL_OFS_X"], p["FOLL_OFS_Y"], p["FOLL_OFS_Z"]) == pytest.approx(
+        (-12.0, 0.0, -10.0), abs=0.3
+    )
+    d = g.v.flight.dyn
+    assert abs(d.n) < 0.3 and abs(d.u - 10.0) < 0.3  # where it was: the separation kept
+    assert g.command(M.MAV_CMD_DO_SET_MODE, 1, 4).result == M.MAV_RESULT_ACCEPTED
+    assert (p["FOLL_OFS_X"], p["FOLL_OFS_Y"], p["FOLL_OFS_Z"]) == (0.0, 0.0, 0.0)
