@@ -6,9 +6,11 @@ draw it and FOLLOW can follow it (``FOLL_SYSID``). ``PlatformBeacon(station, pla
 router, system_id=17)`` does that from the platform link: a HEARTBEAT (MAV_TYPE_GROUND_ROVER,
 no autopilot) every second, and on every TARGETS frame a GLOBAL_POSITION_INT at the antenna:
 the last STATUS fix carried forward by the frame's velocity to the frame's arrival, with its
-velocity and heading. ``to_vehicle=True`` sends them to the vehicle as well (the beacon
-FOLLOW uses). Everything goes out through the router (``Router.originate``), to every
-endpoint by its filter.
+velocity and heading, and as ``relative_alt`` its height above its first fix (the platform's
+home, as a Rover board reports it; ArduPilot FOLLOW uses it with FOLL_ALT_TYPE 1, its
+default). ``to_vehicle=True`` sends them to the vehicle as well (the beacon FOLLOW uses).
+Everything goes out through the router (``Router.originate``), to every endpoint by its
+filter.
 
 The bucket points and the two areas (``bridge.router.platform_plan``): once a second of the
 platform's frames, NAMED_VALUE_FLOAT offsets of each point and area centre from the antenna,
@@ -61,6 +63,7 @@ class PlatformBeacon:
             "beacon", maxsize=256, kinds=[PlatformMessage], links=[platform_link]
         )
         self._t0: float | None = None
+        self._home_alt_m: float | None = None  # the first fix's: relative_alt's zero
         self._targets: Targets | None = None  # the last TARGETS
         self._named_t = float("-inf")
         self.plans = PlanServer(self.mav)
@@ -127,10 +130,13 @@ class PlatformBeacon:
         )  # fmt: skip
         if self._t0 is None:
             self._t0 = t
+        if self._home_alt_m is None:
+            self._home_alt_m = status.antenna_alt_m
+        relative_mm = round((status.antenna_alt_m - self._home_alt_m) * 1000)
         heading = round(targets.heading_deg % 360.0 * 100) % 36000
         return self.mav.global_position_int_encode(
             int((t - self._t0) * 1000) & 0xFFFFFFFF, round(lat * 1e7), round(lon * 1e7),
-            round(status.antenna_alt_m * 1000), 0,
+            round(status.antenna_alt_m * 1000), relative_mm,
             _cm_s(targets.v_north_m_s), _cm_s(targets.v_east_m_s), 0, heading,
         )  # fmt: skip
 
