@@ -5,7 +5,7 @@
                   [--mode guided|offboard|follow]
                   [--course line|circle|figure8|FILE] [--speed M_S] [--gps rtk|float|dgps|gps]
                   [--radio-loss X] [--radio-ber X] [--radio-latency S] [--radio-jitter S]
-                  [--radio-burst S]
+                  [--radio-burst S] [--out URL ...] [--platform-sysid N] [--beacon-to-vehicle]
 
 The simulated platform drives its course (``--course``, at ``--speed``, with ``--gps`` fix
 quality) and the simulated helicopter (home at the
@@ -21,7 +21,11 @@ in the simulated autopilot's own follow mode fed FOLLOW_TARGET; ``--backend mavs
 flies through MAVSDK, which keeps real time, so it needs ``--speedup`` (1-4) rather than the
 virtual clock. The ``--radio-*`` options shape the platform link's radio: frames lost, bits
 flipped, a constant latency, a further random jitter and batched delivery, none of which the
-bridge's configuration is told of (it knows the baud only), as in the field.
+bridge's configuration is told of (it knows the baud only), as in the field. ``--out URL``
+(repeatable, as the bridge's: ``bridge.router.endpoint``) shares the simulated helicopter's
+traffic and the platform's beacon (``--platform-sysid``) with other ground stations, so
+QGroundControl or MAVProxy can watch the demo; ``--beacon-to-vehicle`` sends the beacon to the
+simulated helicopter too.
 """
 
 from __future__ import annotations
@@ -32,6 +36,7 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from bridge.router.endpoint import add_out_arguments
 from gcs.commands.db import add_db_argument
 
 if TYPE_CHECKING:
@@ -74,6 +79,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=int, default=0, help="random seed of both simulators (0)")
     p.add_argument("--backend", choices=("pymavlink", "mavsdk"), default="pymavlink",
                    help="autopilot library (mavsdk: px4, needs --speedup N)")  # fmt: skip
+    add_out_arguments(p)
     p.add_argument("--mode", choices=("guided", "offboard", "follow"),
                    help="guided/offboard (set-points, the default) or follow")  # fmt: skip
     _add_platform_arguments(p)
@@ -130,12 +136,27 @@ def _check(args: argparse.Namespace) -> None:
     implied = {"guided": "ardupilot", "offboard": "px4"}.get(args.mode or "")
     if implied and implied != args.flavor:
         raise UsageError(f"--mode {args.mode} is not a mode of {args.flavor}")
+    if args.backend == "mavsdk" and (args.out or args.beacon_to_vehicle):
+        raise UsageError("--out and --beacon-to-vehicle need the pymavlink backend")
     if args.backend == "mavsdk":
         if args.flavor != "px4" or args.mode == "follow":
             raise UsageError("--backend mavsdk flies --flavor px4 in offboard mode")
         if not args.speedup:
             raise UsageError("--backend mavsdk keeps real time: give --speedup N (1-4)")
     _check_platform(args)
+    _check_out(args)
+
+
+def _check_out(args: argparse.Namespace) -> None:
+    """The endpoints' URLs and the platform's system id (one line if not)."""
+    from bridge.router.endpoint import EndpointError, OutConfig, endpoints_of, platform_sysid_of
+    from gcs.cli import UsageError
+
+    try:
+        endpoints_of(tuple(OutConfig(url) for url in args.out or ()))
+        platform_sysid_of(args)
+    except EndpointError as e:
+        raise UsageError(str(e)) from None
 
 
 def _db_url(args: argparse.Namespace) -> str:
@@ -163,6 +184,7 @@ def _write_report(report: dict[str, Any], path: str | None) -> str | None:
 def demo_options(args: argparse.Namespace, speedup: float) -> DemoOptions:
     """The demo's options (what its runtime is built from) from the command line."""
     from bridge.rig import PLATFORM_BAUD
+    from bridge.router.endpoint import platform_sysid_of
     from gcs.demo.system import DemoOptions
     from sim_vehicle.radio import RadioConfig
 
@@ -174,6 +196,8 @@ def demo_options(args: argparse.Namespace, speedup: float) -> DemoOptions:
         flavor=args.flavor, seed=args.seed, silence_s=None if speedup == 0 else 2.0,
         backend=args.backend, control="follow" if args.mode == "follow" else "setpoints",
         course=args.course, speed_m_s=args.speed, gps=args.gps, radio=radio,
+        out=tuple(args.out or ()), platform_sysid=platform_sysid_of(args),
+        beacon_to_vehicle=bool(args.beacon_to_vehicle),
     )  # fmt: skip
 
 

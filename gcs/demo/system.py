@@ -83,6 +83,10 @@ class DemoOptions:
     vehicle_sysid: int | None = None  # pin this system (else the first autopilot heard)
     #: Other ground stations on the vehicle link (``--out`` URLs: ``bridge.router``).
     out: tuple[str, ...] = ()
+    #: The platform's own MAVLink system id (its beacon; None: none), and whether the beacon
+    #: goes to the helicopter too (``--platform-sysid``, ``--beacon-to-vehicle``).
+    platform_sysid: int | None = 17
+    beacon_to_vehicle: bool = False
     #: The platform link's radio. Only its baud is in the mission's configuration: its
     #: latency, jitter and bursts are unknown to the bridge, as a real link's are.
     radio: RadioConfig = field(default_factory=lambda: RadioConfig(baud=PLATFORM_BAUD))
@@ -139,6 +143,8 @@ class DemoSystem:
             recording=recording if recorded else None,
             pilot=pilot,
             endpoints=endpoints_of(tuple(OutConfig(url) for url in o.out)),
+            platform_sysid=o.platform_sysid,
+            beacon_to_vehicle=o.beacon_to_vehicle,
         )
 
     @property
