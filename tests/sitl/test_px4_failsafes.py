@@ -11,13 +11,19 @@ gone (``Px4Listener``) and from SIH's ground truth.
   stop) on the first leg; PX4 leaves OFFBOARD for the action the preflight set, hold (the
   default: AUTO.LOITER, hovering near where it left OFFBOARD) or land (AUTO.LAND, down there
   and disarmed).
+- SIGTERM to the bridge in flight (``--fault-action``, hold by default): the bridge commands
+  the action itself (DO_SET_MODE to AUTO.LOITER, or NAV_LAND), waits for PX4's COMMAND_ACK and
+  mode and exits 0; PX4 goes on in that mode after the bridge has gone.
 """
 
 from __future__ import annotations
 
+import json
 import math
 import re
+import signal
 import socket
+import sqlite3
 import threading
 import time
 from collections.abc import Callable
@@ -40,6 +46,7 @@ BACKENDS = {"pymavlink": PYMAVLINK, "mavsdk": ("--backend", "mavsdk", "--mode", 
 LOSS_LAND = ("--set", "px4_offboard_loss_s=0.8", "--set", "px4_offboard_loss_action=land")
 HOME_ALT_M = platform_takeoff_point()[2]
 ARMED = 128  # MAV_MODE_FLAG_SAFETY_ARMED
+OURS = (255, 190)  # the bridge's MAVLink identity (PilotConfig)
 
 
 def await_state(run: BridgeRun, state: str, timeout_s: float) -> None:
@@ -235,3 +242,80 @@ def test_offboard_lost_in_flight_ends_in_px4s_configured_action(
           f"{mode} {left.t - cut:.1f} s after the cut at {speed:.1f} m/s, "
           f"{drift_m(at_left, end):.1f} m on to where it stopped "
           f"({end.t - cut:.1f} s after the cut); trace {story[2]}")  # fmt: skip
+
+
+def acks(db: Path, command: int) -> list[dict[str, int]]:
+    """The COMMAND_ACKs for ``command`` the bridge recorded from PX4, in order."""
+    with sqlite3.connect(db) as conn:
+        rows = conn.execute(
+            "select fields from vehicle_messages where msg_type = 'COMMAND_ACK' order by id"
+        ).fetchall()
+    return [a for a in (json.loads(f) for (f,) in rows) if a["command"] == command]
+
+
+@pytest.mark.parametrize(
+    ("action", "mode", "command"),
+    [("hold", "AUTO.LOITER", dialect.MAV_CMD_DO_SET_MODE), ("land", "AUTO.LAND",
+     dialect.MAV_CMD_NAV_LAND)],
+)  # fmt: skip
+def test_sigterm_in_flight_ends_in_the_bridges_safe_action_acknowledged_by_px4(
+    px4: Px4Sitl, tmp_path: Path, action: str, mode: str, command: int
+) -> None:
+    """SIGTERM on the first leg: the bridge commands its ``--fault-action``, logs PX4's
+    acceptance and mode, and exits 0. Then, with the bridge gone, PX4's heartbeat shows the
+    mode, with no failsafe of its own: hold hovers, armed, in the air near where the signal
+    found it (braked from the leg's speed); land comes down there and disarms."""
+    run = BridgeRun(tmp_path, px4.vehicle_url, *PYMAVLINK, "--fault-action", action)
+    listener = None
+    assert px4.truth is not None
+    try:
+        await_state(run, "transit", 120)
+        signalled = time.monotonic()
+        run.bridge.send_signal(signal.SIGTERM)
+        code = run.bridge.wait(timeout=60)
+        gone = time.monotonic()
+        listener = Px4Listener(px4)  # on the port the bridge has left
+        beat = listener.await_beat(lambda b: b.t > gone, 20.0)
+        if action == "hold":  # three seconds hovering within 0.3 m, on SIH's truth
+            end = await_truth(px4, hovering, 60.0, window_s=3.0)
+        else:  # down and disarmed: the first disarmed heartbeat
+            end = truth_at(px4, listener.await_beat(lambda b: not b.armed, 90.0).t)
+            listener.await_beat(lambda b: b.t > end.t + 3.0, 20.0)  # what PX4 does after
+        at_signal = truth_at(px4, signalled)
+        story = (listener.modes(), listener.texts, trace(px4, listener, at_signal))
+    finally:
+        if listener is not None:
+            listener.close()
+        run.stop()
+    err = run.err()
+    assert code == 0, err[-3000:]
+    assert f"deckhand bridge: {action}: the helicopter reports {mode}\n" in err, err[-3000:]
+    safe = [a for a in run.events("mission.alarm") if a.startswith("safe state: ")]
+    assert safe == [f"safe state: {action}: bridge stopped by a signal"], safe
+    answered = acks(run.db, command)
+    assert answered, err[-3000:]
+    last = answered[-1]
+    assert (last["target_system"], last["target_component"]) == OURS, last
+    assert last["result"] == dialect.MAV_RESULT_ACCEPTED, last
+    assert beat.mode == mode, story  # after the bridge has gone
+    # and nothing else until the end (PX4 left alone; disarmed after landing it shows the mode
+    # that was asked before the hand-over, OFFBOARD, again: measured, not the bridge's doing)
+    assert {b.mode for b in listener.beats if b.t <= end.t} == {mode}, story
+    assert "Failsafe activated" not in " ".join(t for _, t in listener.texts), story
+    # not flying away: braking from the leg's 5-6 m/s it overshoots up to ~15 m (measured),
+    # then comes back towards where the signal found it
+    farthest = max(drift_m(at_signal, t) for t in px4.truth.samples if signalled <= t.t <= end.t)
+    assert farthest < 25.0, story
+    assert drift_m(at_signal, end) < 15.0, story
+    if action == "hold":
+        hb = next(b for b in reversed(listener.beats) if b.t <= end.t)
+        assert hb.mode == mode and hb.armed, story
+        assert end.alt_m > HOME_ALT_M + 2.0, story  # hovering in the air, not landed
+    else:
+        assert abs(end.alt_m - HOME_ALT_M) < 0.5, story  # on the ground, then disarmed
+    said = [ln for ln in err.splitlines() if ln.startswith("deckhand bridge: ")]
+    print(f"{action}: exit 0 {gone - signalled:.1f} s after SIGTERM, {said[-1:]}, ACK {last}; "
+          f"PX4 modes {listener.modes()}, {farthest:.1f} m at most and "
+          f"{drift_m(at_signal, end):.1f} m at the end from where the signal found it "
+          f"({end.t - signalled:.1f} s after it); "
+          f"trace {story[2]}")  # fmt: skip
