@@ -253,19 +253,21 @@ def acks(db: Path, command: int) -> list[dict[str, int]]:
     return [a for a in (json.loads(f) for (f,) in rows) if a["command"] == command]
 
 
+@pytest.mark.parametrize("backend", sorted(BACKENDS))
 @pytest.mark.parametrize(
     ("action", "mode", "command"),
     [("hold", "AUTO.LOITER", dialect.MAV_CMD_DO_SET_MODE), ("land", "AUTO.LAND",
      dialect.MAV_CMD_NAV_LAND)],
 )  # fmt: skip
 def test_sigterm_in_flight_ends_in_the_bridges_safe_action_acknowledged_by_px4(
-    px4: Px4Sitl, tmp_path: Path, action: str, mode: str, command: int
+    px4: Px4Sitl, tmp_path: Path, action: str, mode: str, command: int, backend: str
 ) -> None:
     """SIGTERM on the first leg: the bridge commands its ``--fault-action``, logs PX4's
-    acceptance and mode, and exits 0. Then, with the bridge gone, PX4's heartbeat shows the
-    mode, with no failsafe of its own: hold hovers, armed, in the air near where the signal
+    mode (and, through pymavlink, records PX4's COMMAND_ACK to it: MAVSDK owns the vehicle link
+    and its acknowledgements), and exits 0. Then, with the bridge gone, PX4's heartbeat shows
+    the mode, with no failsafe of its own: hold hovers, armed, in the air near where the signal
     found it (braked from the leg's speed); land comes down there and disarms."""
-    run = BridgeRun(tmp_path, px4.vehicle_url, *PYMAVLINK, "--fault-action", action)
+    run = BridgeRun(tmp_path, px4.vehicle_url, *BACKENDS[backend], "--fault-action", action)
     listener = None
     assert px4.truth is not None
     try:
@@ -293,10 +295,11 @@ def test_sigterm_in_flight_ends_in_the_bridges_safe_action_acknowledged_by_px4(
     safe = [a for a in run.events("mission.alarm") if a.startswith("safe state: ")]
     assert safe == [f"safe state: {action}: bridge stopped by a signal"], safe
     answered = acks(run.db, command)
-    assert answered, err[-3000:]
-    last = answered[-1]
-    assert (last["target_system"], last["target_component"]) == OURS, last
-    assert last["result"] == dialect.MAV_RESULT_ACCEPTED, last
+    if backend == "pymavlink":
+        assert answered, err[-3000:]
+        last = answered[-1]
+        assert (last["target_system"], last["target_component"]) == OURS, last
+        assert last["result"] == dialect.MAV_RESULT_ACCEPTED, last
     assert beat.mode == mode, story  # after the bridge has gone
     # and nothing else until the end (PX4 left alone; disarmed after landing it shows the mode
     # that was asked before the hand-over, OFFBOARD, again: measured, not the bridge's doing)
@@ -314,7 +317,9 @@ def test_sigterm_in_flight_ends_in_the_bridges_safe_action_acknowledged_by_px4(
     else:
         assert abs(end.alt_m - HOME_ALT_M) < 0.5, story  # on the ground, then disarmed
     said = [ln for ln in err.splitlines() if ln.startswith("deckhand bridge: ")]
-    print(f"{action}: exit 0 {gone - signalled:.1f} s after SIGTERM, {said[-1:]}, ACK {last}; "
+    ack = answered[-1]["result"] if answered else None
+    print(f"{backend} {action}: exit 0 {gone - signalled:.1f} s after SIGTERM, {said[-1:]}, "
+          f"ACK result {ack}; "
           f"PX4 modes {listener.modes()}, {farthest:.1f} m at most and "
           f"{drift_m(at_signal, end):.1f} m at the end from where the signal found it "
           f"({end.t - signalled:.1f} s after it); "
