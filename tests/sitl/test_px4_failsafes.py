@@ -12,8 +12,9 @@ gone (``Px4Listener``) and from SIH's ground truth.
   default: AUTO.LOITER, hovering near where it left OFFBOARD) or land (AUTO.LAND, down there
   and disarmed).
 - SIGTERM to the bridge in flight (``--fault-action``, hold by default): the bridge commands
-  the action itself (DO_SET_MODE to AUTO.LOITER, or NAV_LAND), waits for PX4's COMMAND_ACK and
-  mode and exits 0; PX4 goes on in that mode after the bridge has gone.
+  the action itself (DO_SET_MODE to AUTO.LOITER, or NAV_LAND), waits for PX4's COMMAND_ACK
+  (through pymavlink; MAVSDK keeps the acknowledgements to itself) and mode and exits 0; PX4
+  goes on in that mode after the bridge has gone.
 """
 
 from __future__ import annotations
