@@ -4,6 +4,8 @@ rig of the beacon-to-vehicle tests, on whatever clock the test runs."""
 
 from __future__ import annotations
 
+import asyncio
+from collections.abc import Callable
 from types import TracebackType
 
 from bridge.links import Link, make_link, parse_link_url
@@ -15,6 +17,15 @@ from sim_vehicle.platform.courses import build_course
 from sim_vehicle.platform.runner import PlatformRunner, Port
 from sim_vehicle.platform.world import PlatformSim
 from sim_vehicle.radio import RadioConfig
+
+
+async def until(cond: Callable[[], bool], max_s: float = 300.0) -> None:
+    """Await a condition on the loop's clock (an AssertionError after ``max_s``)."""
+    loop = asyncio.get_running_loop()
+    end = loop.time() + max_s
+    while not cond():
+        assert loop.time() < end, f"condition not met within {max_s} s of loop time"
+        await asyncio.sleep(0.05)
 
 
 class BeaconRig:

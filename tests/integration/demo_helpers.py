@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import asyncio
+import math
 from collections.abc import Callable, Coroutine
 from typing import Any
 
@@ -46,3 +47,15 @@ def phase_is(ctx: DemoContext, *phases: str) -> Callable[[], bool]:
 
 def names(records: list[Record], kind: str | None = None) -> list[str]:
     return [r.name for r in records if kind is None or r.kind == kind]
+
+
+def gpi_apart_m(a: Any, b: Any) -> float:
+    """Metres between two GLOBAL_POSITION_INTs (flat earth)."""
+    north = math.radians((b.lat - a.lat) / 1e7) * 6_378_137.0
+    east = math.radians((b.lon - a.lon) / 1e7) * 6_378_137.0 * math.cos(math.radians(b.lat / 1e7))
+    return math.hypot(north, east)
+
+
+def gpi_speed_m_s(m: Any) -> float:
+    """A GLOBAL_POSITION_INT's ground speed."""
+    return math.hypot(m.vx, m.vy) / 100

@@ -6,27 +6,17 @@ from __future__ import annotations
 
 import asyncio
 import itertools
-import math
 import socket
-from collections.abc import Callable
 from typing import Any
 
-from beacon_rig import BeaconRig
+from beacon_rig import BeaconRig, until
+from demo_helpers import gpi_apart_m, gpi_speed_m_s
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
 from bridge import clock
 
 M = mavlink
 SPEED_M_S = 3.0
-
-
-async def until(cond: Callable[[], bool], max_s: float = 300.0) -> None:
-    """Await a condition on the loop's clock (an AssertionError after ``max_s``)."""
-    loop = asyncio.get_running_loop()
-    end = loop.time() + max_s
-    while not cond():
-        assert loop.time() < end, f"condition not met within {max_s} s of loop time"
-        await asyncio.sleep(0.05)
 
 
 def test_a_client_in_the_vehicles_place_hears_the_platform_moving() -> None:
@@ -74,7 +64,7 @@ def test_a_client_in_the_vehicles_place_hears_the_platform_moving() -> None:
         async with BeaconRig(SPEED_M_S) as rig:
             assert rig.runtime.router is not None and not rig.runtime.router.endpoints
             task = asyncio.create_task(vehicle(("127.0.0.1", rig.port("vehicle"))))
-            await until(lambda: bool(positions()) and _speed(positions()[-1][1]) > 2.95)
+            await until(lambda: bool(positions()) and gpi_speed_m_s(positions()[-1][1]) > 2.95)
             t0.append(positions()[-1][0])  # the platform at its speed (it starts from rest)
             await until(lambda: positions()[-1][0] - t0[0] >= 10.0)
             task.cancel()
@@ -85,25 +75,15 @@ def test_a_client_in_the_vehicles_place_hears_the_platform_moving() -> None:
     beats = [m for _, m in got if m.get_type() == "HEARTBEAT"]
     assert beats and all(b.type == M.MAV_TYPE_GROUND_ROVER for b in beats)
     pos = [(t, m) for t, m in positions() if t >= t0[0]]
-    path_m = sum(_metres(a, b) for (_, a), (_, b) in itertools.pairwise(pos))
+    path_m = sum(gpi_apart_m(a, b) for (_, a), (_, b) in itertools.pairwise(pos))
     elapsed_s = (pos[-1][1].time_boot_ms - pos[0][1].time_boot_ms) / 1000
     speed = path_m / elapsed_s
     rate = (len(pos) - 1) / (pos[-1][0] - pos[0][0])
     print(f"\nbeacon on the vehicle link: {speed:.3f} m/s over {elapsed_s:.1f} s, {rate:.1f} Hz")
     assert abs(speed - SPEED_M_S) < 0.15, speed  # the path, at the platform's speed
-    assert abs(_speed(pos[-1][1]) - SPEED_M_S) < 0.15
+    assert abs(gpi_speed_m_s(pos[-1][1]) - SPEED_M_S) < 0.15
     assert 18.0 < rate < 21.0, rate  # the TARGETS rate, 20 Hz
     assert not others  # deckhand sends the vehicle nothing but the beacon here
     assert counts["beacon", "to_vehicle"] >= len(got)
     # the named values and plans stay with the endpoints: only the beacon's two kinds came
     assert {m.get_type() for _, m in got} == {"HEARTBEAT", "GLOBAL_POSITION_INT"}
-
-
-def _metres(a: Any, b: Any) -> float:
-    north = math.radians((b.lat - a.lat) / 1e7) * 6_378_137.0
-    east = math.radians((b.lon - a.lon) / 1e7) * 6_378_137.0 * math.cos(math.radians(b.lat / 1e7))
-    return math.hypot(north, east)
-
-
-def _speed(m: Any) -> float:
-    return math.hypot(m.vx, m.vy) / 100

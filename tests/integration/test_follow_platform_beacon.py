@@ -16,10 +16,9 @@ import asyncio
 import itertools
 import math
 import socket
-from collections.abc import Callable
 from typing import Any
 
-from beacon_rig import BeaconRig
+from beacon_rig import BeaconRig, until
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
 from bridge import clock
@@ -33,14 +32,6 @@ ABOVE_M = 10.0
 FOLLOW_MODE = 23  # ArduCopter FOLLOW
 SETTLE_S = 30.0  # of FOLLOW before the error is measured
 MEASURE_S = 60.0  # two laps of the line course
-
-
-async def until(cond: Callable[[], bool], max_s: float = 300.0) -> None:
-    loop = asyncio.get_running_loop()
-    end = loop.time() + max_s
-    while not cond():
-        assert loop.time() < end, f"condition not met within {max_s} s of loop time"
-        await asyncio.sleep(0.05)
 
 
 class GroundStation:

@@ -9,7 +9,7 @@ import math
 import socket
 from typing import Any
 
-from demo_helpers import run_virtual, wait_for
+from demo_helpers import gpi_apart_m, gpi_speed_m_s, run_virtual, wait_for
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
 from gcs.demo.run import DemoContext, DemoRun
@@ -18,7 +18,7 @@ from gcs.demo.system import DemoOptions
 M = mavlink
 
 
-def test_the_platform_beacon_moves_at_the_platforms_speed() -> None:
+def test_the_platform_beacon_moves_at_the_platformsgpi_speed_m_s() -> None:
     sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
     sock.bind(("127.0.0.1", 0))
     sock.setblocking(False)
@@ -42,7 +42,7 @@ def test_the_platform_beacon_moves_at_the_platforms_speed() -> None:
 
     async def script(ctx: DemoContext) -> None:
         task = asyncio.create_task(listen())
-        await wait_for(ctx, lambda: bool(positions()) and _speed(positions()[-1][1]) > 2.95)
+        await wait_for(ctx, lambda: bool(positions()) and gpi_speed_m_s(positions()[-1][1]) > 2.95)
         nonlocal t0
         t0 = positions()[-1][0]  # the platform at its speed (it starts from rest)
         await wait_for(ctx, lambda: positions()[-1][0] - t0 >= 10.0)
@@ -58,22 +58,12 @@ def test_the_platform_beacon_moves_at_the_platforms_speed() -> None:
     assert beats and all(b.type == M.MAV_TYPE_GROUND_ROVER for b in beats)
     assert beats[0].autopilot == M.MAV_AUTOPILOT_INVALID  # no ground station takes it to fly
     pos = [(t, m) for t, m in positions() if t >= t0]
-    path_m = sum(_metres(a, b) for (_, a), (_, b) in itertools.pairwise(pos))
+    path_m = sum(gpi_apart_m(a, b) for (_, a), (_, b) in itertools.pairwise(pos))
     speed = path_m / ((pos[-1][1].time_boot_ms - pos[0][1].time_boot_ms) / 1000)
     assert abs(speed - 3.0) < 0.15, speed  # the path, at the platform's speed
-    assert abs(_speed(pos[-1][1]) - 3.0) < 0.15
+    assert abs(gpi_speed_m_s(pos[-1][1]) - 3.0) < 0.15
     rate = (len(pos) - 1) / (pos[-1][0] - pos[0][0])
     assert 18.0 < rate < 21.0, rate  # the TARGETS rate, 20 Hz
-
-
-def _metres(a: Any, b: Any) -> float:
-    north = math.radians((b.lat - a.lat) / 1e7) * 6_378_137.0
-    east = math.radians((b.lon - a.lon) / 1e7) * 6_378_137.0 * math.cos(math.radians(b.lat / 1e7))
-    return math.hypot(north, east)
-
-
-def _speed(m: Any) -> float:
-    return math.hypot(m.vx, m.vy) / 100
 
 
 def test_a_ground_station_downloads_the_moving_platforms_points() -> None:
@@ -112,7 +102,7 @@ def test_a_ground_station_downloads_the_moving_platforms_points() -> None:
     async def script(ctx: DemoContext) -> None:
         task = asyncio.create_task(listen())
         gpi = "GLOBAL_POSITION_INT"
-        await wait_for(ctx, lambda: last(gpi) is not None and _speed(last(gpi)) > 2.95)
+        await wait_for(ctx, lambda: last(gpi) is not None and gpi_speed_m_s(last(gpi)) > 2.95)
         window.append(asyncio.get_running_loop().time())
         send(gcs.mission_request_list_encode(17, 1, M.MAV_MISSION_TYPE_RALLY))
         await wait_for(ctx, lambda: last("MISSION_COUNT") is not None)

@@ -46,6 +46,15 @@ def seed_survey(url: str) -> None:
     engine.dispose()
 
 
+def acks(db: Path, command: int) -> list[dict[str, int]]:
+    """The COMMAND_ACKs for ``command`` the bridge recorded from its vehicle, in order."""
+    with sqlite3.connect(db) as conn:
+        rows = conn.execute(
+            "select fields from vehicle_messages where msg_type = 'COMMAND_ACK' order by id"
+        ).fetchall()
+    return [a for a in (json.loads(f) for (f,) in rows) if a["command"] == command]
+
+
 class BridgeRun:
     """The bridge and the platform simulator for one test."""
 

@@ -95,18 +95,22 @@ class Truth:
     alt_m: float
 
 
-class GroundTruth:
-    """SIH's true state from UDP 19410+i, read on a thread; ``latest`` and ``samples``."""
+class UdpReader:
+    """MAVLink datagrams on a loopback UDP port, parsed on a thread; each message goes to
+    ``take(msg, t)`` with ``t`` its arrival on the monotonic clock; ``close`` ends it."""
 
-    def __init__(self, port: int) -> None:
+    def __init__(self, port: int, name: str) -> None:
         self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         self.sock.bind(("127.0.0.1", port))
         self.sock.settimeout(0.2)
-        self.samples: list[Truth] = []
         self._mav = dialect.MAVLink(None)
+        self._mav.robust_parsing = True
         self._stop = threading.Event()
-        self._thread = threading.Thread(target=self._read, name="px4-truth", daemon=True)
+        self._thread = threading.Thread(target=self._read, name=name, daemon=True)
         self._thread.start()
+
+    def take(self, msg: Any, t: float) -> None:
+        raise NotImplementedError
 
     def _read(self) -> None:
         while not self._stop.is_set():
@@ -117,25 +121,34 @@ class GroundTruth:
             except OSError:
                 return
             for msg in self._parse(data):
-                if msg.get_type() == "HIL_STATE_QUATERNION":
-                    self.samples.append(
-                        Truth(time.monotonic(), msg.lat / 1e7, msg.lon / 1e7, msg.alt / 1000.0)
-                    )
+                self.take(msg, time.monotonic())
 
     def _parse(self, data: bytes) -> list[Any]:
         try:
             return self._mav.parse_buffer(data) or []
-        except Exception:  # a message pymavlink cannot decode: not the one we read
+        except Exception:  # a message pymavlink cannot decode: not one we read
             return []
-
-    @property
-    def latest(self) -> Truth | None:
-        return self.samples[-1] if self.samples else None
 
     def close(self) -> None:
         self._stop.set()
         self._thread.join(timeout=2)
         self.sock.close()
+
+
+class GroundTruth(UdpReader):
+    """SIH's true state from UDP 19410+i, read on a thread; ``latest`` and ``samples``."""
+
+    def __init__(self, port: int) -> None:
+        self.samples: list[Truth] = []
+        super().__init__(port, "px4-truth")
+
+    def take(self, msg: Any, t: float) -> None:
+        if msg.get_type() == "HIL_STATE_QUATERNION":
+            self.samples.append(Truth(t, msg.lat / 1e7, msg.lon / 1e7, msg.alt / 1000.0))
+
+    @property
+    def latest(self) -> Truth | None:
+        return self.samples[-1] if self.samples else None
 
 
 class Px4Sitl:

@@ -19,13 +19,9 @@ gone (``Px4Listener``) and from SIH's ground truth.
 
 from __future__ import annotations
 
-import json
 import math
 import re
 import signal
-import socket
-import sqlite3
-import threading
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -33,8 +29,8 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from bridge_run import BridgeRun
-from px4_sitl import Px4Sitl, Truth, platform_takeoff_point
+from bridge_run import BridgeRun, acks
+from px4_sitl import Px4Sitl, Truth, UdpReader, platform_takeoff_point
 from pymavlink.dialects.v20 import development as dialect
 
 from bridge.modes import flavor_mode_name
@@ -94,33 +90,17 @@ class Beat:
     armed: bool
 
 
-class Px4Listener:
+class Px4Listener(UdpReader):
     """PX4's HEARTBEATs and STATUSTEXTs on its offboard port (where the bridge listened), read
     on a thread: PX4 goes on sending there whoever listens."""
 
     def __init__(self, px4: Px4Sitl) -> None:
         self.sysid = px4.sysid
-        self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-        self.sock.bind(("127.0.0.1", px4.offboard_port))
-        self.sock.settimeout(0.2)
         self.beats: list[Beat] = []
         self.texts: list[tuple[float, str]] = []
-        self._mav = dialect.MAVLink(None)
-        self._mav.robust_parsing = True
-        self._stop = threading.Event()
-        self._thread = threading.Thread(target=self._read, name="px4-listen", daemon=True)
-        self._thread.start()
+        super().__init__(px4.offboard_port, "px4-listen")
 
-    def _read(self) -> None:
-        while not self._stop.is_set():
-            try:
-                data = self.sock.recv(65536)
-            except TimeoutError:
-                continue
-            for msg in self._mav.parse_buffer(data) or []:
-                self._take(msg, time.monotonic())
-
-    def _take(self, msg: Any, t: float) -> None:
+    def take(self, msg: Any, t: float) -> None:
         if msg.get_srcSystem() != self.sysid:
             return
         if msg.get_type() == "HEARTBEAT":
@@ -145,11 +125,6 @@ class Px4Listener:
             if not out or out[-1] != b.mode:
                 out.append(b.mode)
         return out
-
-    def close(self) -> None:
-        self._stop.set()
-        self._thread.join(timeout=2)
-        self.sock.close()
 
 
 def truth_at(px4: Px4Sitl, t: float) -> Truth:
@@ -243,15 +218,6 @@ def test_offboard_lost_in_flight_ends_in_px4s_configured_action(
           f"{mode} {left.t - cut:.1f} s after the cut at {speed:.1f} m/s, "
           f"{drift_m(at_left, end):.1f} m on to where it stopped "
           f"({end.t - cut:.1f} s after the cut); trace {story[2]}")  # fmt: skip
-
-
-def acks(db: Path, command: int) -> list[dict[str, int]]:
-    """The COMMAND_ACKs for ``command`` the bridge recorded from PX4, in order."""
-    with sqlite3.connect(db) as conn:
-        rows = conn.execute(
-            "select fields from vehicle_messages where msg_type = 'COMMAND_ACK' order by id"
-        ).fetchall()
-    return [a for a in (json.loads(f) for (f,) in rows) if a["command"] == command]
 
 
 @pytest.mark.parametrize("backend", sorted(BACKENDS))

@@ -27,6 +27,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+from bridge_run import acks
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
 from gcs.demo.tracking import tracking_figures
@@ -156,15 +157,6 @@ def test_a_platform_stopping_mid_descent_ends_in_a_hold_on_the_sitl(
         ("alarm", "targets missing"),
         ("state", "hold"),
     ], tail
-
-
-def acks(db: Path, command: int) -> list[dict[str, int]]:
-    """The COMMAND_ACKs for ``command`` the bridge recorded from the SITL, in order."""
-    with sqlite3.connect(db) as conn:
-        rows = conn.execute(
-            "select fields from vehicle_messages where msg_type = 'COMMAND_ACK' order by id"
-        ).fetchall()
-    return [a for a in (json.loads(f) for (f,) in rows) if a["command"] == command]
 
 
 def sim_apart_m(a: Any, b: Any) -> float:

@@ -1,17 +1,23 @@
 """Loopback MAVLink peers for the router's tests: a vehicle or a ground station on its own UDP
-socket (``Peer``, signed with ``key`` if given), and the conditions the tests await."""
+socket (``Peer``, signed with ``key`` if given), the conditions the tests await, and
+``routed``: a station and router between a helicopter peer and ground-station peers."""
 
 from __future__ import annotations
 
 import asyncio
+import contextlib
 import socket
-from collections.abc import Callable
+from collections.abc import AsyncIterator, Callable, Sequence
 from typing import Any
 
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
+from bridge.router.endpoint import EndpointSpec
 from bridge.router.router import Router
 from bridge.signing import sign_outgoing
+from bridge.station.link_spec import LinkSpec
+from bridge.station.mavlink_parser import MavlinkParser
+from bridge.station.station import Station
 
 M = mavlink
 
@@ -84,3 +90,39 @@ def types_from(got: list[Any], system: int) -> list[str]:
 
 def kind(name: str, **fields: int) -> Callable[[Any], bool]:
     return lambda m: m.get_type() == name and all(getattr(m, k) == v for k, v in fields.items())
+
+
+@contextlib.asynccontextmanager
+async def routed(
+    peers: dict[str, Peer], specs: Sequence[EndpointSpec], heli_key: bytes | None = None
+) -> AsyncIterator[tuple[Station, Router, dict[str, Peer]]]:
+    """A station with a vehicle link and one endpoint link per spec (each a ground-station peer
+    of that name), its router started, and ``peers["heli"]`` on the vehicle link; each ground
+    station has heard the helicopter and been heard. With ``heli_key`` the helicopter signs and
+    the vehicle link requires it, as the pilot does with --signing-key. Closes everything."""
+    links = [LinkSpec("vehicle", "udp:127.0.0.1:0", "vehicle")]
+    links += [LinkSpec(s.name, s.url, "endpoint") for s in specs]
+    station = Station(links, silence_s=None)
+    if heli_key is not None:
+        parser = station.decoder("vehicle")
+        assert isinstance(parser, MavlinkParser)
+        parser.require_signing(heli_key)
+    router = Router(station, "vehicle", specs, vehicle_key=heli_key)
+    await station.start()
+    router.start()
+    address = station.links["vehicle"].local_address
+    assert address is not None
+    ground = [s.name for s in specs]
+    peers["heli"] = Peer(1, 1, ("127.0.0.1", address[1]), key=heli_key)
+    peers["heli"].heartbeat(M.MAV_TYPE_HELICOPTER)
+    for name in ground:  # each hears the vehicle, then says who it is
+        await peers[name].until(kind("HEARTBEAT", type=M.MAV_TYPE_HELICOPTER))
+        peers[name].heartbeat()
+        await counted(router, name, "from", 1)
+    try:
+        yield station, router, peers
+    finally:
+        await router.stop()
+        await station.stop()
+        for p in peers.values():
+            p.sock.close()

@@ -11,11 +11,10 @@ from typing import Any
 
 import pytest
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
-from router_peers import Peer, counted, kind, types_from
+from router_peers import Peer, counted, kind, routed, types_from
 
 from bridge.router.endpoint import parse_endpoint
 from bridge.router.router import Router
-from bridge.station.link_spec import LinkSpec
 from bridge.station.station import Station
 
 M = mavlink
@@ -31,26 +30,8 @@ async def rig() -> AsyncIterator[tuple[Station, Router, dict[str, Peer]]]:
         "ro": "udpout:127.0.0.1:{}?readonly=1",
     }
     specs = [parse_endpoint(urls[n].format(p.port), n) for n, p in peers.items()]
-    links = [LinkSpec("vehicle", "udp:127.0.0.1:0", "vehicle")]
-    links += [LinkSpec(s.name, s.url, "endpoint") for s in specs]
-    station = Station(links, silence_s=None)
-    router = Router(station, "vehicle", specs)
-    await station.start()
-    router.start()
-    address = station.links["vehicle"].local_address
-    assert address is not None
-    peers["heli"] = Peer(1, 1, ("127.0.0.1", address[1]))
-    peers["heli"].heartbeat(M.MAV_TYPE_HELICOPTER)
-    for name in ("qgc", "mp", "view", "ro"):  # each hears the vehicle, then says who it is
-        await peers[name].until(kind("HEARTBEAT", type=M.MAV_TYPE_HELICOPTER))
-        peers[name].heartbeat()
-        await counted(router, name, "from", 1)
-
-    yield station, router, peers
-    await router.stop()
-    await station.stop()
-    for p in peers.values():
-        p.sock.close()
+    async with routed(peers, specs) as rig:
+        yield rig
 
 
 async def test_vehicle_traffic_reaches_every_endpoint_by_its_filter(rig: Any) -> None:

@@ -15,13 +15,12 @@ from typing import Any
 
 import pytest
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
-from router_peers import Peer, counted, kind, types_from
+from router_peers import Peer, kind, routed, types_from
 
 from bridge.router.endpoint import EndpointError, OutConfig, endpoints_of, parse_endpoint
 from bridge.router.router import VEHICLE_LINK_ID, Router
 from bridge.router.signer import FrameSigner
 from bridge.signing import sign_outgoing
-from bridge.station.link_spec import LinkSpec
 from bridge.station.mavlink_parser import MavlinkParser
 from bridge.station.station import Station
 
@@ -41,28 +40,8 @@ async def rig(tmp_path: Path) -> AsyncIterator[tuple[Station, Router, dict[str, 
         parse_endpoint(f"udpout:127.0.0.1:{peers['qgc'].port}", "qgc"),
         parse_endpoint(f"udpout:127.0.0.1:{peers['sec'].port}?key={key_file}", "sec"),
     ]
-    links = [LinkSpec("vehicle", "udp:127.0.0.1:0", "vehicle")]
-    links += [LinkSpec(s.name, s.url, "endpoint") for s in specs]
-    station = Station(links, silence_s=None)
-    vehicle_parser = station.decoder("vehicle")
-    assert isinstance(vehicle_parser, MavlinkParser)
-    vehicle_parser.require_signing(HELI_KEY)  # as the pilot does with --signing-key
-    router = Router(station, "vehicle", specs, vehicle_key=HELI_KEY)
-    await station.start()
-    router.start()
-    address = station.links["vehicle"].local_address
-    assert address is not None
-    peers["heli"] = Peer(1, 1, ("127.0.0.1", address[1]), key=HELI_KEY)
-    peers["heli"].heartbeat(M.MAV_TYPE_HELICOPTER)
-    for name in ("qgc", "sec"):
-        await peers[name].until(HELI_HB)
-        peers[name].heartbeat()
-        await counted(router, name, "from", 1)
-    yield station, router, peers
-    await router.stop()
-    await station.stop()
-    for p in peers.values():
-        p.sock.close()
+    async with routed(peers, specs, heli_key=HELI_KEY) as rig:
+        yield rig
 
 
 async def test_a_signed_endpoint_gets_the_vehicle_signed_with_its_own_key(rig: Any) -> None:
