@@ -1,17 +1,18 @@
 """The parameter protocol over the real table, an empty mission, and TIMESYNC.
 
 PARAM_VALUE carries every value as a float: ArduPilot casts integers to float, PX4 copies
-their int32 bytes into the float (MAV_PROTOCOL_CAPABILITY_PARAM_ENCODE_BYTEWISE). Unknown
-names get no answer, as on both autopilots.
+their int32 bytes into the float (MAV_PROTOCOL_CAPABILITY_PARAM_ENCODE_BYTEWISE), coded by
+``bridge.param_wire`` as the bridge codes them. Unknown names get no answer, as on both
+autopilots.
 """
 
 from __future__ import annotations
 
-import struct
 from typing import TYPE_CHECKING, Any
 
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
+from bridge.param_wire import from_wire, to_wire
 from sim_vehicle.heli.params import ParamError
 
 if TYPE_CHECKING:
@@ -21,20 +22,7 @@ M = mavlink
 
 
 def _wire_value(v: SimVehicle, name: str) -> tuple[float, int]:
-    value = v.params[name]
-    if not v.params.is_integer(name):
-        return value, M.MAV_PARAM_TYPE_REAL32
-    if v.flavor == "px4":
-        return struct.unpack("<f", struct.pack("<i", int(value)))[0], M.MAV_PARAM_TYPE_INT32
-    return value, M.MAV_PARAM_TYPE_INT32
-
-
-def _from_wire(v: SimVehicle, name: str, value: float, ptype: int) -> float:
-    if v.flavor == "px4" and ptype in (M.MAV_PARAM_TYPE_INT32, M.MAV_PARAM_TYPE_UINT32,
-                                       M.MAV_PARAM_TYPE_INT16, M.MAV_PARAM_TYPE_UINT16,
-                                       M.MAV_PARAM_TYPE_INT8, M.MAV_PARAM_TYPE_UINT8):  # fmt: skip
-        return float(struct.unpack("<i", struct.pack("<f", value))[0])
-    return value
+    return to_wire(v.params[name], v.params.is_integer(name), v.flavor)
 
 
 def param_value(v: SimVehicle, name: str) -> Any:
@@ -61,7 +49,7 @@ def handle_param(v: SimVehicle, msg: Any, now: float) -> list[Any]:
         if name not in v.params:
             return []
         try:
-            v.params.set(name, _from_wire(v, name, msg.param_value, msg.param_type))
+            v.params.set(name, from_wire(msg.param_value, msg.param_type, v.flavor))
         except ParamError as exc:
             v.say(f"Param set failed: {exc}", M.MAV_SEVERITY_WARNING)
             return [param_value(v, name)]
