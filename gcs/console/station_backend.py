@@ -17,10 +17,10 @@ from bridge.pilot.pilot import Pilot
 from bridge.pilot.snapshot import PilotSnapshot
 from bridge.station.station import Station
 from gcs.console.live import StationBackend
-from gcs.console.summary import pilot_report
 from gcs.console.survey_backend import StationSurvey
 from gcs.console.views import MissionView
 from gcs.handover import Flight
+from gcs.runtime.report import mission_report
 from gcs.survey.service import PlaceAntenna, SetMotion, SurveyService
 
 
@@ -91,7 +91,7 @@ def pilot_backend(
 
     pilot.add_listener(log_record)
     backend.mission_start = lambda: pilot.mission.report.started_s
-    backend.summary = lambda: pilot_report(pilot) if pilot.snapshot().finished else None
+    backend.summary = lambda: mission_report(pilot) if pilot.snapshot().finished else None
     if surveys.flight is None:
         surveys.flight = Flight(station, pilot)
     backend.flight = surveys.flight

@@ -1,8 +1,8 @@
 """The mission summary: the end-of-mission report's figures as a Rich table (no Textual here).
 
-``pilot_report(pilot)`` is the report a console over real links has (the mission's own
-figures); the demo hands the console its fuller report (the true tracking error, the radio
-link's counts). ``summary_table(report)`` draws either: a key the report lacks is left out.
+A console over real links has the mission's own figures (``gcs.runtime.report``); the demo
+hands the console its fuller report (the true tracking error, the radio link's counts).
+``summary_table(report)`` draws either: a key the report lacks is left out.
 """
 
 from __future__ import annotations
@@ -11,27 +11,6 @@ from typing import Any
 
 from rich.table import Table
 from rich.text import Text
-
-from bridge.pilot.pilot import Pilot
-
-
-def pilot_report(pilot: Pilot) -> dict[str, Any]:
-    """The mission's figures at its end, as the demo's report names them."""
-    snap, rep, alarms = pilot.snapshot(), pilot.mission.report, pilot.mission.alarms
-    return {
-        "buckets_delivered": len(rep.delivered),
-        "grab_attempts": rep.grab_attempts,
-        "place_attempts": rep.place_attempts,
-        "realigns": rep.realigns,
-        "mission_time_s": round(snap.elapsed_s, 1),
-        "latency_estimate_s": round(snap.latency_s, 4) if snap.latency_estimated else None,
-        "phase": snap.phase,
-        "complete": len(rep.delivered) == 4,
-        "buckets": dict(zip(("1", "2", "3", "4"), snap.buckets, strict=True)),
-        "alarms": rep.alarms,
-        "alarm_episodes_by_name": dict(alarms.episodes),
-        "alarms_active": list(snap.alarms),
-    }
 
 
 def _metres(figures: dict[str, float | None]) -> str:

@@ -19,6 +19,7 @@ from typing import Any
 
 from gcs.demo.system import DemoOptions, DemoSystem
 from gcs.runtime.recording import MissionRecording
+from gcs.runtime.report import mission_report
 
 POLL_S = 0.25
 
@@ -121,20 +122,13 @@ def _store_report(system: DemoSystem, report: dict[str, Any]) -> None:
 
 
 def demo_report(system: DemoSystem, db_url: str, ended: str) -> dict[str, Any]:
-    """The report: the issue's fields first, then how far the run got."""
+    """The report: the mission's own figures (``mission_report``), then the simulators'."""
     pilot = system.pilot
-    snap = pilot.snapshot()
     rep = pilot.mission.report
     stats = system.station.stats()["platform"]
-    mission_time = snap.elapsed_s
-    return {
-        "buckets_delivered": len(rep.delivered),
-        "grab_attempts": rep.grab_attempts,
-        "place_attempts": rep.place_attempts,
-        "realigns": rep.realigns,
-        "mission_time_s": round(mission_time, 1),
+    report = mission_report(pilot)
+    report.update({
         "tracking_error_m": system.tracker.figures(),
-        "latency_estimate_s": round(snap.latency_s, 4) if snap.latency_estimated else None,
         "platform_link": {
             "sent": system.platform_frames_sent,
             "received": stats.messages,
@@ -147,19 +141,14 @@ def demo_report(system: DemoSystem, db_url: str, ended: str) -> dict[str, Any]:
         "tracking_error_by_phase_m": system.tracker.phase_figures(),
         "flavor": system.options.flavor,
         "case": demo_case(system.options),
-        "phase": snap.phase,
-        "waiting_for": snap.waiting_for,
+        "waiting_for": pilot.snapshot().waiting_for,
         "ended": ended,
-        "complete": len(rep.delivered) == 4,
-        "buckets": dict(zip(("1", "2", "3", "4"), snap.buckets, strict=True)),
         "skipped": list(rep.skipped),
         "dropped": list(rep.dropped),
-        "alarms": rep.alarms,
         "alarm_episodes": pilot.mission.alarms.total,
-        "alarm_episodes_by_name": dict(pilot.mission.alarms.episodes),
-        "alarms_active": list(snap.alarms),
         "simulator_cargo": system.vehicle.cargo.log.as_dict() if system.vehicle.cargo else {},
-    }
+    })  # fmt: skip
+    return report
 
 
 def demo_case(options: DemoOptions) -> dict[str, Any]:

@@ -8,6 +8,8 @@
   (light to import).
 - ``recording``: ``MissionRecording``, the session the runtime records (mission events too).
 - ``headless``: ``run_headless``, a runtime going on without a front end.
+- ``report``: ``mission_report``, the mission's own figures at its end (the console's summary,
+  the start of the demo's report).
 
 Nothing here imports the command line or Textual; this module imports nothing, so the
 command line's ``--help`` stays light.
