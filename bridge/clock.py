@@ -6,7 +6,11 @@ same code runs in the field and many times faster than real time in a simulation
 
 - ``speedup=1``: the ordinary event loop on the monotonic clock.
 - ``speedup=N``: a loop whose time runs N times faster than the monotonic clock; every wait
-  is N times shorter. Real sockets and pseudo-terminals keep working.
+  is N times shorter. Real sockets and pseudo-terminals keep working. With ``elastic`` (a whole
+  simulation in one process: the demo) the clock stands still while the loop is more than
+  ``ELASTIC_LAG_S`` behind its own timers, so a machine too busy for N times real time runs the
+  simulation slower instead of letting it fall behind its clock (a simulated platform whose
+  frames, numbered at 20 Hz, arrive at 11 Hz: the bridge rightly rejects them as a jump).
 - ``speedup=None`` (virtual, lockstep): a loop whose time stands still while anything is
   ready to run and jumps to the next timer when nothing is. It runs as fast as the CPU allows.
   I/O that is already readable is always handled before time jumps; ``io_grace_s`` waits that
@@ -44,15 +48,63 @@ class ScaledTimeLoop(asyncio.SelectorEventLoop):
     """An event loop whose clock runs ``speedup`` times faster than the monotonic clock."""
 
     def __init__(self, speedup: float, start: float = 0.0) -> None:
-        if speedup <= 0:
-            raise ValueError(f"speedup must be positive, got {speedup}")
         super().__init__(_ScaledSelector(speedup))
+        if speedup <= 0:
+            self.close()  # built, so that it is not left half made
+            raise ValueError(f"speedup must be positive, got {speedup}")
         self.speedup = speedup
         self._origin = time.monotonic()
         self._start = start
 
     def time(self) -> float:
         return self._start + (time.monotonic() - self._origin) * self.speedup
+
+
+#: How far an elastic loop's clock may run ahead of its most overdue timer: one fix period.
+ELASTIC_LAG_S = 0.05
+
+
+class ElasticTimeLoop(ScaledTimeLoop):
+    """A ``ScaledTimeLoop`` whose clock waits for its timers.
+
+    Before each iteration: while the earliest timer is more than ``max_lag_s`` overdue, time
+    stands still (the callbacks due run on a frozen clock); once the loop has caught up it runs
+    on from where it stood, never backwards. A timer scheduled in the past on purpose stops the
+    clock for one iteration only (it runs in that iteration). On an idle machine it is the
+    ``ScaledTimeLoop`` itself.
+    """
+
+    def __init__(
+        self, speedup: float, start: float = 0.0, max_lag_s: float = ELASTIC_LAG_S
+    ) -> None:
+        super().__init__(speedup, start)
+        self.max_lag_s = max_lag_s
+        self._frozen: float | None = None
+        #: Time the clock has stood still (seconds of loop time): how much slower than N it ran.
+        self.held_s = 0.0
+
+    def time(self) -> float:
+        frozen = self._frozen
+        return super().time() if frozen is None else frozen
+
+    def _overdue_s(self, now: float) -> float:
+        scheduled: list[asyncio.TimerHandle] = getattr(self, "_scheduled", [])
+        if not scheduled or scheduled[0].cancelled():
+            return 0.0
+        return now - scheduled[0].when()
+
+    def _run_once(self) -> None:
+        frozen = self._frozen
+        if frozen is None:
+            now = self.time()
+            if self._overdue_s(now) > self.max_lag_s:
+                self._frozen = now
+        elif self._overdue_s(frozen) <= self.max_lag_s:
+            self._frozen = None
+            running = super().time()
+            self.held_s += running - frozen
+            self._origin += (running - frozen) / self.speedup  # on from where it stood
+        super()._run_once()  # type: ignore[misc]
 
 
 #: How long a virtual loop waits, for real, at a time while a worker thread is busy.
@@ -112,19 +164,28 @@ class VirtualTimeLoop(asyncio.SelectorEventLoop):
 
 
 def new_event_loop(
-    speedup: float | None = 1.0, io_grace_s: float = 0.0
+    speedup: float | None = 1.0, io_grace_s: float = 0.0, elastic: bool = False
 ) -> asyncio.AbstractEventLoop:
-    """The loop for a run: real (1), sped up (N > 1 or a slow-down below 1), or virtual (None)."""
+    """The loop for a run: real (1), sped up (N > 1 or a slow-down below 1), or virtual (None);
+    ``elastic`` (a real or sped-up clock) waits for its timers (``ElasticTimeLoop``)."""
     if speedup is None:
         return VirtualTimeLoop(io_grace_s=io_grace_s)
+    if elastic:
+        return ElasticTimeLoop(speedup)
     if speedup == 1.0:
         return asyncio.new_event_loop()
     return ScaledTimeLoop(speedup)
 
 
-def run(main: Coroutine[Any, Any, T], speedup: float | None = 1.0, io_grace_s: float = 0.0) -> T:
+def run(
+    main: Coroutine[Any, Any, T],
+    speedup: float | None = 1.0,
+    io_grace_s: float = 0.0,
+    elastic: bool = False,
+) -> T:
     """``asyncio.run`` on the clock asked for."""
-    with asyncio.Runner(loop_factory=lambda: new_event_loop(speedup, io_grace_s)) as runner:
+    factory = lambda: new_event_loop(speedup, io_grace_s, elastic)  # noqa: E731
+    with asyncio.Runner(loop_factory=factory) as runner:
         return runner.run(main)
 
 

@@ -259,7 +259,7 @@ def _fly(options: DemoOptions, run_opts: DemoRun, speedup: float) -> dict[str, A
     from gcs.storage.db import StorageError, describe_error
 
     try:
-        return clock.run(run_demo(options, run_opts), speedup=speedup or None)
+        return clock.run(run_demo(options, run_opts), speedup=speedup or None, elastic=True)
     except KeyboardInterrupt:
         return 130
     except ConsoleFailed as e:

@@ -157,7 +157,7 @@ def test_demo_on_the_scaled_clock_gets_airborne_over_real_sockets() -> None:
         script=script,
         until=lambda c: c.system.pilot.mission.phase.value in ("align", "descend"),
     )
-    report = clock.run(run_demo(DemoOptions(), run), speedup=8.0)
+    report = clock.run(run_demo(DemoOptions(), run), speedup=8.0, elastic=True)
     assert report["ended"] == "until", report
     states = [r.name for r in records if r.kind == "state"]
     assert {"runup", "takeoff", "climb_out", "transit"} <= set(states)

@@ -24,7 +24,7 @@ FAST = (("SIM_GPS_DELAY", 2.0), ("COM_SPOOLUP_TIME", 2.0))
 
 
 @pytest.mark.slow  # a whole mission
-@pytest.mark.timeout(240)
+@pytest.mark.timeout(600)
 def test_mission_through_mavsdk_delivers_four_buckets() -> None:
     records: list[Record] = []
     seen: dict[str, Any] = {}
@@ -34,7 +34,9 @@ def test_mission_through_mavsdk_delivers_four_buckets() -> None:
         seen["pilot"] = ctx.system.pilot
 
     options = DemoOptions(flavor="px4", backend="mavsdk", heli_params=FAST)
-    report = clock.run(run_demo(options, DemoRun(duration_s=600, script=script)), SPEEDUP)
+    report = clock.run(
+        run_demo(options, DemoRun(duration_s=900, script=script)), SPEEDUP, elastic=True
+    )
     assert report["buckets_delivered"] == 4, report
     assert report["phase"] == "done" and report["ended"] == "finished"
     assert report["simulator_cargo"]["delivered_to"] == {1: 5, 2: 6, 3: 7, 4: 8}

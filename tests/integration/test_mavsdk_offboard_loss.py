@@ -49,7 +49,7 @@ def test_offboard_loss_pauses_and_resume_reenters_offboard() -> None:
 
     options = DemoOptions(flavor="px4", backend="mavsdk", heli_params=FAST)
     run = DemoRun(duration_s=400, script=script, until=lambda ctx: "done" in seen)
-    report = clock.run(run_demo(options, run), SPEEDUP)
+    report = clock.run(run_demo(options, run), SPEEDUP, elastic=True)
     assert seen.get("done"), (report, [(r.name, r.detail) for r in records if r.kind != "info"])
     (lost,) = [r for r in records if r.name == "offboard lost" and r.kind == "alarm"]
     assert lost.kind == "alarm" and "flight mode changed to HOLD" in lost.detail

@@ -106,7 +106,7 @@ def test_mavproxy_watches_and_the_safety_pilot_takes_over(tmp_path: Path) -> Non
                 f"udpout:127.0.0.1:{safety_port}?control=1&name=safety",
                 f"udpout:127.0.0.1:{watch_port}?readonly=1&name=watch",
             )), run),
-            speedup=SPEEDUP,
+            speedup=SPEEDUP, elastic=True,
         )  # fmt: skip
     finally:
         safety.close()
