@@ -17,6 +17,7 @@ from typing import Any
 
 from textual.app import App, SystemCommand
 from textual.binding import Binding
+from textual.notifications import SeverityLevel
 from textual.screen import Screen
 
 from gcs.console.backend import ACTIONS, ConsoleBackend
@@ -25,6 +26,7 @@ from gcs.console.screens.help import HelpScreen
 from gcs.console.screens.main import MainScreen
 from gcs.console.screens.quit import QuitScreen
 from gcs.console.screens.summary import SummaryScreen
+from gcs.console.widgets.notice import Notice
 from gcs.console.widgets.platform_map import PlatformMap
 
 
@@ -98,6 +100,35 @@ class DeckhandConsole(App[int]):
         elif not isinstance(self.screen, SummaryScreen):
             events = list(getattr(self.backend, "log_lines", ()))
             self.push_screen(SummaryScreen(self.summary, events))
+
+    def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:
+        """The app's keys that apply on the current screen (a screen's ``APP_ACTIONS``; all on
+        the main screen): the others are left out of its footer and do nothing there."""
+        try:
+            allowed = getattr(self.screen, "APP_ACTIONS", None)
+        except Exception:  # no screen yet
+            return True
+        return allowed is None or action in allowed
+
+    def notify(
+        self,
+        message: str,
+        *,
+        title: str = "",
+        severity: SeverityLevel = "information",
+        timeout: float | None = None,
+        markup: bool = True,
+    ) -> None:
+        """On a screen with a notice line, the message takes the footer's row for ``timeout``
+        seconds; elsewhere (the modal boxes) it is Textual's toast."""
+        try:
+            line = self.screen.query_one(Notice)
+        except Exception:
+            line = None
+        if line is None:
+            super().notify(message, title=title, severity=severity, timeout=timeout, markup=markup)
+            return
+        line.say(message, severity, 4.0 if timeout is None else timeout)
 
     @property
     def main(self) -> MainScreen:

@@ -17,8 +17,8 @@ def _grid(title: str) -> Table:
     t.title = title
     t.title_style = "bold"
     t.title_justify = "left"
-    t.add_column(style="dim", no_wrap=True, width=8)
-    t.add_column(no_wrap=True)
+    t.add_column(style="dim", no_wrap=True, width=8)  # every label is at most 8 characters
+    t.add_column(overflow="fold")  # a value too long for the panel wraps, never cut with …
     return t
 
 

@@ -1,11 +1,12 @@
-"""The key bindings, on ``?``."""
+"""The key bindings, on ``?``: a box that scrolls (arrows, PgUp/PgDn, Home/End, the wheel)
+when the terminal is shorter than the list (80 x 24)."""
 
 from __future__ import annotations
 
 from rich.table import Table
 from textual.app import ComposeResult
 from textual.binding import Binding
-from textual.containers import Vertical
+from textual.containers import VerticalScroll
 from textual.screen import ModalScreen
 from textual.widgets import Static
 
@@ -43,6 +44,9 @@ class HelpScreen(ModalScreen[None]):
         t.add_column("does")
         for key, what in KEYS:
             t.add_row(key, what)
-        with Vertical(id="help-box"):
+        with VerticalScroll(id="help-box"):
             yield Static(t)
-            yield Static("Esc closes.", classes="dim")
+            yield Static("Esc closes; arrows, PgUp/PgDn and Home/End scroll.", classes="dim")
+
+    def on_mount(self) -> None:
+        self.query_one("#help-box").focus()

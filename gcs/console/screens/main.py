@@ -12,14 +12,20 @@ from gcs.console.views import ConsoleView
 from gcs.console.widgets.event_log import EventLog
 from gcs.console.widgets.history_plots import HistoryPlots
 from gcs.console.widgets.link_panel import LinkPanel
+from gcs.console.widgets.notice import Notice
 from gcs.console.widgets.panels import HeliPanel, MissionPanel, PlatformPanel
 from gcs.console.widgets.platform_map import PlatformMap
 
-COMPACT_BELOW = (120, 40)  # columns, rows
+#: Below either the layout is compact: the full one's side column, plots and six-line event
+#: log need 48 rows (at 120 x 40 the mission panel would scroll out of sight).
+COMPACT_BELOW = (120, 48)  # columns, rows
+#: A compact layout this tall or taller keeps a six-line event log (three below).
+TALL_EVENT_LOG_FROM = 30
 
 
 class MainScreen(Screen[None]):
-    """Everything at a glance; the layout turns compact below 120 x 40."""
+    """Everything at a glance; the layout turns compact below 120 x 48 (no plots unless ``g``,
+    a three-line event log below 30 rows, the mission panel on top of the side column)."""
 
     def compose(self) -> ComposeResult:
         yield LinkPanel(id="links")
@@ -32,10 +38,21 @@ class MainScreen(Screen[None]):
         yield HistoryPlots(id="plots")
         yield EventLog(id="events")
         yield Footer(compact=True)
+        yield Notice()
 
     def on_resize(self) -> None:
         w, h = self.app.size
-        self.set_class(w < COMPACT_BELOW[0] or h < COMPACT_BELOW[1], "compact")
+        compact = w < COMPACT_BELOW[0] or h < COMPACT_BELOW[1]
+        self.set_class(compact, "compact")
+        events = self.query_one(EventLog)
+        events.styles.height = None if not compact or h >= TALL_EVENT_LOG_FROM else 3
+        # Compact: the mission (its alarms) first, so that it is never scrolled out of view.
+        side = self.query_one("#side")
+        mission = self.query_one(MissionPanel)
+        if compact and side.children[0] is not mission:
+            side.move_child(mission, before=0)
+        elif not compact and side.children[-1] is not mission:
+            side.move_child(mission, after=side.children[-1])
 
     def show(self, view: ConsoleView) -> None:
         try:

@@ -12,10 +12,14 @@ from textual.screen import Screen
 from textual.widgets import Footer, RichLog, Static
 
 from gcs.console.summary import summary_table
+from gcs.console.widgets.notice import Notice
 
 
 class SummaryScreen(Screen[None]):
     """The report (figures) above the whole event log, scrollable."""
+
+    #: Of the app's keys only these apply here: no mission to start, pause or abort.
+    APP_ACTIONS = frozenset({"help", "quit"})
 
     BINDINGS = [
         Binding("escape", "dismiss", "Main screen"),
@@ -35,6 +39,7 @@ class SummaryScreen(Screen[None]):
         log.border_title = f"Event log ({len(self.events)} events)"
         yield log
         yield Footer(compact=True)
+        yield Notice()
 
     def on_mount(self) -> None:
         log = self.query_one(RichLog)

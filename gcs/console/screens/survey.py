@@ -16,6 +16,7 @@ from textual.widgets import Footer, ProgressBar, Static
 
 from gcs.console.braille import BrailleCanvas
 from gcs.console.views import ConsoleView
+from gcs.console.widgets.notice import Notice
 from gcs.survey.workflow import STEPS, SurveyWorkflow
 
 
@@ -59,8 +60,9 @@ def steps_table(wf: SurveyWorkflow) -> Table:
 
 def offsets_table(wf: SurveyWorkflow) -> Table:
     t = Table(title="body offsets from the antenna", box=None, padding=(0, 1))
-    for col in ("point", "forward m", "right m", "spread cm", "notes"):
-        t.add_column(col, justify="right" if col != "notes" else "left", no_wrap=True)
+    for col in ("point", "forward m", "right m", "spread cm"):
+        t.add_column(col, justify="right", no_wrap=True)
+    t.add_column("notes", justify="left", overflow="fold")  # a long warning wraps, never cut
     for i, (f, r) in enumerate(wf.offsets or (), start=1):
         mark = wf.marks[i]
         notes = "; ".join(wf.warnings.get(i, []))
@@ -93,8 +95,16 @@ def offsets_drawing(wf: SurveyWorkflow, cols: int, rows: int) -> Text:
     return out
 
 
+#: The status line's labels: full, and abbreviated for the compact layout (below 120 x 40).
+WIDE_STATUS = "platform speed {speed}   fix type {fix}   survey id {id}"
+NARROW_STATUS = "speed {speed}  fix {fix}  survey {id}"
+
+
 class SurveyScreen(Screen[None]):
     """Drives a ``SurveyWorkflow`` from the keyboard; redraws on each console tick."""
+
+    #: Of the app's keys only these apply here (the mission's wait for the main screen).
+    APP_ACTIONS = frozenset({"help", "quit"})
 
     BINDINGS = [
         Binding("enter", "next", "Next / mark"),
@@ -119,6 +129,7 @@ class SurveyScreen(Screen[None]):
                 yield ProgressBar(total=1.0, show_eta=False, id="survey-progress")
                 yield Static(id="survey-offsets")
         yield Footer(compact=True)
+        yield Notice()
 
     def on_resize(self) -> None:
         w, h = self.app.size
@@ -144,9 +155,8 @@ class SurveyScreen(Screen[None]):
         speed = "-" if wf.speed_m_s is None else f"{wf.speed_m_s:.2f} m/s"
         fix = wf.last_status.fix_type if wf.last_status is not None else "-"
         status = Text(wf.message + "\n", style="bold")
-        status.append(
-            f"platform speed {speed}   fix type {fix}   survey id {wf.survey_id}", style="dim"
-        )
+        labels = NARROW_STATUS if self.has_class("compact") else WIDE_STATUS
+        status.append(labels.format(speed=speed, fix=fix, id=wf.survey_id), style="dim")
         self.query_one("#survey-status", Static).update(status)
         self.query_one(ProgressBar).update(progress=wf.progress(now))
         panel = self.query_one("#survey-offsets", Static)

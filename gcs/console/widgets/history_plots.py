@@ -1,5 +1,7 @@
 """Time-history curves, like the original tool's: platform speed and heading, the helicopter's
-tracking error and height, over a scrolling window."""
+tracking error and height, over a scrolling window. The heading is unwrapped (a turn through
+north is a continuous curve, its axis may read 350 to 370) instead of drawn 0-360 with a
+vertical line at each crossing."""
 
 from __future__ import annotations
 
@@ -37,10 +39,26 @@ def y_limits(key: str, values: list[float]) -> tuple[float, float] | None:
     return mid - half, mid + half
 
 
+def unwrap_deg(previous: float | None, heading_deg: float) -> float:
+    """The heading nearest ``previous`` (unwrapped: 359 then 1 is 361, not a jump back)."""
+    if previous is None or previous != previous:
+        return heading_deg % 360.0
+    return previous + ((heading_deg - previous + 180.0) % 360.0 - 180.0)
+
+
+def recentred_deg(values: list[float]) -> list[float]:
+    """Unwrapped headings shifted by whole turns so that their middle lies in 0-360."""
+    finite = [v for v in values if v == v]
+    if not finite:
+        return values
+    turns = ((min(finite) + max(finite)) / 2 // 360.0) * 360.0
+    return [v - turns for v in values]
+
+
 def _values(view: ConsoleView) -> dict[str, float | None]:
     return {
         "speed": view.platform.speed_m_s if view.platform.points else None,
-        "heading": view.platform.heading_deg % 360.0 if view.platform.points else None,
+        "heading": view.platform.heading_deg if view.platform.points else None,
         "error": view.mission.tracking_error_m,
         "height": view.heli.rel_alt_m,
     }
@@ -67,6 +85,9 @@ class HistoryPlots(Widget):
             plot = self.query_one(f"#plot-{key}", PlotWidget)
             plot.set_ylabel(title)
             plot.can_focus = False
+            plot.margin_top, plot.margin_bottom = 1, 2  # the title; the x ticks: more curve
+            # three x ticks (seconds ago) are readable at any width; more overlap when narrow
+            plot.set_xticks([-self.window_s, -self.window_s / 2, 0.0])
 
     def show(self, view: ConsoleView) -> None:
         now = view.now
@@ -74,6 +95,9 @@ class HistoryPlots(Widget):
             self._last_sample = now
             self._t.append(now)
             for key, value in _values(view).items():
+                if key == "heading" and value is not None:
+                    last = self._v[key][-1] if self._v[key] else None
+                    value = unwrap_deg(last, value)
                 self._v[key].append(float("nan") if value is None else value)
             while self._t and self._t[0] < now - self.window_s:
                 self._t.popleft()
@@ -83,12 +107,17 @@ class HistoryPlots(Widget):
             self._last_draw = now
             self._draw(now)
 
+    def series(self, key: str) -> list[float]:
+        """The values plotted for ``key``; the heading unwrapped (no jump at 0/360)."""
+        values = list(self._v[key])
+        return recentred_deg(values) if key == "heading" else values
+
     def _draw(self, now: float) -> None:
         t = [x - now for x in self._t]
         for key, _, colour in SERIES:
             plot = self.query_one(f"#plot-{key}", PlotWidget)
             plot.clear()
-            values = list(self._v[key])
+            values = self.series(key)
             limits = y_limits(key, values)
             if t and limits is not None:
                 plot.plot(t, values, line_style=colour, hires_mode=HiResMode.BRAILLE)

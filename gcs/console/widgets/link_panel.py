@@ -22,9 +22,10 @@ def _age(link: LinkView) -> Text:
     return Text(f"{link.age_s:5.1f}s", style=style)
 
 
-def link_table(view: ConsoleView) -> Table:
-    """The table the panel shows (a function so tests can render it alone)."""
-    t = Table(box=None, padding=(0, 2), show_edge=False)
+def link_table(view: ConsoleView, narrow: bool = False) -> Table:
+    """The table the panel shows (a function so tests can render it alone); ``narrow``
+    (below 100 columns) closes up its columns."""
+    t = Table(box=None, padding=(0, 1 if narrow else 2), show_edge=False)
     for col, justify in (
         ("link", "left"),
         ("msg/s", "right"),
@@ -72,7 +73,7 @@ class LinkPanel(ViewPanel):
     """The always-visible link health strip."""
 
     def show(self, view: ConsoleView) -> None:
-        table, rec = link_table(view), recording_line(view)
+        table, rec = link_table(view, 0 < self.size.width < 100), recording_line(view)
         ends = endpoints_line(view)
         parts = (table, rec) if ends is None else (table, ends, rec)
         key = (*table_key(table), *(str(p) for p in parts[1:]))

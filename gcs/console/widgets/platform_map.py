@@ -13,14 +13,15 @@ from gcs.console.mapdraw import centre_of, draw_map
 from gcs.console.views import ConsoleView
 from protocol.geodesy import local_offset
 
-ZOOMS_M_PER_DOT = (0.05, 0.1, 0.2, 0.4, 0.8, 1.6, 3.2)
+#: The map's scales, about 1.4x apart, so that the fitted one fills most of the map.
+ZOOMS_M_PER_DOT = (0.05, 0.07, 0.1, 0.14, 0.2, 0.28, 0.4, 0.56, 0.8, 1.1, 1.6, 2.2, 3.2)
 FIT_MARGIN_M = 4.0  # around the bucket points: the areas' corners and the car
 
 
 class PlatformMap(Widget):
     """Draws the latest view at the current zoom around the chosen centre."""
 
-    zoom = reactive(2, repaint=False)
+    zoom = reactive(4, repaint=False)
     on_heli = reactive(False, repaint=False)
 
     def __init__(self, *, id: str | None = None) -> None:
@@ -28,7 +29,8 @@ class PlatformMap(Widget):
         self._view = ConsoleView()
         self._drawn: tuple[object, ...] = ()
         self._text = Text()
-        self._fitted = False
+        #: The map size the zoom was fitted to; None once the operator has zoomed.
+        self._fitted_to: tuple[int, int] | None = (0, 0)
 
     @property
     def m_per_dot(self) -> float:
@@ -50,9 +52,11 @@ class PlatformMap(Widget):
         self.toggle_centre()
 
     def zoom_in(self) -> None:
+        self._fitted_to = None
         self.zoom = max(0, self.zoom - 1)
 
     def zoom_out(self) -> None:
+        self._fitted_to = None
         self.zoom = min(len(ZOOMS_M_PER_DOT) - 1, self.zoom + 1)
 
     def toggle_centre(self) -> None:
@@ -65,11 +69,13 @@ class PlatformMap(Widget):
         return self._text
 
     def _fit(self, canvas: BrailleCanvas) -> None:
-        """The first time the platform is seen, zoom so that all of it is on the map."""
+        """Zoom so that all of the platform is on the map and fills most of it: when the
+        platform is first seen and whenever the map changes size, until the operator zooms."""
         pts = self._view.platform.points
-        if self._fitted or not pts:
+        size = (canvas.cols, canvas.rows)
+        if self._fitted_to is None or self._fitted_to == size or not pts:
             return
-        self._fitted = True
+        self._fitted_to = size
         lat0, lon0 = pts[0]
         ne = [local_offset(lat0, lon0, lat, lon) for lat, lon in pts]
         span_n = max(n for n, _ in ne) - min(n for n, _ in ne) + FIT_MARGIN_M

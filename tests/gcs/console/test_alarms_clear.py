@@ -5,6 +5,7 @@ simulators, on the virtual clock, driven by keys)."""
 from __future__ import annotations
 
 import io
+import re
 from typing import Any
 
 import pytest
@@ -41,7 +42,9 @@ def test_an_alarm_leaves_the_panel_when_its_condition_clears() -> None:
         await keys.press("y")
         await until(ctx, app, lambda: pilot.mission.phase.value in ("align", "descend"))
         ctx.system.cut_platform_link()
-        await until(ctx, app, lambda: "ALARM targets missing" in panel_text(app), 60)
+        # label and alarm on one row (the label column stays 8 wide: a long alarm wraps)
+        shown = re.compile(r"ALARM +targets missing")
+        await until(ctx, app, lambda: shown.search(panel_text(app)) is not None, 60)
         await keys.pause()
         seen["during"] = panel_text(app)
         ctx.system.cut_platform_link(False)

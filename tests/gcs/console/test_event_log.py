@@ -90,5 +90,6 @@ def test_the_live_log_is_in_mission_time_and_in_order() -> None:
     assert any(line.startswith("T+") for line in seen["log"])
     assert any(not line.startswith("T+") for line in seen["log"])  # before the start
     assert "mission operator start" in next(x for x in seen["log"] if x.startswith("T+   0.0"))
-    shown = [seconds(line, start) for line in seen["shown"] if line.strip()]
+    # (a wrapped line goes on under its text, its time column blank)
+    shown = [seconds(line, start) for line in seen["shown"] if line[:8].strip()]
     assert shown == sorted(shown) and len(shown) >= 10

@@ -1,5 +1,6 @@
-"""Snapshot tests (pytest-textual-snapshot) of the main, survey and summary screens at a fixed
-simulator state (frozen_state.py: seed 0, fixed clock), at 80x24 and 160x48.
+"""Snapshot tests (pytest-textual-snapshot) of the main, survey, help and summary screens at a
+fixed simulator state (frozen_state.py: seed 0, fixed clock), at 80x24, 120x40 and 200x60
+(test_layout.py reads the same screens back as text at those sizes and 160x48).
 
 Update after a deliberate change with ``pytest tests/gcs/console/test_snapshots.py
 --snapshot-update`` and look at the SVGs in __snapshots__/ before committing them.
@@ -17,7 +18,7 @@ from textual.pilot import Pilot
 
 from gcs.console.app import DeckhandConsole, make_app
 
-SIZES = [(80, 24), (160, 48)]
+SIZES = [(80, 24), (120, 40), (200, 60)]
 
 
 def played(app: DeckhandConsole) -> Callable[[Pilot[Any]], Any]:
@@ -71,6 +72,18 @@ def test_survey_screen_marking_a_point(snap_compare: Any) -> None:
         await settled(app, pilot)
 
     assert snap_compare(app, terminal_size=(80, 24), run_before=run_before)
+
+
+@pytest.mark.parametrize("size", SIZES, ids=lambda s: f"{s[0]}x{s[1]}")
+def test_help_screen(snap_compare: Any, size: tuple[int, int]) -> None:
+    app = make_app(FrozenBackend(main_views(2.0)), refresh_hz=1.0)
+
+    async def run_before(pilot: Pilot[Any]) -> None:
+        await played(app)(pilot)
+        await pilot.press("question_mark")
+        await settled(app, pilot)
+
+    assert snap_compare(app, terminal_size=size, run_before=run_before)
 
 
 @pytest.mark.parametrize("size", SIZES, ids=lambda s: f"{s[0]}x{s[1]}")
