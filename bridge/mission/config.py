@@ -112,6 +112,14 @@ class MissionConfig:
     #: PX4's COM_OBL_RC_ACT: what PX4 does when OFFBOARD is lost: hold (5, Hold mode), return
     #: (3) or land (4); PX4's default 0 (Position mode) needs a manual controller.
     px4_offboard_loss_action: FailsafeAction = "hold"
+    #: PX4's COM_DL_LOSS_T: this long without the bridge's HEARTBEAT (the bridge is PX4's
+    #: ground station on its link) is a lost data link (whole seconds, PX4's range 5-300 s, its
+    #: default 10 s). Longer than ``px4_offboard_loss_s``: when the bridge stops, its
+    #: set-points stop too and the offboard failsafe comes first.
+    px4_datalink_loss_s: int = 10
+    #: PX4's NAV_DLL_ACT: what PX4 does when the data link is lost: hold (1, Hold mode),
+    #: return (2) or land (3); PX4's default 0 does nothing, in any mode.
+    px4_datalink_loss_action: FailsafeAction = "hold"
     home_capture_m: float = 1.0  # the return ends this close to the take-off point
 
     def __post_init__(self) -> None:
@@ -154,6 +162,11 @@ def config_problems(cfg: MissionConfig) -> list[str]:
     if cfg.px4_offboard_loss_action not in ("hold", "return", "land"):
         problems.append("px4_offboard_loss_action must be hold, return or land, "
                         f"got {cfg.px4_offboard_loss_action!r}")  # fmt: skip
+    if not 5 <= cfg.px4_datalink_loss_s <= 300:
+        problems.append("px4_datalink_loss_s must be 5-300 (COM_DL_LOSS_T's range)")
+    if cfg.px4_datalink_loss_action not in ("hold", "return", "land"):
+        problems.append("px4_datalink_loss_action must be hold, return or land, "
+                        f"got {cfg.px4_datalink_loss_action!r}")  # fmt: skip
     if not cfg.buckets or any(b not in (1, 2, 3, 4) for b in cfg.buckets):
         problems.append(f"buckets must be some of 1..4, got {cfg.buckets}")
     problems += [f"{name} must be positive" for name in _POSITIVE if not getattr(cfg, name) > 0]

@@ -8,6 +8,12 @@ from ``px4_offboard_loss_s`` and ``px4_offboard_loss_action`` (PARAM_SET, again 
 ``command_retry_s`` until the vehicle's PARAM_VALUE says so): the mission does not arm until
 PX4 has reported each value, and notes them once. ``px4_set_failsafes = false`` leaves PX4's
 parameters alone.
+
+The bridge is PX4's ground station on its link (its HEARTBEAT is MAV_TYPE_GCS): PX4 calls the
+data link lost after COM_DL_LOSS_T without one and then runs NAV_DLL_ACT (0 disabled, PX4's
+default; 1 hold, 2 return, 3 land, 5 terminate, 6 disarm; not while landing, nor in the modes
+COM_DLL_EXCEPT exempts, none by default). The preflight sets both from ``px4_datalink_loss_s``
+and ``px4_datalink_loss_action``. COM_DL_LOSS_T is an INT32 on PX4, so whole seconds.
 """
 
 from __future__ import annotations
@@ -21,6 +27,8 @@ from bridge.mission.context import MissionContext
 
 #: COM_OBL_RC_ACT's values for the mission's safe actions.
 OFFBOARD_LOSS_ACTIONS: Final[dict[FailsafeAction, int]] = {"hold": 5, "return": 3, "land": 4}
+#: NAV_DLL_ACT's values for them (PX4's gcs_connection_loss_failsafe_mode).
+DATALINK_LOSS_ACTIONS: Final[dict[FailsafeAction, int]] = {"hold": 1, "return": 2, "land": 3}
 
 
 @dataclass(frozen=True, slots=True)
@@ -37,11 +45,14 @@ def wanted(cfg: MissionConfig) -> tuple[Wanted, ...]:
     """The parameters the preflight writes on PX4 (none for ArduPilot, or when told not to)."""
     if cfg.flavor != "px4" or not cfg.px4_set_failsafes:
         return ()
-    action = cfg.px4_offboard_loss_action
-    code = OFFBOARD_LOSS_ACTIONS[action]
+    action, dl_action = cfg.px4_offboard_loss_action, cfg.px4_datalink_loss_action
+    code, dl_code = OFFBOARD_LOSS_ACTIONS[action], DATALINK_LOSS_ACTIONS[dl_action]
+    dl_s = cfg.px4_datalink_loss_s
     return (
         Wanted("COM_OF_LOSS_T", cfg.px4_offboard_loss_s, False, f"{cfg.px4_offboard_loss_s:g} s"),
         Wanted("COM_OBL_RC_ACT", float(code), True, f"{code} ({action})"),
+        Wanted("COM_DL_LOSS_T", float(dl_s), True, f"{dl_s} s"),
+        Wanted("NAV_DLL_ACT", float(dl_code), True, f"{dl_code} ({dl_action})"),
     )
 
 

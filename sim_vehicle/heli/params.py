@@ -110,7 +110,7 @@ PX4: Final[dict[str, float]] = {
     "COM_OF_LOSS_T": 1.0,  # s without offboard set-points -> failsafe (PX4 main: 1.0)
     # 0 position, 1 altitude, 2 manual (without RC: return), 3 return, 4 land, 5 hold
     "COM_OBL_RC_ACT": 0.0,
-    "COM_DL_LOSS_T": 10.0,  # s without GCS heartbeat
+    "COM_DL_LOSS_T": 10.0,  # s without GCS heartbeat (an INT32 on PX4)
     "NAV_DLL_ACT": 0.0,  # 0 disabled, 1 hold, 2 RTL, 3 land
     "COM_DISARM_LAND": 2.0,  # s on the ground before auto-disarm
     "COM_DISARM_PRFLT": 10.0,  # s armed without take-off before auto-disarm
@@ -145,6 +145,7 @@ INTEGER: Final[frozenset[str]] = frozenset(
         "MAV_TYPE",
         "COM_OBL_RC_ACT",
         "NAV_DLL_ACT",
+        "COM_DL_LOSS_T",
         "GF_ACTION",
         "SYSID_THISMAV",
         "SYSID_MYGCS",

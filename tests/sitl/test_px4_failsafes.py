@@ -11,6 +11,11 @@ gone (``Px4Listener``) and from SIH's ground truth.
   stop) on the first leg; PX4 leaves OFFBOARD for the action the preflight set, hold (the
   default: AUTO.LOITER, hovering near where it left OFFBOARD) or land (AUTO.LAND, down there
   and disarmed).
+- The ground station lost in flight: the bridge frozen (SIGSTOP: its HEARTBEATs stop, and its
+  set-points with them) on the first leg, COM_OF_LOSS_T set longer than COM_DL_LOSS_T so the
+  data-link failsafe is the one judged; PX4 (its own shell: ``vehicle_status``,
+  ``failsafe_flags``, its console) calls the GCS lost, not the offboard signal, and runs
+  NAV_DLL_ACT as the preflight set it (land), not the offboard action (hold).
 - SIGTERM to the bridge in flight (``--fault-action``, hold by default): the bridge commands
   the action itself (DO_SET_MODE to AUTO.LOITER, or NAV_LAND), waits for PX4's COMMAND_ACK
   (through pymavlink; MAVSDK keeps the acknowledgements to itself) and mode and exits 0; PX4
@@ -41,6 +46,8 @@ pytestmark = [pytest.mark.sitl, pytest.mark.slow, pytest.mark.timeout(240)]
 PYMAVLINK = ("--backend", "pymavlink", "--mode", "offboard")
 BACKENDS = {"pymavlink": PYMAVLINK, "mavsdk": ("--backend", "mavsdk", "--mode", "offboard")}
 LOSS_LAND = ("--set", "px4_offboard_loss_s=0.8", "--set", "px4_offboard_loss_action=land")
+DL_RETURN = ("--set", "px4_datalink_loss_s=7", "--set", "px4_datalink_loss_action=return")
+FAILSAFES = ("COM_OF_LOSS_T", "COM_OBL_RC_ACT", "COM_DL_LOSS_T", "NAV_DLL_ACT")
 HOME_ALT_M = platform_takeoff_point()[2]
 ARMED = 128  # MAV_MODE_FLAG_SAFETY_ARMED
 OURS = (255, 190)  # the bridge's MAVLink identity (PilotConfig)
@@ -63,20 +70,22 @@ def px4_param(px4: Px4Sitl, name: str) -> float:
 
 
 @pytest.mark.parametrize("backend", sorted(BACKENDS))
-def test_preflight_sets_px4s_offboard_loss_failsafe_before_arming(
+def test_preflight_sets_px4s_offboard_and_datalink_loss_failsafes_before_arming(
     px4: Px4Sitl, tmp_path: Path, backend: str
 ) -> None:
-    """Not PX4's defaults (1 s, 0): 0.8 s and land (4), held by PX4 when the mission arms."""
-    assert (px4_param(px4, "COM_OF_LOSS_T"), px4_param(px4, "COM_OBL_RC_ACT")) == (1.0, 0.0)
-    run = BridgeRun(tmp_path, px4.vehicle_url, *BACKENDS[backend], *LOSS_LAND)
+    """Not PX4's defaults (1 s, 0; 10 s, 0): 0.8 s and land (4), 7 s and return (2), held by
+    PX4 when the mission arms."""
+    assert [px4_param(px4, n) for n in FAILSAFES] == [1.0, 0.0, 10.0, 0.0]  # PX4's defaults
+    run = BridgeRun(tmp_path, px4.vehicle_url, *BACKENDS[backend], *LOSS_LAND, *DL_RETURN)
     try:
         await_state(run, "arming", 120)
-        held = px4_param(px4, "COM_OF_LOSS_T"), px4_param(px4, "COM_OBL_RC_ACT")
+        held = [px4_param(px4, n) for n in FAILSAFES]
     finally:
         run.stop()
-    assert held == (pytest.approx(0.8), 4.0), held
+    assert held == [pytest.approx(0.8), 4.0, 7.0, 2.0], held
     said = run.events("mission.info")
-    assert "PX4 failsafes: COM_OF_LOSS_T 0.8 s, COM_OBL_RC_ACT 4 (land)" in said, said
+    assert ("PX4 failsafes: COM_OF_LOSS_T 0.8 s, COM_OBL_RC_ACT 4 (land), "
+            "COM_DL_LOSS_T 7 s, NAV_DLL_ACT 2 (return)") in said, said  # fmt: skip
     states = run.states()
     assert states.index("arming") == states.index("preflight") + 1, states
 
@@ -291,3 +300,90 @@ def test_sigterm_in_flight_ends_in_the_bridges_safe_action_acknowledged_by_px4(
           f"{drift_m(at_signal, end):.1f} m at the end from where the signal found it "
           f"({end.t - signalled:.1f} s after it); "
           f"trace {story[2]}")  # fmt: skip
+
+
+#: vehicle_status.nav_state (PX4's NAVIGATION_STATE_*) by PX4's mode name.
+NAV_STATES = {14: "OFFBOARD", 4: "AUTO.LOITER", 5: "AUTO.RTL", 18: "AUTO.LAND"}
+
+
+def px4_topic(px4: Px4Sitl, topic: str) -> dict[str, str]:
+    """One sample of a uORB topic from PX4's own shell (``listener TOPIC``), field by field."""
+    out = px4.run("listener", topic, "-n", "1")
+    return dict(re.findall(r"^\s+(\w+): (\S+)", out, flags=re.MULTILINE))
+
+
+@dataclass(frozen=True, slots=True)
+class Px4State:
+    """What PX4's commander holds: mode, armed, which links it calls lost (monotonic ``t``)."""
+
+    t: float
+    mode: str
+    armed: bool
+    gcs_lost: bool
+    offboard_lost: bool
+
+
+def px4_state(px4: Px4Sitl) -> Px4State:
+    status, flags = px4_topic(px4, "vehicle_status"), px4_topic(px4, "failsafe_flags")
+    mode = NAV_STATES.get(int(status["nav_state"]), status["nav_state"])
+    return Px4State(time.monotonic(), mode, status["arming_state"] == "2",
+                    flags["gcs_connection_lost"] == "True",
+                    flags["offboard_control_signal_lost"] == "True")  # fmt: skip
+
+
+def await_px4(px4: Px4Sitl, ok: Callable[[Px4State], bool], seen: list[Px4State],
+              timeout_s: float) -> Px4State:  # fmt: skip
+    """PX4's state, polled from its shell into ``seen``, until ``ok``."""
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        seen.append(px4_state(px4))
+        if ok(seen[-1]):
+            return seen[-1]
+        time.sleep(0.3)
+    raise AssertionError(f"PX4 never did it within {timeout_s:g} s: {seen[-5:]}")
+
+
+def test_ground_station_lost_in_flight_ends_in_px4s_datalink_loss_action(
+    px4: Px4Sitl, tmp_path: Path
+) -> None:
+    """The bridge frozen on the first leg (SIGSTOP: no HEARTBEAT, no set-point, its port still
+    held, so PX4 is read from its own shell). COM_OF_LOSS_T 60 s (the offboard action hold),
+    COM_DL_LOSS_T 5 s (land): PX4 calls the ground station lost with the offboard signal still
+    counted alive, holds for COM_FAIL_ACT_T (5 s: "Failsafe activated: entering Hold for 5
+    seconds") and lands, which the offboard failsafe would not have done (measured: AUTO.LOITER
+    7.4 s after the freeze, AUTO.LAND 4.8 s later, disarmed 27 s after it, 17 m on)."""
+    sets = ("px4_offboard_loss_s=60", "px4_datalink_loss_s=5", "px4_datalink_loss_action=land")
+    run = BridgeRun(tmp_path, px4.vehicle_url, *PYMAVLINK, *(a for kv in sets
+                    for a in ("--set", kv)))  # fmt: skip
+    seen: list[Px4State] = []
+    assert px4.truth is not None
+    try:
+        await_state(run, "transit", 120)
+        run.bridge.send_signal(signal.SIGSTOP)
+        frozen = time.monotonic()
+        left = await_px4(px4, lambda s: s.mode != "OFFBOARD", seen, 40.0)
+        landing = await_px4(px4, lambda s: s.mode == "AUTO.LAND", seen, 30.0)
+        down = await_px4(px4, lambda s: not s.armed, seen, 90.0)
+        log = px4.log()
+    finally:
+        run.bridge.kill()  # a stopped process takes SIGKILL
+        run.stop()
+    at_frozen, at_down = truth_at(px4, frozen), truth_at(px4, down.t)
+    modes = [s.mode for s in seen]
+    story = ([(round(s.t - frozen, 1), s.mode, s.gcs_lost, s.offboard_lost) for s in seen
+              if s is seen[0] or s.mode != seen[seen.index(s) - 1].mode], log[-2500:])  # fmt: skip
+    assert run.states()[-1] == "transit", run.states()  # frozen in OFFBOARD
+    assert left.gcs_lost and not left.offboard_lost, story  # the data link, not the set-points
+    assert "Connection to ground station lost" in log, story  # PX4's own words
+    # NAV_DLL_ACT's action waits COM_FAIL_ACT_T (5 s) in Hold first; the offboard one did not
+    assert "Failsafe activated: entering Hold for 5 seconds" in log, story
+    assert down.mode == "OFFBOARD", story  # disarmed, PX4 shows the mode asked before again
+    assert "AUTO.RTL" not in modes, story
+    assert set(modes[: modes.index("AUTO.LAND")]) <= {"OFFBOARD", "AUTO.LOITER"}, story
+    assert abs(at_down.alt_m - HOME_ALT_M) < 0.5, story  # landed, then disarmed
+    assert drift_m(at_frozen, at_down) < 40.0, story  # down near where it was frozen
+    print(
+        f"datalink: PX4 left OFFBOARD for {left.mode} {left.t - frozen:.1f} s after the "
+        f"freeze, AUTO.LAND {landing.t - frozen:.1f} s, disarmed {down.t - frozen:.1f} s, "
+        f"{drift_m(at_frozen, at_down):.1f} m from where it was frozen; {story[0]}"
+    )

@@ -1,4 +1,5 @@
-"""The preflight sets PX4's offboard-loss failsafe and arms only once PX4 has read it back.
+"""The preflight sets PX4's offboard-loss and data-link-loss failsafes and arms only once PX4
+has read them back.
 
 Against the simulated helicopter's px4 flavour (``sim_loop.SimRun``: the mission's commands as
 MAVLink bytes through ``CommandEncoder``, PARAM_SET answered by the simulator's PARAM_VALUE in
@@ -32,15 +33,24 @@ def test_px4_integers_travel_as_their_bytes_and_come_back() -> None:
 
 
 def test_the_parameters_asked_for_by_flavour_and_setting() -> None:
-    px4 = MissionConfig(flavor="px4", px4_offboard_loss_s=0.7, px4_offboard_loss_action="land")
+    px4 = MissionConfig(flavor="px4", px4_offboard_loss_s=0.7, px4_offboard_loss_action="land",
+                        px4_datalink_loss_s=6, px4_datalink_loss_action="return")  # fmt: skip
     assert [(w.name, w.value, w.integer) for w in wanted(px4)] == [
         ("COM_OF_LOSS_T", 0.7, False), ("COM_OBL_RC_ACT", 4.0, True),
+        ("COM_DL_LOSS_T", 6.0, True), ("NAV_DLL_ACT", 2.0, True),
     ]  # fmt: skip
+    defaults = [(w.name, w.value) for w in wanted(MissionConfig(flavor="px4"))]
+    assert defaults[2:] == [("COM_DL_LOSS_T", 10.0), ("NAV_DLL_ACT", 1.0)]  # 10 s, hold
     assert wanted(MissionConfig(flavor="ardupilot")) == ()
     assert wanted(MissionConfig(flavor="px4", px4_set_failsafes=False)) == ()
     with pytest.raises(ValueError, match="px4_offboard_loss_s must be at most 60"):
         MissionConfig(flavor="px4", px4_offboard_loss_s=61.0)
     assert config_problems(MissionConfig(px4_offboard_loss_s=60.0)) == []
+    for bad in (4, 301):
+        with pytest.raises(ValueError, match="px4_datalink_loss_s must be 5-300"):
+            MissionConfig(flavor="px4", px4_datalink_loss_s=bad)
+    with pytest.raises(ValueError, match="px4_datalink_loss_action must be hold, return or land"):
+        MissionConfig(flavor="px4", px4_datalink_loss_action="terminate")  # type: ignore[arg-type]
 
 
 def _armed_run(**mission_kw: object) -> SimRun:
@@ -51,13 +61,20 @@ def _armed_run(**mission_kw: object) -> SimRun:
     return run
 
 
-@pytest.mark.parametrize(("action", "code"), [("hold", 5.0), ("land", 4.0), ("return", 3.0)])
-def test_preflight_sets_px4s_offboard_loss_and_reads_it_back(action: str, code: float) -> None:
-    run = _armed_run(px4_offboard_loss_s=0.7, px4_offboard_loss_action=action)
+@pytest.mark.parametrize(
+    ("action", "code", "dl_code"), [("hold", 5.0, 1), ("land", 4.0, 3), ("return", 3.0, 2)]
+)
+def test_preflight_sets_px4s_failsafes_and_reads_them_back(
+    action: str, code: float, dl_code: int
+) -> None:
+    run = _armed_run(px4_offboard_loss_s=0.7, px4_offboard_loss_action=action,
+                     px4_datalink_loss_s=7, px4_datalink_loss_action=action)  # fmt: skip
     assert run.heli.params["COM_OF_LOSS_T"] == pytest.approx(0.7)
     assert run.heli.params["COM_OBL_RC_ACT"] == code
+    assert (run.heli.params["COM_DL_LOSS_T"], run.heli.params["NAV_DLL_ACT"]) == (7.0, dl_code)
     notes = [r.detail for r in run.records if r.name == "PX4 failsafes"]
-    assert notes == [f"COM_OF_LOSS_T 0.7 s, COM_OBL_RC_ACT {code:g} ({action})"], notes
+    assert notes == [f"COM_OF_LOSS_T 0.7 s, COM_OBL_RC_ACT {code:g} ({action}), "
+                     f"COM_DL_LOSS_T 7 s, NAV_DLL_ACT {dl_code} ({action})"], notes  # fmt: skip
     # the preflight waited for the read-back before it passed
     waited = [r.detail for r in run.records if r.name == "preflight waiting"]
     assert any("PX4 COM_OBL_RC_ACT not reported (setting" in d for d in waited), waited
@@ -66,6 +83,7 @@ def test_preflight_sets_px4s_offboard_loss_and_reads_it_back(action: str, code: 
 def test_preflight_leaves_px4s_parameters_alone_when_told() -> None:
     run = _armed_run(px4_set_failsafes=False)
     assert run.heli.params["COM_OBL_RC_ACT"] == 0.0  # PX4's own default, untouched
+    assert run.heli.params["NAV_DLL_ACT"] == 0.0
     assert "PX4 failsafes" not in run.names()
 
 
