@@ -112,7 +112,7 @@ class Failsafes:
         if v.flight.landed:
             v.flight.disarm(reason)
             return
-        v.set_mode(v.modes.name_for(behaviour), now=None)
+        v.set_mode(v.modes.name_for(behaviour), now=None, failsafe=True)
 
     def _gcs(self, now: float) -> None:
         v = self.v

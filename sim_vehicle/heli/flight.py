@@ -77,12 +77,26 @@ class Flight:
             self._offsets_were_zero = False
         self.behaviour = behaviour
         self._hold = (d.n, d.e, d.u, d.yaw)
+        if self.flavor == "px4" and behaviour == modes.HOLD and not d.on_ground:
+            self._hold = (*self._stop_point(), d.u, d.yaw)
         if behaviour == modes.RTL:
             self.rtl_phase = "climb"
         if behaviour not in (modes.GUIDED, modes.TAKEOFF):
             self.takeoff_up_m = None
         if behaviour in (modes.GUIDED, modes.OFFBOARD):
             self.setpoint = None
+
+    def _stop_point(self) -> tuple[float, float]:
+        """Where PX4's Hold (AUTO.LOITER) puts a moving multicopter: the point its braking ends,
+        ahead along its course (Navigator::preproject_stop_point, computeBrakingDistanceFrom-
+        Velocity: v * (v / (2 MPC_ACC_HOR) + 0.6 s), 0.6 being 0.6 MPC_JERK_AUTO / MPC_JERK_AUTO),
+        not where Hold began: 8 m on from 5.5 m/s."""
+        d = self.dyn
+        v = math.hypot(d.vn, d.ve)
+        if v < 1e-3:
+            return d.n, d.e
+        ahead_m = v * (v / (2.0 * self.params["MPC_ACC_HOR"]) + 0.6)
+        return d.n + ahead_m * d.vn / v, d.e + ahead_m * d.ve / v
 
     def arm(self, now: float) -> None:
         self.armed, self.armed_at = True, now

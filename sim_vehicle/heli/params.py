@@ -122,6 +122,7 @@ PX4: Final[dict[str, float]] = {
     "FLW_TGT_HT": 8.0,  # m, height above home while following
     "FLW_TGT_FA": 180.0,  # deg from the target's course: 180 behind, 0 in front, 90 right
     "MPC_XY_VEL_MAX": 5.0,
+    "MPC_ACC_HOR": 3.0,  # m/s/s, the braking Hold plans for (its stop point, flight.py)
     "MPC_Z_VEL_MAX_UP": 2.5,
     "MPC_LAND_SPEED": 0.5,
 }

@@ -36,6 +36,10 @@ STATUSTEXT_CHARS = 50
 PX4_NOT_READY = "Preflight Fail: heading estimate not stable"
 
 
+#: PX4 modes a disarm does not come back to (they prevent arming, or take off).
+PX4_NOT_AFTER_DISARM = frozenset({"AUTO.LAND", "AUTO.RTL", "AUTO.FOLLOW_TARGET", "AUTO.TAKEOFF"})
+
+
 class SimVehicle:
     """One simulated helicopter behind one MAVLink system id (component 1, the autopilot)."""
 
@@ -60,6 +64,11 @@ class SimVehicle:
         self.modes = ModeTable(flavor)
         self.mode_name = "STABILIZE" if flavor == "ardupilot" else "POSCTL"
         self.custom_mode = self.modes.number(self.mode_name)
+        #: PX4: the mode it shows again once disarmed (UserModeIntention's
+        #: _nav_state_after_disarming): the last one asked for that is not a take-off, a landing,
+        #: a return or follow-me, and never a failsafe's.
+        self.mode_after_disarm = self.mode_name
+        self._was_armed = False
         self.streams = Streams(flavor)
         self.failsafes = Failsafes(self)
         self.failsafe = ""
@@ -119,6 +128,7 @@ class SimVehicle:
         """What is due now: heartbeat, streams, failsafe actions, queued STATUSTEXTs."""
         self.failsafes.check(now)
         self._drain_flight_events()
+        self._px4_disarmed()
         out = [BUILDERS[m](self, now) for m in self.streams.due(now)]
         return self._pack(out)
 
@@ -211,8 +221,17 @@ class SimVehicle:
         d = self.flight.dyn
         return Hook(d.n, d.e, d.u - self.params["SIM_HOOK_M"], d.vn, d.ve)
 
-    def set_mode(self, name: str, now: float | None) -> str | None:
-        """Enter a mode by name; returns the refusal reason, or None when entered."""
+    def _px4_disarmed(self) -> None:
+        """PX4, just disarmed: back in the mode asked before the landing (measured on PX4 SITL:
+        OFFBOARD again after a failsafe's or a NAV_LAND's AUTO.LAND)."""
+        armed, was = self.flight.armed, self._was_armed
+        self._was_armed = armed
+        if self.flavor == "px4" and was and not armed and self.mode_name != self.mode_after_disarm:
+            self.set_mode(self.mode_after_disarm, now=None, failsafe=True)
+
+    def set_mode(self, name: str, now: float | None, failsafe: bool = False) -> str | None:
+        """Enter a mode by name; returns the refusal reason, or None when entered. A failsafe's
+        mode (``failsafe``) is not one PX4 comes back to after a disarm."""
         try:
             number = self.modes.number(name)
         except KeyError:
@@ -226,6 +245,8 @@ class SimVehicle:
             if refusal:
                 return refusal
         self.mode_name, self.custom_mode = name, number
+        if not failsafe and name not in PX4_NOT_AFTER_DISARM:
+            self.mode_after_disarm = name
         self.flight.enter(behaviour)
         return None
 

@@ -184,6 +184,58 @@ def test_px4_offboard_needs_a_set_point_stream_and_falls_back() -> None:
     assert "Failsafe activated" in v.statustexts
 
 
+def test_px4_shows_the_mode_asked_before_the_landing_again_once_disarmed() -> None:
+    """PX4 SITL, measured: OFFBOARD, the set-points stop, COM_OBL_RC_ACT 4 lands it (AUTO.LAND);
+    disarmed on the ground, its HEARTBEAT says OFFBOARD again (UserModeIntention::onDisarm).
+    The same after a NAV_LAND; AUTO.LOITER, asked last, is what a landing from it comes back
+    to."""
+    g = flying("px4", up_m=5.0)
+    v = g.v
+    v.params.set("COM_OBL_RC_ACT", 4.0)
+    sp = g.mav.set_position_target_local_ned_encode(0, 1, 1, 1, 0b100111111000, 0.0, 0.0, -5.0,
+                                                    0, 0, 0, 0, 0, 0, 0, 0)  # fmt: skip
+    for _ in range(20):
+        g.send(sp)
+        g.run(0.1)
+    assert [a.result for a in g.acks(M.MAV_CMD_DO_SET_MODE, 1, 6)] == [0, 0]
+    g.run(1.5)  # the stream stops
+    assert v.mode_name == "AUTO.LAND" and v.flight.armed
+    g.run(30.0)
+    assert not v.flight.armed and v.mode_name == "OFFBOARD"
+    g.command(M.MAV_CMD_DO_SET_MODE, 1, 4, 3)  # AUTO.LOITER, asked
+    assert g.command(M.MAV_CMD_COMPONENT_ARM_DISARM, 1).result == 0
+    assert g.command(M.MAV_CMD_NAV_TAKEOFF, 0, 0, 0, math.nan, 0, 0, HOME[2] + 3.0).result == 0
+    g.run(12.0)
+    assert g.command(M.MAV_CMD_NAV_LAND).result == 0
+    g.run(30.0)
+    assert not v.flight.armed and v.mode_name == "AUTO.LOITER"
+
+
+def test_px4_hold_entered_moving_stops_where_its_braking_ends() -> None:
+    """PX4's Hold on a multicopter holds the braking's end, not where it began (measured on PX4
+    SITL after OFFBOARD loss at 5-6 m/s: hovering 4-9 m on): v * (v / (2 MPC_ACC_HOR) + 0.6)."""
+    g = flying("px4", up_m=5.0)
+    v, d = g.v, g.v.flight.dyn
+    v.params.set("COM_OBL_RC_ACT", 5.0)  # hold
+    sp = g.mav.set_position_target_local_ned_encode(0, 1, 1, 1, 0b100111111000, 80.0, 0.0, -5.0,
+                                                    0, 0, 0, 0, 0, 0, 0, 0)  # fmt: skip
+    g.send(sp)
+    g.run(0.1)
+    g.command(M.MAV_CMD_DO_SET_MODE, 1, 6)  # OFFBOARD
+    for _ in range(40):  # 4 s towards a point 80 m north
+        g.send(sp)
+        g.run(0.1)
+    assert v.mode_name == "OFFBOARD" and d.vn > 3.0
+    while v.mode_name == "OFFBOARD":  # the stream stops: COM_OF_LOSS_T, then Hold
+        at, speed = d.n, d.vn
+        g.run(0.02)
+    assert v.mode_name == "AUTO.LOITER"
+    g.run(20.0)
+    ahead = speed * (speed / 6.0 + 0.6)
+    assert ahead > 3.0 and abs(d.n - (at + ahead)) < 0.5, (d.n - at, ahead)
+    assert math.hypot(d.vn, d.ve) < 0.1
+
+
 def test_geofence_breach_returns_home() -> None:
     v = SimVehicle("ardupilot", HOME, params={**FAST, "FENCE_RADIUS": 20.0})
     g = Gcs(v)
