@@ -16,11 +16,16 @@ antenna) never has to be expressed in the autopilot's offset frame:
   each message's timestamp and velocity to extrapolate (AP_Follow), so the stamp is the moment
   the set-point refers to. ``beacon=True`` sends GLOBAL_POSITION_INT as well, which ArduPilot
   follows from FOLL_SYSID.
-- PX4: FLW_TGT_DST = ``px4_distance_m`` (0 by default; a real PX4 clamps it to at least 1 m,
-  and then the target is sent that far ahead of the point along its course, where PX4 puts the
-  vehicle behind it with FLW_TGT_FA = 180) and FLW_TGT_HT = the set-point's height above home,
-  re-sent whenever the phase's height changes. PX4 uses a new target position at most every
-  500 ms, which is why its error is larger than ArduPilot's.
+- PX4: FLW_TGT_DST = ``px4_distance_m``, at least ``PX4_MIN_DISTANCE_M`` (1 m, PX4's own
+  minimum), and the target is sent that far ahead of the point along its course (the last
+  course while it is slower than ``PX4_MOVING_M_S``), where PX4 puts the vehicle behind it
+  with FLW_TGT_FA = 180; FLW_TGT_HT = the set-point's height above home, re-sent whenever the
+  phase's height changes (PX4 flies FLW_TGT_HT above its home and ignores the target's
+  altitude). Not 0: PX4 takes FLW_TGT_DST 0 (its parameter's minimum is not enforced over
+  MAVLink) and divides its orbit limits by it, so its orbit angle and desired position are
+  NaN and it does not control its position at all (measured on PX4 SITL: follow_target_status
+  orbit_angle_setpoint nan, the vehicle drifting near where it entered the mode, 24 m rms from
+  the target). PX4 fuses a new target position at most every 500 ms (its TargetEstimator).
 
 Pure: ``FollowEncoder.messages(setpoint)`` returns pymavlink messages to pack and send;
 ``setup(target_system)`` the PARAM_SETs to send once before entering the mode.
@@ -38,7 +43,9 @@ from protocol.geodesy import flat_earth_point
 Flavor = Literal["ardupilot", "px4"]
 CAP_POS, CAP_VEL, CAP_ACCEL, CAP_ATT_RATES = 1, 2, 4, 8
 FOLLOW_CAPS = CAP_POS | CAP_VEL
-PX4_MOVING_M_S = 0.3  # below this PX4 keeps its own heading as the target's course
+PX4_MOVING_M_S = 0.3  # below this the target's last course is kept
+#: FLW_TGT_DST's least value (PX4's parameter minimum; 0 leaves PX4 without position control).
+PX4_MIN_DISTANCE_M = 1.0
 HEIGHT_RESEND_M = 0.1
 REAL32 = 9  # MAV_PARAM_TYPE_REAL32
 #: ArduPilot: the target goes this far below the set-point, FOLL_OFS_Z puts the helicopter back
@@ -54,7 +61,7 @@ class FollowConfig:
     flavor: Flavor
     home_alt_m: float
     beacon: bool = False  # also GLOBAL_POSITION_INT (ArduPilot FOLL_SYSID)
-    px4_distance_m: float = 0.0
+    px4_distance_m: float = PX4_MIN_DISTANCE_M  # FLW_TGT_DST, at least PX4_MIN_DISTANCE_M
     target_component: int = 1
 
 
@@ -71,6 +78,7 @@ class FollowEncoder:
         self.boot_time_s = boot_time_s
         self.target_system = 1
         self._height_sent_m: float | None = None
+        self._course: tuple[float, float] | None = None  # the target's last course (unit N, E)
 
     def setup(self, target_system: int) -> list[Any]:
         """The PARAM_SETs of the follow offset (the target is the set-point, or for ArduPilot
@@ -83,7 +91,7 @@ class FollowEncoder:
                       "FOLL_OFS_X": 0.0, "FOLL_OFS_Y": 0.0, "FOLL_OFS_Z": -ARDUPILOT_ABOVE_M,
                       "FOLL_ALT_TYPE": 0.0}  # fmt: skip
         else:
-            values = {"FLW_TGT_DST": c.px4_distance_m, "FLW_TGT_FA": 180.0}
+            values = {"FLW_TGT_DST": self.px4_distance_m, "FLW_TGT_FA": 180.0}
         return [_param(mav, target_system, comp, n, v) for n, v in values.items()]
 
     def messages(self, sp: SetPoint) -> list[Any]:
@@ -130,13 +138,19 @@ class FollowEncoder:
         return [_param(self.mav, self.target_system, self.cfg.target_component,
                        "FLW_TGT_HT", height)]  # fmt: skip
 
+    @property
+    def px4_distance_m(self) -> float:
+        return max(self.cfg.px4_distance_m, PX4_MIN_DISTANCE_M)
+
     def _px4_shifted(self, sp: SetPoint) -> SetPoint:
-        dist = self.cfg.px4_distance_m
+        dist = self.px4_distance_m
         speed = math.hypot(sp.v_north_m_s, sp.v_east_m_s)
-        if dist <= 0.0 or speed < PX4_MOVING_M_S:
+        if speed >= PX4_MOVING_M_S:
+            self._course = (sp.v_north_m_s / speed, sp.v_east_m_s / speed)
+        if self._course is None:
             return sp
         lat, lon = flat_earth_point(
-            sp.lat_deg, sp.lon_deg, dist * sp.v_north_m_s / speed, dist * sp.v_east_m_s / speed
+            sp.lat_deg, sp.lon_deg, dist * self._course[0], dist * self._course[1]
         )
         return SetPoint(sp.time_s, lat, lon, sp.alt_m, sp.v_north_m_s, sp.v_east_m_s,
                         sp.v_down_m_s, sp.yaw_deg)  # fmt: skip

@@ -289,7 +289,8 @@ class Flight:
 
     def follow_point(self, now: float, lead: Lead) -> tuple[float, float, float, float] | None:
         """Where the follow mode puts the helicopter: (north, east, up, yaw) of the set-point;
-        None when ArduPilot has no target (too far, or relative offsets without a heading)."""
+        None when ArduPilot has no target (too far, or relative offsets without a heading), or
+        PX4's FLW_TGT_DST is 0."""
         p = self.params
         dt = now - lead.time_s
         n = lead.north_m + lead.v_north_m_s * dt
@@ -300,6 +301,8 @@ class Flight:
             return self._ardupilot_point(n, e, lead.up_m + lead.v_up_m_s * dt, lead, course)
         ang = course + math.radians(p["FLW_TGT_FA"])
         dist = p["FLW_TGT_DST"]
+        if dist <= 0.0:  # PX4 divides its orbit limits by it: NaN, no target flown (measured)
+            return None
         return n + dist * math.cos(ang), e + dist * math.sin(ang), p["FLW_TGT_HT"], course
 
     def _ardupilot_point(

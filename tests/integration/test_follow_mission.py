@@ -62,7 +62,7 @@ def test_px4_follow_target_mode_tracks_the_task_points() -> None:
     sent = seen["pilot"].sent
     assert sent.get("FOLLOW_TARGET", 0) > 1000 and "SET_POSITION_TARGET_GLOBAL_INT" not in sent
     assert sent.get("PARAM_SET", 0) >= 3  # FLW_TGT_DST, FLW_TGT_FA, and FLW_TGT_HT as it changes
-    assert seen["vehicle"].params["FLW_TGT_DST"] == 0.0
+    assert seen["vehicle"].params["FLW_TGT_DST"] == 1.0  # PX4_MIN_DISTANCE_M
     assert names(records, "state").count("grab") >= 4  # every grab point was reached
     assert report["buckets_delivered"] >= 1
     err = report["tracking_error_m"]

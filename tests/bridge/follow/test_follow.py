@@ -14,7 +14,7 @@ from typing import Any
 import pytest
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
-from bridge.follow import FOLLOW_CAPS, FollowConfig, FollowEncoder
+from bridge.follow import FOLLOW_CAPS, PX4_MIN_DISTANCE_M, FollowConfig, FollowEncoder
 from bridge.guidance.setpoint import SetPoint
 from protocol.geodesy import flat_earth_point
 from sim_vehicle.heli.vehicle import SimVehicle
@@ -110,7 +110,7 @@ def follow(flavor: str, seconds: float = 50.0, beacon: bool = False) -> tuple[fl
         assert g.v.params["FOLL_SYSID"] == 255.0
         mode: tuple[int, ...] = (1, 23)
     else:
-        assert g.v.params["FLW_TGT_DST"] == 0.0
+        assert g.v.params["FLW_TGT_DST"] == PX4_MIN_DISTANCE_M  # 0: PX4 does not control
         mode = (1, 4, 8)
     keep = "GLOBAL_POSITION_INT" if beacon else "FOLLOW_TARGET"
 
@@ -178,3 +178,24 @@ def test_follow_modes_follow_and_px4_throttling_shows() -> None:
 def test_ardupilot_follows_the_beacon_alone() -> None:
     g_start, _rms, worst = follow("ardupilot", seconds=40.0, beacon=True)
     assert g_start > 5.0 and worst < 0.5
+
+
+def test_px4_follow_distance_is_at_least_1_m_and_0_flies_no_target() -> None:
+    """Asked for 0, the encoder writes FLW_TGT_DST 1 (PX4's minimum). PX4 itself takes 0 over
+    MAVLink and then has a NaN orbit and no position control (measured on PX4 SITL); the px4
+    flavour, given 0 directly, flies no target either and holds."""
+    g = airborne("px4")
+    enc = FollowEncoder(g.mav, FollowConfig("px4", HOME[2], px4_distance_m=0.0))
+    g.send(*enc.setup(1))
+    assert g.v.params["FLW_TGT_DST"] == PX4_MIN_DISTANCE_M
+    g.v.params.set("FLW_TGT_DST", 0.0)
+    g.send(*enc.messages(setpoint(g.now)))
+    assert g.command(M.MAV_CMD_DO_SET_MODE, 1, 4, 8) == 0
+    d = g.v.flight.dyn
+    n0, e0 = d.n, d.e
+    for i in range(round(15.0 / DT)):
+        if i % 10 == 0:
+            g.send(*enc.messages(setpoint(g.now)))
+        g.step()
+    n, e, _, _ = circle(g.now)
+    assert math.hypot(d.n - n0, d.e - e0) < 0.5 and math.hypot(d.n - n, d.e - e) > 5.0
