@@ -21,11 +21,12 @@ antenna) never has to be expressed in the autopilot's offset frame:
   course while it is slower than ``PX4_MOVING_M_S``), where PX4 puts the vehicle behind it
   with FLW_TGT_FA = 180; FLW_TGT_HT = the set-point's height above home, re-sent whenever the
   phase's height changes (PX4 flies FLW_TGT_HT above its home and ignores the target's
-  altitude). Not 0: PX4 takes FLW_TGT_DST 0 (its parameter's minimum is not enforced over
-  MAVLink) and divides its orbit limits by it, so its orbit angle and desired position are
-  NaN and it does not control its position at all (measured on PX4 SITL: follow_target_status
-  orbit_angle_setpoint nan, the vehicle drifting near where it entered the mode, 24 m rms from
-  the target). PX4 fuses a new target position at most every 500 ms (its TargetEstimator).
+  altitude); FLW_TGT_RS = ``PX4_RESPONSIVENESS``. Not 0: PX4 takes FLW_TGT_DST 0 (its
+  parameter's minimum is not enforced over MAVLink) and divides its orbit limits by it, so
+  its orbit angle and desired position are NaN and it does not control its position at all
+  (measured on PX4 SITL: follow_target_status orbit_angle_setpoint nan, the vehicle drifting
+  near where it entered the mode, 24 m rms from the target). PX4 stamps each FOLLOW_TARGET
+  with its arrival and fuses a position at most every 500 ms (its TargetEstimator).
 
 Pure: ``FollowEncoder.messages(setpoint)`` returns pymavlink messages to pack and send;
 ``setup(target_system)`` the PARAM_SETs to send once before entering the mode.
@@ -46,6 +47,11 @@ FOLLOW_CAPS = CAP_POS | CAP_VEL
 PX4_MOVING_M_S = 0.3  # below this the target's last course is kept
 #: FLW_TGT_DST's least value (PX4's parameter minimum; 0 leaves PX4 without position control).
 PX4_MIN_DISTANCE_M = 1.0
+#: FLW_TGT_RS: PX4's target filter at its most responsive, which is its least value (PX4's
+#: default; its position gain is 1 - RS, clamped to 0.1-1: 1 fuses no position at all, and on
+#: PX4 SITL left the vehicle 17 m rms off the target). Written so a value set on the vehicle
+#: for a phone's GPS does not smooth our target.
+PX4_RESPONSIVENESS = 0.1
 HEIGHT_RESEND_M = 0.1
 REAL32 = 9  # MAV_PARAM_TYPE_REAL32
 #: ArduPilot: the target goes this far below the set-point, FOLL_OFS_Z puts the helicopter back
@@ -91,7 +97,11 @@ class FollowEncoder:
                       "FOLL_OFS_X": 0.0, "FOLL_OFS_Y": 0.0, "FOLL_OFS_Z": -ARDUPILOT_ABOVE_M,
                       "FOLL_ALT_TYPE": 0.0}  # fmt: skip
         else:
-            values = {"FLW_TGT_DST": self.px4_distance_m, "FLW_TGT_FA": 180.0}
+            values = {
+                "FLW_TGT_DST": self.px4_distance_m,
+                "FLW_TGT_FA": 180.0,
+                "FLW_TGT_RS": PX4_RESPONSIVENESS,
+            }
         return [_param(mav, target_system, comp, n, v) for n, v in values.items()]
 
     def messages(self, sp: SetPoint) -> list[Any]:

@@ -121,6 +121,7 @@ PX4: Final[dict[str, float]] = {
     "FLW_TGT_DST": 8.0,  # m, horizontal distance from the followed target
     "FLW_TGT_HT": 8.0,  # m, height above home while following
     "FLW_TGT_FA": 180.0,  # deg from the target's course: 180 behind, 0 in front, 90 right
+    "FLW_TGT_RS": 0.1,  # PX4's target filter responsiveness (0.1-1), not simulated
     "MPC_XY_VEL_MAX": 5.0,
     "MPC_ACC_HOR": 3.0,  # m/s/s, the braking Hold plans for (its stop point, flight.py)
     "MPC_Z_VEL_MAX_UP": 2.5,

@@ -181,13 +181,16 @@ def test_ardupilot_follows_the_beacon_alone() -> None:
 
 
 def test_px4_follow_distance_is_at_least_1_m_and_0_flies_no_target() -> None:
-    """Asked for 0, the encoder writes FLW_TGT_DST 1 (PX4's minimum). PX4 itself takes 0 over
+    """Asked for 0, the encoder writes FLW_TGT_DST 1 (PX4's minimum), and FLW_TGT_RS 0.1 (its
+    most responsive). PX4 itself takes 0 over
     MAVLink and then has a NaN orbit and no position control (measured on PX4 SITL); the px4
     flavour, given 0 directly, flies no target either and holds."""
     g = airborne("px4")
     enc = FollowEncoder(g.mav, FollowConfig("px4", HOME[2], px4_distance_m=0.0))
+    g.v.params.set("FLW_TGT_RS", 0.5)  # set on the vehicle for a phone's GPS, say
     g.send(*enc.setup(1))
     assert g.v.params["FLW_TGT_DST"] == PX4_MIN_DISTANCE_M
+    assert g.v.params["FLW_TGT_RS"] == pytest.approx(0.1)  # PX4's most responsive
     g.v.params.set("FLW_TGT_DST", 0.0)
     g.send(*enc.messages(setpoint(g.now)))
     assert g.command(M.MAV_CMD_DO_SET_MODE, 1, 4, 8) == 0
