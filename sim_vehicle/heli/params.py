@@ -110,7 +110,7 @@ PX4: Final[dict[str, float]] = {
     "COM_OF_LOSS_T": 1.0,  # s without offboard set-points -> failsafe (PX4 main: 1.0)
     # 0 position, 1 altitude, 2 manual (without RC: return), 3 return, 4 land, 5 hold
     "COM_OBL_RC_ACT": 0.0,
-    "COM_DL_LOSS_T": 10.0,  # s without GCS heartbeat
+    "COM_DL_LOSS_T": 10.0,  # s without GCS heartbeat (an INT32 on PX4)
     "NAV_DLL_ACT": 0.0,  # 0 disabled, 1 hold, 2 RTL, 3 land
     "COM_DISARM_LAND": 2.0,  # s on the ground before auto-disarm
     "COM_DISARM_PRFLT": 10.0,  # s armed without take-off before auto-disarm
@@ -121,7 +121,9 @@ PX4: Final[dict[str, float]] = {
     "FLW_TGT_DST": 8.0,  # m, horizontal distance from the followed target
     "FLW_TGT_HT": 8.0,  # m, height above home while following
     "FLW_TGT_FA": 180.0,  # deg from the target's course: 180 behind, 0 in front, 90 right
+    "FLW_TGT_RS": 0.1,  # PX4's target filter responsiveness (0.1-1), not simulated
     "MPC_XY_VEL_MAX": 5.0,
+    "MPC_ACC_HOR": 3.0,  # m/s/s, the braking Hold plans for (its stop point, flight.py)
     "MPC_Z_VEL_MAX_UP": 2.5,
     "MPC_LAND_SPEED": 0.5,
 }
@@ -145,6 +147,7 @@ INTEGER: Final[frozenset[str]] = frozenset(
         "MAV_TYPE",
         "COM_OBL_RC_ACT",
         "NAV_DLL_ACT",
+        "COM_DL_LOSS_T",
         "GF_ACTION",
         "SYSID_THISMAV",
         "SYSID_MYGCS",
