@@ -1,10 +1,12 @@
 """A flight on the production path: ``deckhand bridge`` and ``deckhand sim platform`` as
 subprocesses, on a vehicle that runs apart (ArduPilot's SITL, or ``deckhand sim heli``).
 
-``Flight(workdir, case, speedup, vehicle_url)`` saves the platform's true survey offsets with
-``deckhand survey --import`` (as a user would), then ``start`` runs the bridge (``--start``,
-the rig's defaults, which are the simulators') and the platform, both at ``speedup``. The
-bridge records into ``workdir/bridge.sqlite`` and logs into ``workdir/bridge.err``.
+``Flight(workdir, case, speedup, vehicle_url, bridge_args, mode)`` saves the platform's true
+survey offsets with ``deckhand survey --import`` (as a user would), then ``start`` runs the
+bridge (``--start``, ``--mode MODE``, guided unless told, the rig's defaults, which are the
+simulators', and ``bridge_args``, e.g. ``--flavor px4 --backend mavsdk``) and the platform,
+both at ``speedup``. The bridge records into ``workdir/bridge.sqlite`` and logs into
+``workdir/bridge.err``.
 ``start_sim_heli`` runs the project's own helicopter as its own process, with a second link
 for a ``Watch`` and the platform's TARGETS for its cargo rules (``--deck-from``).
 """
@@ -30,6 +32,10 @@ CLI = (sys.executable, "-m", "gcs.cli")
 #: of the 7.2 s the fixed 5 deg/s turn gate left after realigning from a U-turn, and the
 #: mission cut every descent of one leg at the same phase of the course, 36.4 s apart, for good.
 DEMO_SETUP = ("--descend-speed", "1.0", "--align-dwell", "0.5")
+#: PX4's SIH has no gripper, yet PX4 answers DO_GRIPPER with IN_PROGRESS, then ACCEPTED
+#: (measured on ../shared/px4-sitl): the accepted ACK is the outcome, as with PX4's payload
+#: deliverer, which acknowledges once the gripper reports the action done.
+PX4_RIG = ("--set", "gripper_ack_confirms=true")
 
 
 def free_udp_port() -> int:
@@ -48,8 +54,9 @@ class Flight:
         speedup: float,
         vehicle_url: str,
         bridge_args: Sequence[str] = DEMO_SETUP,
+        mode: str = "guided",
     ) -> None:
-        self.workdir, self.case, self.speedup = workdir, case, speedup
+        self.workdir, self.case, self.speedup, self.mode = workdir, case, speedup, mode
         self.vehicle_url, self.bridge_args = vehicle_url, tuple(bridge_args)
         self.db = workdir / "bridge.sqlite"
         self.platform_port = free_udp_port()
@@ -69,7 +76,7 @@ class Flight:
         speed = ["--speedup", f"{self.speedup:g}"]
         platform = f"udp:127.0.0.1:{self.platform_port}"
         bridge = ["bridge", "--platform", platform, "--vehicle", self.vehicle_url]
-        bridge += ["--mode", "guided", "--db", self.db_url, "--start", *speed]
+        bridge += ["--mode", self.mode, "--db", self.db_url, "--start", *speed]
         self.bridge = self._run("bridge", [*bridge, *self.bridge_args])
         c = self.case
         links = ["--gs", f"udpout:127.0.0.1:{self.platform_port}"]

@@ -20,6 +20,11 @@ The true points are the replayed car's pose, interpolated between its 200 Hz ste
 the vehicle's home frame as the cargo model does (``flat_earth_offset``). The low phases
 (descend, grab, release) are the bridge's own state records, the DO_GRIPPER instants its
 recorded outgoing bytes.
+
+PX4's SIH sends its truth (HIL_STATE_QUATERNION, the vehicle's body) with ``time_usec`` 0:
+no vehicle clock to tie. ``judge_truth`` takes its samples stamped on arrival on this
+machine's clock, which the bridge's records are on too (epoch seconds from the monotonic
+clock at ``--speedup 1``), so the vehicle offset is 0; its height is the truth's.
 """
 
 from __future__ import annotations
@@ -283,12 +288,59 @@ def judge(
     hook_m: float,
 ) -> Flown:
     """The flight recorded in the bridge's ``db`` and ``heard`` on the vehicle's second port."""
-    targets, positions, rows, raw = _recorded(db)
-    hook = Hook.from_heard(heard)
+    _, positions, _, _ = _recorded(db)
+    vehicle = LowerEnvelope(positions, ENVELOPE_WINDOW_S)
+    return judge_hook(db, Hook.from_heard(heard), vehicle, case, home, hook_m)
+
+
+def judge_truth(
+    db: Path,
+    truth: Sequence[tuple[float, float, float, float]],
+    case: Case,
+    home: tuple[float, float, float],
+    hook_m: float,
+) -> Flown:
+    """A flight on a vehicle whose truth carries no clock of its own (PX4's SIH: its
+    HIL_STATE_QUATERNION leaves ``time_usec`` 0): ``truth`` is (epoch arrival, lat, lon, alt
+    AMSL) of each sample, stamped on this machine's clock as the bridge stamps its records,
+    so the vehicle's clock is the bridge's (offset 0). The height is the truth's; the
+    autopilot's estimate is the bridge's recorded GLOBAL_POSITION_INT at the same instants
+    (NaN where none are recorded: through MAVSDK; nor are the DO_GRIPPER bytes, so no
+    gripper is judged then)."""
+    with sqlite3.connect(db) as conn:
+        ekf = conn.execute(
+            "select t_s, lat_deg, lon_deg from vehicle_positions order by t_s"
+        ).fetchall()
+    if len(truth) < 2:
+        raise TruthError(f"{len(truth)} truth samples: too few")
+    t = np.array(sorted(truth))
+    if len(ekf) >= 2:
+        e = np.array(ekf)
+        ekf_lat = np.interp(t[:, 0], e[:, 0], e[:, 1])
+        ekf_lon = np.interp(t[:, 0], e[:, 0], e[:, 2])
+    else:  # through MAVSDK the bridge records no vehicle positions
+        ekf_lat = ekf_lon = np.full(len(t), np.nan)
+    hook = Hook(t[:, 0], t[:, 1], t[:, 2], t[:, 0], t[:, 3], ekf_lat, ekf_lon)
+    same = LowerEnvelope([(float(t[0, 0]), float(t[0, 0])), (float(t[-1, 0]), float(t[-1, 0]))],
+                         ENVELOPE_WINDOW_S)  # fmt: skip
+    return judge_hook(db, hook, same, case, home, hook_m)
+
+
+def judge_hook(
+    db: Path,
+    hook: Hook,
+    vehicle: LowerEnvelope,
+    case: Case,
+    home: tuple[float, float, float],
+    hook_m: float,
+) -> Flown:
+    """The flight in ``db`` against the vehicle's true track ``hook``, its clock tied to the
+    bridge's by ``vehicle`` (bridge t_s - vehicle time, by vehicle time)."""
+    targets, _, rows, raw = _recorded(db)
     t0 = min(r[0] for r in targets)
     truth = PlatformTruth(case, max(r[0] for r in targets) - t0 + 60.0)
     offset = truth.offset_to([(t - t0, vn, ve, h) for t, vn, ve, h in targets])
-    clocks = Clocks(LowerEnvelope(positions, ENVELOPE_WINDOW_S), t0, offset)
+    clocks = Clocks(vehicle, t0, offset)
     flown = Flown()
     states = [(t, *json_detail(d)) for t, k, d in rows if k == "mission.state"]
     for (t, name, detail), nxt in zip(states, [*states[1:], None], strict=True):
