@@ -61,8 +61,9 @@ def fly_mission(px4: Px4Sitl, tmp: Path, backend: str) -> tuple[BridgeRun, Flown
 @pytest.mark.xfail(
     reason="measured on PX4 SITL (SIH), pymavlink: 4-6 descents and 2-4 arrivals at the deck in "
     "420-480 s, none settled within the place tolerance (0.2-0.4 m, 0.3-0.5 m/s off PX4's own "
-    "estimate), no DO_GRIPPER sent, 0/4 delivered (docs/guidance.md, Real PX4)",
-    strict=False,
+    "estimate), no DO_GRIPPER sent, 0/4 delivered (docs/guidance.md, Real PX4); not run by "
+    "default (up to 20 minutes a backend): pytest --runxfail tests/sitl/test_px4_mission.py",
+    run=False,
 )
 @pytest.mark.parametrize("backend", sorted(BACKENDS))
 def test_the_four_buckets_are_delivered_on_px4_each_gripper_on_its_point(
