@@ -4,13 +4,18 @@ as a pure object (seed 0, no sockets, no wall clock) and the views the console s
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from gcs.console.views import ConsoleView, HeliView, LinkView, MissionView, PlatformView
 from gcs.survey.workflow import SurveyWorkflow
 from protocol import Ack, Status, Targets
 from sim_vehicle.platform.config import PlatformConfig
 from sim_vehicle.platform.world import PlatformSim
+
+if TYPE_CHECKING:
+    from textual.pilot import Pilot
+
+    from gcs.console.app import DeckhandConsole
 
 VIEW_PERIOD_S = 0.2
 
@@ -189,3 +194,22 @@ def finished(backend: FrozenBackend) -> FrozenBackend:
         for t, p in enumerate(("preflight", "takeoff", "transit", "align", "descend", "grab"))
     ]
     return backend
+
+
+async def played(app: DeckhandConsole, pilot: Pilot[Any]) -> None:
+    """Every frozen view drawn (the app's own timer may draw some too)."""
+    backend = app.backend
+    assert isinstance(backend, FrozenBackend)
+    await pilot.pause()
+    while not backend.exhausted:
+        app.tick()
+    app.tick()
+    await pilot.pause()
+
+
+async def settled(app: DeckhandConsole, pilot: Pilot[Any]) -> None:
+    """Draw again once the new screen is laid out (its drawing depends on its size)."""
+    for _ in range(3):
+        await pilot.pause()
+        app.tick()
+    await pilot.pause()

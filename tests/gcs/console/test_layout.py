@@ -13,7 +13,7 @@ from dataclasses import replace
 from typing import Any
 
 import pytest
-from frozen_state import FrozenBackend, finished, main_views, surveyed
+from frozen_state import FrozenBackend, finished, main_views, played, settled, surveyed
 from screen_text import screen_lines
 from textual.pilot import Pilot
 
@@ -24,23 +24,6 @@ from gcs.console.widgets.history_plots import HistoryPlots, recentred_deg, unwra
 from gcs.console.widgets.platform_map import PlatformMap
 
 SIZES = [(80, 24), (120, 40), (160, 48), (200, 60)]
-
-
-async def played(app: DeckhandConsole, pilot: Pilot[Any]) -> None:
-    backend = app.backend
-    assert isinstance(backend, FrozenBackend)
-    await pilot.pause()
-    while not backend.exhausted:
-        app.tick()
-    app.tick()
-    await pilot.pause()
-
-
-async def settled(app: DeckhandConsole, pilot: Pilot[Any]) -> None:
-    for _ in range(3):
-        await pilot.pause()
-        app.tick()
-    await pilot.pause()
 
 
 def alarmed(views: list[ConsoleView]) -> list[ConsoleView]:

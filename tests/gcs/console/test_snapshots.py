@@ -12,7 +12,7 @@ from collections.abc import Callable
 from typing import Any
 
 import pytest
-from frozen_state import FrozenBackend, finished, main_views, surveyed
+from frozen_state import FrozenBackend, finished, main_views, played, settled, surveyed
 from textual import events
 from textual.pilot import Pilot
 
@@ -21,33 +21,15 @@ from gcs.console.app import DeckhandConsole, make_app
 SIZES = [(80, 24), (120, 40), (200, 60)]
 
 
-def played(app: DeckhandConsole) -> Callable[[Pilot[Any]], Any]:
-    """Before the screenshot: every view drawn (the app's own timer may draw some too)."""
-
-    async def run_before(pilot: Pilot[Any]) -> None:
-        backend = app.backend
-        assert isinstance(backend, FrozenBackend)
-        await pilot.pause()
-        while not backend.exhausted:
-            app.tick()
-        app.tick()
-        await pilot.pause()
-
-    return run_before
-
-
-async def settled(app: DeckhandConsole, pilot: Pilot[Any]) -> None:
-    """Draw again once the new screen is laid out (its drawing depends on its size)."""
-    for _ in range(3):
-        await pilot.pause()
-        app.tick()
-    await pilot.pause()
+def before(app: DeckhandConsole) -> Callable[[Pilot[Any]], Any]:
+    """Before the screenshot: every view drawn."""
+    return lambda pilot: played(app, pilot)
 
 
 @pytest.mark.parametrize("size", SIZES, ids=lambda s: f"{s[0]}x{s[1]}")
 def test_main_screen(snap_compare: Any, size: tuple[int, int]) -> None:
     app = make_app(FrozenBackend(main_views()), refresh_hz=1.0)
-    assert snap_compare(app, terminal_size=size, run_before=played(app))
+    assert snap_compare(app, terminal_size=size, run_before=before(app))
 
 
 @pytest.mark.parametrize("size", SIZES, ids=lambda s: f"{s[0]}x{s[1]}")
@@ -55,7 +37,7 @@ def test_survey_screen_review(snap_compare: Any, size: tuple[int, int]) -> None:
     app = make_app(FrozenBackend(main_views(2.0), surveyed()), refresh_hz=1.0)
 
     async def run_before(pilot: Pilot[Any]) -> None:
-        await played(app)(pilot)
+        await played(app, pilot)
         await pilot.press("s")
         await settled(app, pilot)
 
@@ -67,7 +49,7 @@ def test_survey_screen_marking_a_point(snap_compare: Any) -> None:
     app = make_app(FrozenBackend(main_views(2.0), survey), refresh_hz=1.0)
 
     async def run_before(pilot: Pilot[Any]) -> None:
-        await played(app)(pilot)
+        await played(app, pilot)
         await pilot.press("s")
         await settled(app, pilot)
 
@@ -79,7 +61,7 @@ def test_help_screen(snap_compare: Any, size: tuple[int, int]) -> None:
     app = make_app(FrozenBackend(main_views(2.0)), refresh_hz=1.0)
 
     async def run_before(pilot: Pilot[Any]) -> None:
-        await played(app)(pilot)
+        await played(app, pilot)
         await pilot.press("question_mark")
         await settled(app, pilot)
 
@@ -91,7 +73,7 @@ def test_summary_screen(snap_compare: Any, size: tuple[int, int]) -> None:
     app = make_app(finished(FrozenBackend(main_views())), refresh_hz=1.0)
 
     async def run_before(pilot: Pilot[Any]) -> None:
-        await played(app)(pilot)
+        await played(app, pilot)
         await settled(app, pilot)
 
     assert snap_compare(app, terminal_size=size, run_before=run_before)
