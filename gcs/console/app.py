@@ -101,7 +101,7 @@ class DeckhandConsole(App[int]):
             events = list(getattr(self.backend, "log_lines", ()))
             self.push_screen(SummaryScreen(self.summary, events))
 
-    def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:
+    def check_action(self, action: str, _parameters: tuple[object, ...]) -> bool | None:
         """The app's keys that apply on the current screen (a screen's ``APP_ACTIONS``; all on
         the main screen): the others are left out of its footer and do nothing there."""
         try:
