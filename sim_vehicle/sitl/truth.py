@@ -288,8 +288,9 @@ def judge(
     hook_m: float,
 ) -> Flown:
     """The flight recorded in the bridge's ``db`` and ``heard`` on the vehicle's second port."""
-    _, positions, _, _ = _recorded(db)
-    vehicle = LowerEnvelope(positions, ENVELOPE_WINDOW_S)
+    with sqlite3.connect(db) as conn:
+        positions = conn.execute("select time_boot_ms / 1000.0, t_s from vehicle_positions")
+        vehicle = LowerEnvelope(positions.fetchall(), ENVELOPE_WINDOW_S)
     return judge_hook(db, Hook.from_heard(heard), vehicle, case, home, hook_m)
 
 
@@ -336,7 +337,7 @@ def judge_hook(
 ) -> Flown:
     """The flight in ``db`` against the vehicle's true track ``hook``, its clock tied to the
     bridge's by ``vehicle`` (bridge t_s - vehicle time, by vehicle time)."""
-    targets, _, rows, raw = _recorded(db)
+    targets, rows, raw = _recorded(db)
     t0 = min(r[0] for r in targets)
     truth = PlatformTruth(case, max(r[0] for r in targets) - t0 + 60.0)
     offset = truth.offset_to([(t - t0, vn, ve, h) for t, vn, ve, h in targets])
@@ -367,13 +368,12 @@ def judge_hook(
 
 
 def _recorded(db: Path) -> tuple[list[Any], ...]:
-    """The bridge's TARGETS, vehicle positions, mission records and outgoing vehicle bytes."""
+    """The bridge's TARGETS, mission records and outgoing vehicle bytes."""
     with sqlite3.connect(db) as conn:
         return tuple(
             conn.execute(q).fetchall()
             for q in (
                 "select t_s, v_north_m_s, v_east_m_s, heading_deg from targets order by id",
-                "select time_boot_ms / 1000.0, t_s from vehicle_positions",
                 "select t_s, kind, detail from events"
                 " where kind in ('mission.state', 'mission.info') order by id",
                 "select t_s, data from raw_chunks where link = 'vehicle' and outgoing order by id",

@@ -55,6 +55,17 @@ def acks(db: Path, command: int) -> list[dict[str, int]]:
     return [a for a in (json.loads(f) for (f,) in rows) if a["command"] == command]
 
 
+def records(db: Path, *kinds: str) -> list[tuple[str, str, str]]:
+    """(kind, name, detail) of the mission's records of ``kinds``, in order."""
+    marks = ",".join("?" * len(kinds))
+    with sqlite3.connect(db) as conn:
+        rows = conn.execute(
+            f"select kind, detail from events where kind in ({marks}) order by id",
+            [f"mission.{k}" for k in kinds],
+        ).fetchall()
+    return [(k[8:], json.loads(d)["name"], json.loads(d).get("detail", "")) for k, d in rows]
+
+
 class BridgeRun:
     """The bridge and the platform simulator for one test."""
 

@@ -22,9 +22,8 @@ import time
 from pathlib import Path
 
 import pytest
-from bridge_run import BridgeRun
+from bridge_run import BridgeRun, records
 from px4_sitl import Px4Sitl, platform_takeoff_point
-from test_sitl_mission import records
 
 from gcs.demo.tracking import tracking_figures
 from sim_vehicle.sitl.flight import DEMO_SETUP, PX4_RIG

@@ -16,18 +16,16 @@ SITL's COMMAND_ACK and mode, and exits 0; the SITL goes on in that mode without 
 from __future__ import annotations
 
 import contextlib
-import json
 import math
 import os
 import signal
-import sqlite3
 import time
 from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
 import pytest
-from bridge_run import acks
+from bridge_run import acks, records
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
 from gcs.demo.tracking import tracking_figures
@@ -75,17 +73,6 @@ def flying(
 def flight(sitl: Callable[..., Sitl], tmp_path: Path) -> Iterator[tuple[Sitl, Flight, Watch]]:
     with flying(sitl, tmp_path) as run:
         yield run
-
-
-def records(db: Path, *kinds: str) -> list[tuple[str, str, str]]:
-    """(kind, name, detail) of the mission's records of ``kinds``, in order."""
-    marks = ",".join("?" * len(kinds))
-    with sqlite3.connect(db) as conn:
-        rows = conn.execute(
-            f"select kind, detail from events where kind in ({marks}) order by id",
-            [f"mission.{k}" for k in kinds],
-        ).fetchall()
-    return [(k[8:], json.loads(d)["name"], json.loads(d).get("detail", "")) for k, d in rows]
 
 
 def rel_alt_m(w: Watch) -> float:

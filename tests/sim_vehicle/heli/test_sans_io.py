@@ -52,6 +52,12 @@ class Gcs:
         return [m for m in self.send(self.mav.command_long_encode(1, 1, cmd, 0, *args))
                 if m.get_type() == "COMMAND_ACK"]  # fmt: skip
 
+    def stream(self, msg: Any, times: int, period_s: float = 0.1) -> None:
+        """Send ``msg`` ``times`` times, ``period_s`` apart (a set-point stream)."""
+        for _ in range(times):
+            self.send(msg)
+            self.run(period_s)
+
     def run(self, seconds: float) -> None:
         for _ in range(round(seconds / DT)):
             self.now += DT
@@ -170,13 +176,9 @@ def test_px4_offboard_needs_a_set_point_stream_and_falls_back() -> None:
     assert v.statustexts[-1] == "Switching to Offboard is currently not available"
     sp = g.mav.set_position_target_local_ned_encode(0, 1, 1, 1, 0b100111111000, 2.0, 0.0, -10.0,
                                                     0, 0, 0, 0, 0, 0, 0, 0)  # fmt: skip
-    for _ in range(3):
-        g.send(sp)
-        g.run(0.1)
+    g.stream(sp, 3)
     assert [a.result for a in g.acks(M.MAV_CMD_DO_SET_MODE, 1, 6)] == [0, 0]
-    for _ in range(60):
-        g.send(sp)
-        g.run(0.1)
+    g.stream(sp, 60)
     assert abs(v.flight.dyn.n - 2.0) < 0.2 and v.mode_name == "OFFBOARD"
     g.run(1.5)  # the stream stops for longer than COM_OF_LOSS_T (1 s)
     assert v.mode_name != "OFFBOARD" and "offboard" in v.failsafe
@@ -194,9 +196,7 @@ def test_px4_shows_the_mode_asked_before_the_landing_again_once_disarmed() -> No
     v.params.set("COM_OBL_RC_ACT", 4.0)
     sp = g.mav.set_position_target_local_ned_encode(0, 1, 1, 1, 0b100111111000, 0.0, 0.0, -5.0,
                                                     0, 0, 0, 0, 0, 0, 0, 0)  # fmt: skip
-    for _ in range(20):
-        g.send(sp)
-        g.run(0.1)
+    g.stream(sp, 20)
     assert [a.result for a in g.acks(M.MAV_CMD_DO_SET_MODE, 1, 6)] == [0, 0]
     g.run(1.5)  # the stream stops
     assert v.mode_name == "AUTO.LAND" and v.flight.armed
@@ -222,9 +222,7 @@ def test_px4_hold_entered_moving_stops_where_its_braking_ends() -> None:
     g.send(sp)
     g.run(0.1)
     g.command(M.MAV_CMD_DO_SET_MODE, 1, 6)  # OFFBOARD
-    for _ in range(40):  # 4 s towards a point 80 m north
-        g.send(sp)
-        g.run(0.1)
+    g.stream(sp, 40)  # 4 s towards a point 80 m north
     assert v.mode_name == "OFFBOARD" and d.vn > 3.0
     while v.mode_name == "OFFBOARD":  # the stream stops: COM_OF_LOSS_T, then Hold
         at, speed = d.n, d.vn
